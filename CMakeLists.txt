@@ -1,0 +1,78 @@
+cmake_minimum_required(VERSION 3.16)
+project(tspace VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Header-only C++17 tangent frames for normal mapping")
+
+if(CMAKE_VERSION VERSION_LESS 3.21)
+  string(COMPARE EQUAL "${CMAKE_SOURCE_DIR}" "${PROJECT_SOURCE_DIR}" PROJECT_IS_TOP_LEVEL)
+endif()
+
+option(TSPACE_BUILD_TESTS "Build the unit tests" ${PROJECT_IS_TOP_LEVEL})
+option(TSPACE_BUILD_CLI "Build the tspace command-line tool" ${PROJECT_IS_TOP_LEVEL})
+option(TSPACE_BUILD_BENCH "Build the benchmarks (Google Benchmark)" OFF)
+option(TSPACE_WERROR "Treat warnings as errors" ${PROJECT_IS_TOP_LEVEL})
+
+find_package(glm CONFIG REQUIRED)
+
+# The library: headers only, GLM only.
+add_library(tspace INTERFACE)
+add_library(tspace::tspace ALIAS tspace)
+target_include_directories(tspace INTERFACE
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_compile_features(tspace INTERFACE cxx_std_17)
+target_link_libraries(tspace INTERFACE glm::glm)
+
+# The OBJ adapter (tspace/obj.hpp) additionally needs tinyobjloader (Debian ships it as a shared library).
+find_package(tinyobjloader CONFIG QUIET)
+if(tinyobjloader_FOUND)
+  add_library(tspace_obj INTERFACE)
+  add_library(tspace::obj ALIAS tspace_obj)
+  set_target_properties(tspace_obj PROPERTIES EXPORT_NAME obj)
+  target_link_libraries(tspace_obj INTERFACE tspace tinyobjloader::tinyobjloader)
+endif()
+
+function(tspace_warnings target)
+  if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+    target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic $<$<BOOL:${TSPACE_WERROR}>:-Werror>)
+  endif()
+endfunction()
+
+if(TSPACE_BUILD_CLI)
+  if(NOT tinyobjloader_FOUND)
+    message(FATAL_ERROR "the tspace CLI needs tinyobjloader (apt-get install libtinyobjloader-dev)")
+  endif()
+  add_executable(tspace_cli cli/main.cpp)
+  set_target_properties(tspace_cli PROPERTIES OUTPUT_NAME tspace)
+  target_link_libraries(tspace_cli PRIVATE tspace::obj)
+  tspace_warnings(tspace_cli)
+endif()
+
+if(TSPACE_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+if(TSPACE_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+
+# Install + package config so that find_package(tspace CONFIG) works.
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS tspace EXPORT tspaceTargets)
+install(EXPORT tspaceTargets NAMESPACE tspace:: DESTINATION ${CMAKE_INSTALL_DATADIR}/cmake/tspace)
+if(TARGET tspace_obj)
+  # Exported on its own so consumers without tinyobjloader can still find_package(tspace).
+  install(TARGETS tspace_obj EXPORT tspaceObjTargets)
+  install(EXPORT tspaceObjTargets NAMESPACE tspace:: DESTINATION ${CMAKE_INSTALL_DATADIR}/cmake/tspace)
+endif()
+configure_package_config_file(cmake/tspaceConfig.cmake.in ${PROJECT_BINARY_DIR}/tspaceConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_DATADIR}/cmake/tspace)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/tspaceConfigVersion.cmake
+  COMPATIBILITY SameMajorVersion ARCH_INDEPENDENT)
+install(FILES ${PROJECT_BINARY_DIR}/tspaceConfig.cmake ${PROJECT_BINARY_DIR}/tspaceConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_DATADIR}/cmake/tspace)
+if(TARGET tspace_cli)
+  install(TARGETS tspace_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()

@@ -1,0 +1,171 @@
+// tspace: the command-line tool for asset pipelines.
+//   tspace tangents IN.obj -o OUT.txt [--method flat|fast|quality] [--weighting W] [--time]
+//   tspace inspect IN.obj [--method M]
+// Failure: a non-zero exit, one line on stderr, and no output file (results go to a temporary file that is
+// renamed into place only when everything succeeded).
+#include <tspace/obj.hpp>
+#include <tspace/tspace.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <vector>
+
+namespace {
+
+const char* kUsage =
+    "usage:\n"
+    "  tspace tangents IN.obj -o OUT.txt [--method flat|fast|quality] [--weighting none|area|angle|angle_area] [--time]\n"
+    "  tspace inspect IN.obj [--method flat|fast|quality]\n"
+    "tangents writes one line per triangle corner, 'x y z w', in OBJ face order (default method: quality).\n";
+
+struct CliError {
+    int code;
+    std::string message;
+};
+
+struct Args {
+    std::string command, input, output;
+    tspace::Options options;
+    bool time = false;
+};
+
+Args parse_args(int argc, char** argv) {
+    Args a;
+    if (argc < 2) throw CliError{2, "missing command (tangents or inspect); see tspace --help"};
+    a.command = argv[1];
+    if (a.command != "tangents" && a.command != "inspect") throw CliError{2, "unknown command '" + a.command + "'; see tspace --help"};
+    for (int i = 2; i < argc; ++i) {
+        const std::string arg = argv[i];
+        auto value = [&](const char* flag) -> std::string {
+            if (i + 1 >= argc) throw CliError{2, std::string(flag) + " needs a value"};
+            return argv[++i];
+        };
+        if (arg == "-o" || arg == "--output") a.output = value("-o");
+        else if (arg == "--method") {
+            const std::string m = value("--method");
+            if (!tspace::parse_method(m, a.options.method) || a.options.method == tspace::Method::mikktspace)
+                throw CliError{2, "unknown method '" + m + "' (flat, fast, quality)"};
+        } else if (arg == "--weighting") {
+            const std::string w = value("--weighting");
+            if (!tspace::parse_weighting(w, a.options.weighting)) throw CliError{2, "unknown weighting '" + w + "' (none, area, angle, angle_area)"};
+        } else if (arg == "--time") a.time = true;
+        else if (!arg.empty() && arg[0] == '-') throw CliError{2, "unknown option '" + arg + "'"};
+        else if (a.input.empty()) a.input = arg;
+        else throw CliError{2, "unexpected argument '" + arg + "'"};
+    }
+    if (a.input.empty()) throw CliError{2, a.command + ": missing input file"};
+    if (a.command == "tangents" && a.output.empty()) throw CliError{2, "tangents: missing -o OUT.txt"};
+    if (a.command == "inspect" && !a.output.empty()) throw CliError{2, "inspect: takes no -o"};
+    return a;
+}
+
+struct Computed {
+    tspace::Report report;
+    std::vector<glm::vec4> tangents;
+    std::vector<std::uint32_t> indices;
+    double median_ms = 0.0;
+};
+
+Computed compute(const tspace::ObjMesh& mesh, const tspace::Options& options, bool time) {
+    Computed c;
+    const tspace::MeshInput in = mesh.view();
+    c.tangents.resize(std::max<std::size_t>(1, tspace::output_capacity(options.method, in)));
+    c.indices.resize(in.corner_count());
+    tspace::TangentOutput out;
+    out.tangents = &c.tangents[0].x;
+    out.capacity = c.tangents.size();
+    out.indices = c.indices.data();
+    std::vector<double> ms;
+    for (int run = 0; run < (time ? 5 : 1); ++run) {
+        const auto t0 = std::chrono::steady_clock::now();
+        c.report = tspace::generate_tangents(in, out, options);
+        ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    }
+    std::sort(ms.begin(), ms.end());
+    c.median_ms = ms[ms.size() / 2];
+    if (!c.report.ok()) {
+        std::string where;
+        if (c.report.bad_triangle != SIZE_MAX && c.report.bad_triangle < mesh.face_lines.size())
+            where = " (triangle " + std::to_string(c.report.bad_triangle) + ", line " +
+                    std::to_string(mesh.face_lines[c.report.bad_triangle]) + ")";
+        throw CliError{1, std::string("tangent generation failed: ") + tspace::status_message(c.report.status) + where};
+    }
+    return c;
+}
+
+void write_tangents(const std::string& path, const Computed& c) {
+    const std::string tmp = path + ".tmp";
+    std::FILE* f = std::fopen(tmp.c_str(), "w");
+    if (!f) throw CliError{1, path + ": cannot write (" + std::strerror(errno) + ")"};
+    bool ok = true;
+    for (std::uint32_t v : c.indices) {
+        const glm::vec4& t = c.tangents[v];
+        ok = ok && std::fprintf(f, "%.9g %.9g %.9g %.9g\n", t.x, t.y, t.z, t.w) > 0;
+    }
+    ok = (std::fclose(f) == 0) && ok;
+    if (!ok || std::rename(tmp.c_str(), path.c_str()) != 0) {
+        std::remove(tmp.c_str());
+        throw CliError{1, path + ": write failed"};
+    }
+}
+
+void print_inspect(const std::string& path, const tspace::ObjMesh& mesh, const tspace::Options& options, const Computed& c) {
+    const tspace::Report& r = c.report;
+    std::printf("file: %s\n", path.c_str());
+    std::printf("shapes: %zu\n", mesh.shape_count);
+    std::printf("vertices: %zu (unique position/normal/uv)\n", mesh.positions.size());
+    std::printf("triangles: %zu\n", r.triangle_count);
+    std::printf("normals: %s\n", mesh.generated_normals ? ("generated for " + std::to_string(mesh.generated_normals) + " vertices (the file has none)").c_str() : "from the file");
+    if (mesh.corners_without_uvs) std::printf("corners without UVs: %zu (uv = 0, 0)\n", mesh.corners_without_uvs);
+    std::printf("uv-degenerate triangles: %zu\n", r.uv_degenerate);
+    std::printf("position-degenerate triangles: %zu\n", r.position_degenerate);
+    std::printf("non-finite triangles: %zu\n", r.non_finite_triangles);
+    std::printf("mirrored triangles: %zu (negative UV area)\n", r.mirrored);
+    std::printf("method: %s\n", tspace::method_name(options.method));
+    std::printf("vertices split at mirror seams: %zu\n", r.split_vertices);
+    std::printf("output vertices: %zu\n", r.vertex_count);
+    std::printf("fallback frames: %zu\n", r.fallback_frames);
+    std::printf("invalid normals: %zu\n", r.invalid_normals);
+    if (options.method == tspace::Method::quality) std::printf("vertices sharing a frame across wrap-around seams: %zu\n", r.seam_merged_vertices);
+}
+
+int run(int argc, char** argv) {
+    if (argc >= 2 && (std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0)) {
+        std::fputs(kUsage, stdout);
+        return 0;
+    }
+    if (argc >= 2 && std::strcmp(argv[1], "--version") == 0) {
+        std::printf("tspace %d.%d.%d\n", TSPACE_VERSION_MAJOR, TSPACE_VERSION_MINOR, TSPACE_VERSION_PATCH);
+        return 0;
+    }
+    const Args a = parse_args(argc, argv);
+    tspace::ObjLoadOptions load;
+    load.require_uvs = a.command == "tangents";
+    tspace::ObjResult obj = tspace::load_obj(a.input, load);
+    if (!obj.ok) throw CliError{1, obj.error};
+    const Computed c = compute(obj.mesh, a.options, a.time);
+    if (a.command == "inspect") {
+        print_inspect(a.input, obj.mesh, a.options, c);
+        return 0;
+    }
+    write_tangents(a.output, c);
+    if (a.time) std::fprintf(stderr, "time: %.3f ms\n", c.median_ms);
+    return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    try {
+        return run(argc, argv);
+    } catch (const CliError& e) {
+        std::fprintf(stderr, "tspace: %s\n", e.message.c_str());
+        return e.code;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "tspace: %s\n", e.what());
+        return 1;
+    }
+}

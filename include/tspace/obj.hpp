@@ -1,0 +1,237 @@
+// tspace: OBJ files in, indexed meshes out, through tinyobjloader (the only tspace header that needs it; link
+// tspace::obj). Vertices are the unique (position, normal, uv) triples of the file, shapes in file order, so
+// triangle k is the k-th triangle of concatenating tinyobjloader's shapes[s].mesh.indices.
+//
+// tinyobjloader is lenient (it reads "nan" as 0, drops faces with bad indices with a warning, reports
+// out-of-range indices only at the end of the file), so a light pre-scan checks what tinyobjloader would
+// accept silently and names the line: non-finite or missing numbers, face indices out of range, faces with
+// fewer than three corners, faces without UVs when tangents are asked for.
+#pragma once
+
+#include <tspace/mesh.hpp>
+
+#include <tiny_obj_loader.h>
+
+#include <glm/geometric.hpp>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <fstream>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+namespace tspace {
+
+struct ObjMesh {
+    std::vector<glm::vec3> positions, normals;
+    std::vector<glm::vec2> uvs;
+    std::vector<std::uint32_t> indices;      // three per triangle
+    std::vector<std::uint32_t> face_lines;   // per triangle: the line of the OBJ face it came from (1-based)
+    std::size_t shape_count = 0;
+    std::size_t generated_normals = 0;       // vertices whose normal was generated (the file had none)
+    std::size_t corners_without_uvs = 0;     // only when ObjLoadOptions::require_uvs is false: uv = (0, 0)
+
+    std::size_t triangle_count() const { return indices.size() / 3; }
+    MeshInput view() const {
+        return make_mesh(positions.data(), normals.data(), uvs.data(), positions.size(), indices.data(), indices.size());
+    }
+};
+
+struct ObjLoadOptions {
+    bool require_uvs = true;  // refuse faces without texture coordinates (tangents need them)
+};
+
+struct ObjResult {
+    bool ok = false;
+    std::string error;  // "FILE:LINE: what" (or "FILE: what" when no line applies)
+    ObjMesh mesh;
+};
+
+namespace detail {
+
+struct ObjScan {
+    std::string error;
+    std::vector<std::uint32_t> face_lines;    // per face
+    std::vector<std::uint32_t> face_corners;  // per face
+};
+
+inline bool parse_obj_numbers(const char* s, int want, int need, std::string& bad) {
+    for (int k = 0; k < want; ++k) {
+        while (*s == ' ' || *s == '\t') ++s;
+        if (*s == '\0' || *s == '\r' || *s == '#') {
+            if (k < need) { bad = "missing coordinate"; return false; }
+            return true;
+        }
+        char* end = nullptr;
+        const double x = std::strtod(s, &end);
+        const char* tok = s;
+        while (*s && *s != ' ' && *s != '\t' && *s != '\r') ++s;
+        if (end != s) { bad = "not a number '" + std::string(tok, s) + "'"; return false; }
+        if (!std::isfinite(x) || std::fabs(x) > 3.4028234663852886e38) {
+            bad = "non-finite number '" + std::string(tok, s) + "'";
+            return false;
+        }
+    }
+    return true;
+}
+
+inline ObjScan scan_obj(const std::string& path, std::istream& in, bool require_uvs) {
+    ObjScan r;
+    std::string line;
+    std::uint32_t line_no = 0;
+    long nv = 0, nt = 0, nn = 0;
+    struct FaceRef { long v, t, n; std::uint32_t line; };
+    std::vector<FaceRef> refs;  // checked once the whole file is read (OBJ indices may point forward)
+    auto fail = [&](std::uint32_t ln, const std::string& what) {
+        if (r.error.empty()) r.error = path + ":" + std::to_string(ln) + ": " + what;
+    };
+    while (std::getline(in, line) && r.error.empty()) {
+        ++line_no;
+        const char* s = line.c_str();
+        while (*s == ' ' || *s == '\t') ++s;
+        std::string bad;
+        if (s[0] == 'v' && (s[1] == ' ' || s[1] == '\t')) {
+            if (!parse_obj_numbers(s + 2, 3, 3, bad)) fail(line_no, "vertex position: " + bad);
+            ++nv;
+        } else if (s[0] == 'v' && s[1] == 't' && (s[2] == ' ' || s[2] == '\t')) {
+            if (!parse_obj_numbers(s + 3, 2, 1, bad)) fail(line_no, "texture coordinate: " + bad);
+            ++nt;
+        } else if (s[0] == 'v' && s[1] == 'n' && (s[2] == ' ' || s[2] == '\t')) {
+            if (!parse_obj_numbers(s + 3, 3, 3, bad)) fail(line_no, "vertex normal: " + bad);
+            ++nn;
+        } else if (s[0] == 'f' && (s[1] == ' ' || s[1] == '\t')) {
+            ++s;
+            std::uint32_t corners = 0;
+            while (true) {
+                while (*s == ' ' || *s == '\t') ++s;
+                if (*s == '\0' || *s == '\r' || *s == '#') break;
+                long idx[3] = {0, 0, 0};
+                for (int k = 0; k < 3; ++k) {
+                    if (k > 0) { if (*s != '/') break; ++s; }
+                    if (*s == '/' ) continue;  // v//vn
+                    char* end = nullptr;
+                    const long x = std::strtol(s, &end, 10);
+                    if (end == s) { fail(line_no, "face: bad index"); break; }
+                    if (x == 0) { fail(line_no, "face: index 0 (OBJ indices start at 1)"); break; }
+                    const long count = k == 0 ? nv : k == 1 ? nt : nn;
+                    idx[k] = x < 0 ? count + x + 1 : x;  // negative: relative to what was read so far
+                    if (idx[k] <= 0) { fail(line_no, "face: relative index " + std::to_string(x) + " before the first element"); break; }
+                    s = end;
+                }
+                if (!r.error.empty()) break;
+                if (*s && *s != ' ' && *s != '\t' && *s != '\r') { fail(line_no, "face: bad corner"); break; }
+                if (idx[1] == 0 && require_uvs) { fail(line_no, "face without texture coordinates (tangents need UVs)"); break; }
+                refs.push_back({idx[0], idx[1], idx[2], line_no});
+                ++corners;
+            }
+            if (r.error.empty() && corners < 3) fail(line_no, "face with " + std::to_string(corners) + " corners (at least 3 needed)");
+            r.face_lines.push_back(line_no);
+            r.face_corners.push_back(corners);
+        }
+    }
+    if (!r.error.empty()) return r;
+    for (const FaceRef& f : refs) {
+        if (f.v > nv) { fail(f.line, "face: vertex index " + std::to_string(f.v) + " out of range (" + std::to_string(nv) + " vertices)"); break; }
+        if (f.t > nt) { fail(f.line, "face: texture coordinate index " + std::to_string(f.t) + " out of range (" + std::to_string(nt) + " defined)"); break; }
+        if (f.n > nn) { fail(f.line, "face: normal index " + std::to_string(f.n) + " out of range (" + std::to_string(nn) + " defined)"); break; }
+    }
+    if (r.error.empty() && r.face_lines.empty()) r.error = path + ": no faces";
+    return r;
+}
+
+struct TripleHash {
+    std::size_t operator()(const std::array<int, 3>& k) const {
+        std::uint64_t h = std::uint64_t(std::uint32_t(k[0])) * 0x9E3779B97F4A7C15ull;
+        h ^= std::uint64_t(std::uint32_t(k[1])) + 0x7F4A7C159E3779B9ull + (h << 6) + (h >> 2);
+        h ^= std::uint64_t(std::uint32_t(k[2])) + 0x94D049BB133111EBull + (h << 6) + (h >> 2);
+        return std::size_t(h);
+    }
+};
+
+}  // namespace detail
+
+inline ObjResult load_obj(const std::string& path, const ObjLoadOptions& options = {}) {
+    ObjResult result;
+    std::ifstream file(path);
+    if (!file) { result.error = path + ": cannot open file"; return result; }
+    detail::ObjScan scan = detail::scan_obj(path, file, options.require_uvs);
+    if (!scan.error.empty()) { result.error = scan.error; return result; }
+
+    tinyobj::attrib_t attrib;
+    std::vector<tinyobj::shape_t> shapes;
+    std::vector<tinyobj::material_t> materials;
+    std::string warn, err;
+    const std::string dir = path.find('/') == std::string::npos ? std::string() : path.substr(0, path.rfind('/') + 1);
+    if (!tinyobj::LoadObj(&attrib, &shapes, &materials, &warn, &err, path.c_str(), dir.c_str(), true)) {
+        std::string first = err.substr(0, err.find('\n'));
+        result.error = path + ": " + (first.empty() ? "tinyobjloader could not parse the file" : first);
+        return result;
+    }
+
+    ObjMesh& m = result.mesh;
+    m.shape_count = shapes.size();
+    std::unordered_map<std::array<int, 3>, std::uint32_t, detail::TripleHash> unique;
+    std::vector<int> position_of;  // per output vertex: the OBJ position index (for generated normals)
+    std::vector<bool> needs_normal;  // per output vertex: the file gave no normal
+    for (const tinyobj::shape_t& shape : shapes) {
+        for (const tinyobj::index_t& idx : shape.mesh.indices) {
+            const std::array<int, 3> key = {idx.vertex_index, idx.normal_index, idx.texcoord_index};
+            auto [it, inserted] = unique.emplace(key, std::uint32_t(m.positions.size()));
+            if (inserted) {
+                const float* p = &attrib.vertices[3 * std::size_t(idx.vertex_index)];
+                m.positions.emplace_back(p[0], p[1], p[2]);
+                if (idx.normal_index >= 0) {
+                    const float* n = &attrib.normals[3 * std::size_t(idx.normal_index)];
+                    m.normals.emplace_back(n[0], n[1], n[2]);
+                } else {
+                    m.normals.emplace_back(0.0f);
+                }
+                needs_normal.push_back(idx.normal_index < 0);
+                if (idx.texcoord_index >= 0) {
+                    const float* t = &attrib.texcoords[2 * std::size_t(idx.texcoord_index)];
+                    m.uvs.emplace_back(t[0], t[1]);
+                } else {
+                    m.uvs.emplace_back(0.0f);
+                    ++m.corners_without_uvs;
+                }
+                position_of.push_back(idx.vertex_index);
+            } else if (idx.texcoord_index < 0) {
+                ++m.corners_without_uvs;
+            }
+            m.indices.push_back(it->second);
+        }
+    }
+    // Triangle -> OBJ line: a face of k corners became k - 2 triangles, in file order.
+    std::size_t expected = 0;
+    for (std::uint32_t k : scan.face_corners) expected += k - 2;
+    if (expected == m.triangle_count()) {
+        for (std::size_t f = 0; f < scan.face_lines.size(); ++f)
+            for (std::uint32_t k = 2; k < scan.face_corners[f]; ++k) m.face_lines.push_back(scan.face_lines[f]);
+    }
+
+    if (std::find(needs_normal.begin(), needs_normal.end(), true) != needs_normal.end()) {
+        // Smooth normals per OBJ position: the area-weighted sum of the face normals around it.
+        std::vector<glm::dvec3> sum(attrib.vertices.size() / 3, glm::dvec3(0.0));
+        for (std::size_t t = 0; t < m.triangle_count(); ++t) {
+            const glm::dvec3 a(m.positions[m.indices[3 * t]]), b(m.positions[m.indices[3 * t + 1]]),
+                c(m.positions[m.indices[3 * t + 2]]);
+            const glm::dvec3 n = glm::cross(b - a, c - a);
+            for (int k = 0; k < 3; ++k) sum[std::size_t(position_of[m.indices[3 * t + k]])] += n;
+        }
+        for (std::size_t v = 0; v < m.positions.size(); ++v) {
+            if (!needs_normal[v]) continue;
+            const glm::dvec3 s = sum[std::size_t(position_of[v])];
+            const double l = glm::length(s);
+            m.normals[v] = l > 0.0 && std::isfinite(l) ? glm::vec3(s / l) : glm::vec3(0.0f, 0.0f, 1.0f);
+            ++m.generated_normals;
+        }
+    }
+    result.ok = true;
+    return result;
+}
+
+}  // namespace tspace

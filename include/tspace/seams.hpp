@@ -1,0 +1,144 @@
+// tspace: finding wrap-around seams, where one smooth surface was cut open to lay it flat in UV.
+//
+// Across such a seam the UV chart continues by a translation (u = 0 and u = 1 on a cylinder): both copies of a
+// seam vertex lie on one surface with one tangent, yet per-vertex accumulation sees only half of the fan at
+// each copy, which costs about half a segment's angle (DESIGN.md §4). Two edges that join the same two
+// positions from opposite sides prove the translation when their UV offsets agree at both ends; such vertex
+// copies (same position, same normal, same handedness) are put into one class and share one accumulator.
+// Everything here is O(vertices + corners) with open-addressing tables allocated once.
+#pragma once
+
+#include <tspace/mesh.hpp>
+#include <tspace/triangle.hpp>
+
+#include <glm/geometric.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+namespace tspace {
+namespace detail {
+
+inline std::uint32_t float_bits(float f) {
+    if (f == 0.0f) f = 0.0f;  // +0 and -0 are the same position
+    std::uint32_t u;
+    std::memcpy(&u, &f, sizeof u);
+    return u;
+}
+
+inline std::uint64_t mix64(std::uint64_t x) {  // splitmix64 finaliser: a cheap, well-spread hash
+    x ^= x >> 30; x *= 0xbf58476d1ce4e5b9ull;
+    x ^= x >> 27; x *= 0x94d049bb133111ebull;
+    return x ^ (x >> 31);
+}
+
+inline std::size_t table_size_for(std::size_t n) {
+    std::size_t s = 16;
+    while (s < 2 * n) s <<= 1;
+    return s;
+}
+
+struct UnionFind {
+    std::vector<std::uint32_t> parent;
+    explicit UnionFind(std::size_t n) : parent(n) {
+        for (std::size_t i = 0; i < n; ++i) parent[i] = static_cast<std::uint32_t>(i);
+    }
+    std::uint32_t find(std::uint32_t x) {
+        while (parent[x] != x) x = parent[x] = parent[parent[x]];  // path halving
+        return x;
+    }
+    // The smaller index becomes the root, so classes do not depend on the order edges were seen in.
+    bool unite(std::uint32_t a, std::uint32_t b) {
+        a = find(a); b = find(b);
+        if (a == b) return false;
+        if (b < a) std::swap(a, b);
+        parent[b] = a;
+        return true;
+    }
+};
+
+// For every vertex, the smallest-numbered vertex with a bit-equal position.
+inline std::vector<std::uint32_t> position_representatives(const MeshInput& m) {
+    const std::size_t n = m.vertex_count;
+    std::vector<std::uint32_t> rep(n);
+    const std::size_t size = table_size_for(n);
+    std::vector<std::uint32_t> table(size, UINT32_MAX);
+    for (std::size_t v = 0; v < n; ++v) {
+        const glm::vec3 p = m.positions[v];
+        const std::uint32_t k[3] = {float_bits(p.x), float_bits(p.y), float_bits(p.z)};
+        std::size_t h = mix64((std::uint64_t(k[0]) << 32 | k[1]) ^ mix64(k[2])) & (size - 1);
+        for (;; h = (h + 1) & (size - 1)) {
+            const std::uint32_t other = table[h];
+            if (other == UINT32_MAX) { table[h] = static_cast<std::uint32_t>(v); rep[v] = static_cast<std::uint32_t>(v); break; }
+            const glm::vec3 q = m.positions[other];
+            if (float_bits(q.x) == k[0] && float_bits(q.y) == k[1] && float_bits(q.z) == k[2]) { rep[v] = other; break; }
+        }
+    }
+    return rep;
+}
+
+// Seam classes: class_of[v] is the representative vertex whose accumulator v shares. Returns the number of
+// vertices that joined another vertex's class. Triangles must already be range-checked.
+inline std::size_t wrap_seam_classes(const MeshInput& m, std::vector<std::uint32_t>& class_of) {
+    const std::size_t nv = m.vertex_count, nt = m.triangle_count();
+    const std::vector<std::uint32_t> rep = position_representatives(m);
+
+    // Per triangle: orientation sign, or 0 when it cannot vouch for a seam (degenerate or non-finite).
+    std::vector<std::int8_t> tri_sign(nt);
+    for (std::size_t t = 0; t < nt; ++t) {
+        const std::uint32_t a = m.corner_vertex(3 * t), b = m.corner_vertex(3 * t + 1), c = m.corner_vertex(3 * t + 2);
+        const TriangleTangent s = solve_triangle(m.positions[a], m.positions[b], m.positions[c], m.uvs[a], m.uvs[b], m.uvs[c]);
+        tri_sign[t] = s.degenerate() ? 0 : (s.uv_determinant < 0 ? -1 : 1);
+    }
+
+    UnionFind uf(nv);
+    const std::size_t size = table_size_for(3 * nt);
+    std::vector<std::uint64_t> keys(size, UINT64_MAX);
+    std::vector<std::uint32_t> first_corner(size);
+    std::size_t merged = 0;
+    auto normals_agree = [&](std::uint32_t a, std::uint32_t b) {
+        const glm::dvec3 na(m.normals[a]), nb(m.normals[b]);
+        const double la = glm::dot(na, na), lb = glm::dot(nb, nb);
+        if (!(std::isfinite(la) && std::isfinite(lb) && la > 0 && lb > 0)) return false;
+        return glm::dot(na, nb) >= (1.0 - 1e-6) * std::sqrt(la * lb);
+    };
+    for (std::size_t corner = 0; corner < 3 * nt; ++corner) {
+        const std::size_t t = corner / 3;
+        if (tri_sign[t] == 0) continue;
+        const std::size_t next = 3 * t + (corner % 3 + 1) % 3;
+        const std::uint32_t a = m.corner_vertex(corner), b = m.corner_vertex(next);
+        const std::uint32_t ga = rep[a], gb = rep[b];
+        if (ga == gb) continue;
+        const std::uint64_t key = std::uint64_t(std::min(ga, gb)) << 32 | std::max(ga, gb);
+        std::size_t h = mix64(key) & (size - 1);
+        while (keys[h] != UINT64_MAX && keys[h] != key) h = (h + 1) & (size - 1);
+        if (keys[h] == UINT64_MAX) { keys[h] = key; first_corner[h] = static_cast<std::uint32_t>(corner); continue; }
+
+        // Second edge between the same two positions: the first ran a -> b, this one must run back b' -> a'.
+        const std::size_t c0 = first_corner[h], t0 = c0 / 3;
+        if (t0 == t || tri_sign[t0] != tri_sign[t]) continue;
+        const std::uint32_t a0 = m.corner_vertex(c0), b0 = m.corner_vertex(3 * t0 + (c0 % 3 + 1) % 3);
+        if (rep[a0] != gb || rep[b0] != ga) continue;  // same direction: the surface flips orientation here
+        if (a0 == b && b0 == a) continue;              // an ordinary shared edge, nothing to join
+        const glm::dvec2 shift_a = glm::dvec2(m.uvs[a]) - glm::dvec2(m.uvs[b0]);
+        const glm::dvec2 shift_b = glm::dvec2(m.uvs[b]) - glm::dvec2(m.uvs[a0]);
+        const glm::dvec2 edge = glm::dvec2(m.uvs[b]) - glm::dvec2(m.uvs[a]);
+        // Equal offsets at both ends mean a pure translation; allow float rounding of UVs of that magnitude.
+        const double magnitude = std::max({std::abs(m.uvs[a].x), std::abs(m.uvs[a].y), std::abs(m.uvs[b].x),
+                                           std::abs(m.uvs[b].y), std::abs(m.uvs[a0].x), std::abs(m.uvs[a0].y)});
+        const double tol = 1e-3 * std::sqrt(glm::dot(edge, edge)) + 8.0 * magnitude * 1.2e-7;
+        const glm::dvec2 diff = shift_a - shift_b;
+        if (glm::dot(diff, diff) > tol * tol) continue;
+        if (!normals_agree(a, b0) || !normals_agree(b, a0)) continue;
+        merged += uf.unite(a, b0);
+        merged += uf.unite(b, a0);
+    }
+    class_of.resize(nv);
+    for (std::size_t v = 0; v < nv; ++v) class_of[v] = uf.find(static_cast<std::uint32_t>(v));
+    return merged;
+}
+
+}  // namespace detail
+}  // namespace tspace

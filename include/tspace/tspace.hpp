@@ -1,0 +1,19 @@
+// tspace: header-only tangent frames for normal mapping. The umbrella header (GLM only).
+//   mesh.hpp        buffers in (pointer + count + stride), output streams, options, report
+//   triangle.hpp    the per-triangle solve from the inverse UV matrix, degeneracy tests
+//   basis.hpp       Gram-Schmidt, handedness, the fallback basis from N (Duff et al. 2017)
+//   seams.hpp       wrap-around seam detection (used by the quality method)
+//   accumulate.hpp  methods flat, fast and quality; mirror-seam splitting
+//   generate.hpp    generate_tangents(): the method picked by Options::method
+//   tbn.hpp         TBN matrix, world <-> tangent space, transforming frames by a model matrix
+// The OBJ adapter (obj.hpp) is separate: it is the only header that needs tinyobjloader.
+#pragma once
+
+#include <tspace/config.hpp>
+#include <tspace/mesh.hpp>
+#include <tspace/triangle.hpp>
+#include <tspace/basis.hpp>
+#include <tspace/seams.hpp>
+#include <tspace/accumulate.hpp>
+#include <tspace/generate.hpp>
+#include <tspace/tbn.hpp>

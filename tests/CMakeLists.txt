@@ -1,0 +1,16 @@
+find_package(doctest CONFIG REQUIRED)
+include(doctest)
+
+set(TSPACE_TEST_SOURCES
+  main.cpp
+  test_triangle.cpp
+  test_basis.cpp
+  test_accumulate.cpp
+)
+add_executable(tspace_tests ${TSPACE_TEST_SOURCES})
+target_link_libraries(tspace_tests PRIVATE tspace::tspace doctest::doctest)
+target_compile_definitions(tspace_tests PRIVATE
+  TSPACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  TSPACE_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+tspace_warnings(tspace_tests)
+doctest_discover_tests(tspace_tests)
