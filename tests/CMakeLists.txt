@@ -6,11 +6,20 @@ set(TSPACE_TEST_SOURCES
   test_triangle.cpp
   test_basis.cpp
   test_accumulate.cpp
+  test_lab.cpp
+  test_analytic.cpp
+  test_real_meshes.cpp
+  test_obj.cpp
 )
 add_executable(tspace_tests ${TSPACE_TEST_SOURCES})
-target_link_libraries(tspace_tests PRIVATE tspace::tspace doctest::doctest)
+target_link_libraries(tspace_tests PRIVATE tspace::obj doctest::doctest)
 target_compile_definitions(tspace_tests PRIVATE
   TSPACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   TSPACE_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 tspace_warnings(tspace_tests)
 doctest_discover_tests(tspace_tests)
+
+add_executable(tspace_make_fixtures make_fixtures.cpp)
+target_link_libraries(tspace_make_fixtures PRIVATE tspace::tspace doctest::doctest)
+target_compile_definitions(tspace_make_fixtures PRIVATE TSPACE_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+tspace_warnings(tspace_make_fixtures)

@@ -25,8 +25,10 @@ TEST_CASE("weightings give the hand-derived blend of two triangle tangents") {
     for (const Case& c : {Case{Weighting::none, 1, 1}, Case{Weighting::area, 2, 0.5}, Case{Weighting::angle, 90, 45},
                           Case{Weighting::angle_area, 180, 22.5}}) {
         for (Method method : {Method::fast, Method::quality}) {
-            CAPTURE(tspace::weighting_name(c.w));
-            CAPTURE(tspace::method_name(method));
+            const std::string weighting = tspace::weighting_name(c.w);
+            CAPTURE(weighting);
+            const std::string method_label = tspace::method_name(method);
+            CAPTURE(method_label);
             const test::Result r = test::run(m, {method, c.w});
             REQUIRE(r.report.ok());
             const double expected = std::atan2(c.wb, c.wa) * 180.0 / test::kPi;  // sum wa*(1,0) + wb*(0,1)
@@ -44,7 +46,8 @@ TEST_CASE("mirror seam: a vertex shared by opposite-handed triangles is split, n
     m.uvs = {{0, 0}, {1, 0}, {0, 0}, {0, 1}, {1, 1}, {0, 1}};  // mirrored about the middle column
     m.indices = {0, 1, 4, 0, 4, 3, 1, 2, 5, 1, 5, 4};
     for (Method method : {Method::fast, Method::quality}) {
-        CAPTURE(tspace::method_name(method));
+        const std::string method_label = tspace::method_name(method);
+            CAPTURE(method_label);
         const test::Result r = test::run(m, {method});
         REQUIRE(r.report.ok());
         CHECK(r.report.mirrored == 2);

@@ -1,0 +1,116 @@
+// The OBJ adapter: unique (position, normal, uv) vertices, shapes in file order, generated normals, and bad
+// input refused with the file and line named.
+#include "support.hpp"
+#include "temp_dir.hpp"
+
+#include <tspace/obj.hpp>
+
+namespace {
+const char* kQuadObj =
+    "# the lab's quad as two triangles sharing an edge\n"
+    "v -1 1 0\nv -1 -1 0\nv 1 -1 0\nv 1 1 0\n"
+    "vt 0 1\nvt 0 0\nvt 1 0\nvt 1 1\n"
+    "vn 0 0 1\n"
+    "f 1/1/1 2/2/1 3/3/1\n"
+    "f 1/1/1 3/3/1 4/4/1\n";
+
+std::string load_error(const test::TempDir& dir, const std::string& text, bool require_uvs = true) {
+    const std::string path = dir.file("bad.obj", text);
+    tspace::ObjLoadOptions o;
+    o.require_uvs = require_uvs;
+    const tspace::ObjResult r = tspace::load_obj(path, o);
+    CHECK_FALSE(r.ok);
+    const std::string prefix = path + ":";
+    CHECK(r.error.rfind(prefix, 0) == 0);  // every message starts with the file
+    return r.error.substr(prefix.size());
+}
+}  // namespace
+
+TEST_CASE("OBJ: the lab's quad loads as 4 unique vertices, 2 triangles, and gives T = (1,0,0)") {
+    test::TempDir dir;
+    const tspace::ObjResult r = tspace::load_obj(dir.file("quad.obj", kQuadObj));
+    REQUIRE(r.ok);
+    CHECK(r.mesh.positions.size() == 4);
+    CHECK(r.mesh.triangle_count() == 2);
+    CHECK(r.mesh.indices == std::vector<std::uint32_t>{0, 1, 2, 0, 2, 3});
+    CHECK(r.mesh.face_lines == std::vector<std::uint32_t>{11, 12});
+    CHECK(r.mesh.generated_normals == 0);
+    const test::Result t = test::run(r.mesh.view(), {tspace::Method::fast});
+    for (std::uint32_t v : t.indices) CHECK(t.tangents[v] == glm::vec4(1, 0, 0, 1));
+}
+
+TEST_CASE("OBJ: a position with two UVs becomes two vertices; shapes are concatenated in file order") {
+    test::TempDir dir;
+    const tspace::ObjResult r = tspace::load_obj(dir.file("two.obj",
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nvt 0.5 0.5\nvn 0 0 1\n"
+        "o first\nf 1/1/1 2/2/1 3/3/1\n"
+        "o second\nf 1/4/1 3/3/1 2/2/1\n"));
+    REQUIRE(r.ok);
+    CHECK(r.mesh.shape_count == 2);
+    CHECK(r.mesh.positions.size() == 4);  // vertex 1 appears with uv 1 and uv 4
+    CHECK(r.mesh.indices == std::vector<std::uint32_t>{0, 1, 2, 3, 2, 1});
+    CHECK(r.mesh.uvs[3] == glm::vec2(0.5f, 0.5f));
+    CHECK(r.mesh.face_lines == std::vector<std::uint32_t>{10, 12});
+}
+
+TEST_CASE("OBJ: quads and polygons are triangulated (k corners -> k - 2 triangles) and keep their line") {
+    test::TempDir dir;
+    const tspace::ObjResult r = tspace::load_obj(dir.file("quad4.obj",
+        "v -1 1 0\nv -1 -1 0\nv 1 -1 0\nv 1 1 0\nvt 0 1\nvt 0 0\nvt 1 0\nvt 1 1\nvn 0 0 1\n"
+        "f 1/1/1 2/2/1 3/3/1 4/4/1\n"));
+    REQUIRE(r.ok);
+    CHECK(r.mesh.triangle_count() == 2);
+    CHECK(r.mesh.face_lines == std::vector<std::uint32_t>{10, 10});
+}
+
+TEST_CASE("OBJ: missing normals are generated (area-weighted, per position) and counted") {
+    test::TempDir dir;
+    // A tent: two triangles meeting at the ridge x = 0 with slopes +-45 degrees.
+    const tspace::ObjResult r = tspace::load_obj(dir.file("tent.obj",
+        "v -1 0 0\nv 0 0 1\nv 0 1 1\nv 1 0 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\n"
+        "f 1/1 2/2 3/3\nf 2/2 4/4 3/3\n"));
+    REQUIRE(r.ok);
+    CHECK(r.mesh.generated_normals == 4);
+    // Ridge vertices average the two faces' normals (-1,0,1)/sqrt2 and (1,0,1)/sqrt2 -> (0,0,1).
+    CHECK(glm::length(r.mesh.normals[1] - glm::vec3(0, 0, 1)) < 1e-6f);
+    CHECK(glm::length(r.mesh.normals[0] - glm::normalize(glm::vec3(-1, 0, 1))) < 1e-6f);
+}
+
+TEST_CASE("OBJ: bad input is refused with the file and the line") {
+    test::TempDir dir;
+    CHECK(tspace::load_obj(dir / "does_not_exist.obj").error == (dir / "does_not_exist.obj") + ": cannot open file");
+    CHECK(load_error(dir, "v 0 0 0\nv nan 0 0\n") == "2: vertex position: non-finite number 'nan'");
+    CHECK(load_error(dir, "v 0 0 0\nv 1e999 0 0\n") == "2: vertex position: non-finite number '1e999'");
+    CHECK(load_error(dir, "v 0 0 0\nvt inf 0\n") == "2: texture coordinate: non-finite number 'inf'");
+    CHECK(load_error(dir, "v 0 0\n") == "1: vertex position: missing coordinate");
+    CHECK(load_error(dir, "v 0 0 x\n") == "1: vertex position: not a number 'x'");
+    CHECK(load_error(dir, "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/1 4/1\n") == "5: face: vertex index 4 out of range (3 vertices)");
+    CHECK(load_error(dir, "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/2 3/1\n") == "5: face: texture coordinate index 2 out of range (1 defined)");
+    CHECK(load_error(dir, "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvn 0 0 1\nf 1/1/1 2/1/2 3/1/1\n") == "6: face: normal index 2 out of range (1 defined)");
+    CHECK(load_error(dir, "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 0/1 2/1 3/1\n") == "5: face: index 0 (OBJ indices start at 1)");
+    CHECK(load_error(dir, "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf -4/1 2/1 3/1\n") == "5: face: relative index -4 before the first element");
+    CHECK(load_error(dir, "v 0 0 0\nv 1 0 0\nvt 0 0\nf 1/1 2/1\n") == "4: face with 2 corners (at least 3 needed)");
+    CHECK(load_error(dir, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n") == "4: face without texture coordinates (tangents need UVs)");
+    CHECK(load_error(dir, "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/x 3/1\n") == "5: face: bad index");
+    const tspace::ObjResult empty = tspace::load_obj(dir.file("empty.obj", "# nothing\nv 0 0 0\n"));
+    CHECK(empty.error == (dir / "empty.obj") + ": no faces");
+}
+
+TEST_CASE("OBJ: faces without UVs are accepted when UVs are not required, and counted") {
+    test::TempDir dir;
+    tspace::ObjLoadOptions o;
+    o.require_uvs = false;
+    const tspace::ObjResult r = tspace::load_obj(dir.file("nouv.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"), o);
+    REQUIRE(r.ok);
+    CHECK(r.mesh.corners_without_uvs == 3);
+    CHECK(r.mesh.uvs[0] == glm::vec2(0.0f));
+}
+
+TEST_CASE("OBJ: negative (relative) indices resolve against what was read so far") {
+    test::TempDir dir;
+    const tspace::ObjResult r = tspace::load_obj(dir.file("rel.obj",
+        "v -1 1 0\nv -1 -1 0\nv 1 -1 0\nvt 0 1\nvt 0 0\nvt 1 0\nvn 0 0 1\nf -3/-3/-1 -2/-2/-1 -1/-1/-1\n"));
+    REQUIRE(r.ok);
+    CHECK(r.mesh.positions[2] == glm::vec3(1, -1, 0));
+    CHECK(r.mesh.uvs[1] == glm::vec2(0, 0));
+}
