@@ -10,12 +10,15 @@ set(TSPACE_TEST_SOURCES
   test_analytic.cpp
   test_real_meshes.cpp
   test_obj.cpp
+  test_cli.cpp
 )
 add_executable(tspace_tests ${TSPACE_TEST_SOURCES})
 target_link_libraries(tspace_tests PRIVATE tspace::obj doctest::doctest)
 target_compile_definitions(tspace_tests PRIVATE
   TSPACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  TSPACE_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+  TSPACE_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
+  TSPACE_CLI="$<TARGET_FILE:tspace_cli>")
+add_dependencies(tspace_tests tspace_cli)
 tspace_warnings(tspace_tests)
 doctest_discover_tests(tspace_tests)
 

@@ -32,6 +32,20 @@ inline std::size_t output_capacity(Method method, const MeshInput& mesh) {
     return mesh.indexed() ? 2 * mesh.vertex_count : mesh.vertex_count;
 }
 
+// Scratch memory of the generators, kept between calls when the caller passes one: repeated calls then
+// allocate nothing (and touch no fresh pages). Sizes are O(vertices + triangles); see Report for what it holds.
+struct Workspace {
+    std::vector<float> sums_float;
+    std::vector<double> sums_double;
+    std::vector<std::uint8_t> used, own_used, corner_tag;
+    std::vector<std::uint32_t> split_slot, class_of;
+
+    std::size_t bytes() const {
+        return sums_float.capacity() * sizeof(float) + sums_double.capacity() * sizeof(double) + used.capacity() +
+               own_used.capacity() + corner_tag.capacity() + (split_slot.capacity() + class_of.capacity()) * 4;
+    }
+};
+
 namespace detail {
 
 inline Report fail(Status s, std::size_t bad_triangle = SIZE_MAX) {
@@ -80,17 +94,22 @@ inline double area_weight_scale(const MeshInput& m) {
 
 template <class Real>
 struct VertexSums {
-    std::vector<Real> sum;            // [vertex][handedness +, -][xyz]
-    std::vector<std::uint8_t> used;   // bit 0: a w = +1 corner contributed, bit 1: a w = -1 corner
-    explicit VertexSums(std::size_t n) : sum(6 * n, Real(0)), used(n, 0) {}
-    void add(std::size_t v, int group, const glm::dvec3& d) {
+    std::vector<Real>& sum;            // [vertex][handedness +, -][xyz]
+    std::vector<std::uint8_t>& used;   // bit 0: a w = +1 corner contributed, bit 1: a w = -1 corner
+    VertexSums(std::size_t n, std::vector<Real>& sum_storage, std::vector<std::uint8_t>& used_storage)
+        : sum(sum_storage), used(used_storage) {
+        sum.assign(6 * n, Real(0));
+        used.assign(n, 0);
+    }
+    template <class Vec>
+    TSPACE_INLINE void add(std::size_t v, int group, const Vec& d) {
         Real* s = &sum[6 * v + 3 * group];
         s[0] += Real(d.x); s[1] += Real(d.y); s[2] += Real(d.z);
         used[v] |= std::uint8_t(1u << group);
     }
-    glm::dvec3 get(std::size_t v, int group) const {
+    TSPACE_INLINE glm::vec<3, Real> get(std::size_t v, int group) const {
         const Real* s = &sum[6 * v + 3 * group];
-        return glm::dvec3(s[0], s[1], s[2]);
+        return glm::vec<3, Real>(s[0], s[1], s[2]);
     }
 };
 
@@ -113,25 +132,111 @@ inline OrthonormalFrame write_frame(const TangentOutput& out, std::size_t slot, 
     return f;
 }
 
-template <bool Quality>
-Report accumulate_frames(const MeshInput& m, const TangentOutput& out, Weighting weighting) {
-    using Real = typename std::conditional<Quality, double, float>::type;
+// The input's corner -> vertex map as 32-bit indices (a plain copy when nothing was split).
+inline void copy_indices(const MeshInput& m, std::uint32_t* dst) {
+    const std::size_t n = m.corner_count();
+    if (m.indices.type == IndexType::u32) {
+        std::memcpy(dst, m.indices.data, n * sizeof(std::uint32_t));
+    } else if (m.indices.type == IndexType::u16) {
+        const auto* src = static_cast<const std::uint16_t*>(m.indices.data);
+        for (std::size_t c = 0; c < n; ++c) dst[c] = src[c];
+    } else {
+        for (std::size_t c = 0; c < n; ++c) dst[c] = static_cast<std::uint32_t>(c);
+    }
+}
+
+// The second half shared by fast and quality: every input vertex gets the frame of its handedness group(s);
+// a vertex both groups reached is split (the w = -1 copy appended); the index buffer is rewritten.
+// `sum_slot(v)` names the sum a vertex reads (its seam class in quality), `used[v]` the groups of its own
+// corners, `corner_tag[t]` bit c = corner c has w = -1 (bit 3: the triangle added nothing).
+template <class Real, class SumSlot, class WriteFrame>
+Report emit_vertices(const MeshInput& m, const TangentOutput& out, Report r, const VertexSums<Real>& sums,
+                     const std::vector<std::uint8_t>& used, const std::vector<std::uint8_t>& corner_tag,
+                     std::vector<std::uint32_t>& split_slot, SumSlot sum_slot, WriteFrame write) {
+    const std::size_t nv = m.vertex_count, nt = m.triangle_count();
+    std::size_t splits = 0;
+    for (std::size_t i = 0; i < nv; ++i) splits += used[i] == 3;
+    r.split_vertices = splits;
+    r.vertex_count = nv + splits;
+    if (out.capacity < r.vertex_count) { Report e = fail(Status::capacity_too_small); e.vertex_count = r.vertex_count; return e; }
+    if (splits && !out.indices) return fail(Status::needs_index_output);
+
+    if (splits) split_slot.assign(nv, 0);
+    std::size_t next_slot = nv;
+    for (std::size_t i = 0; i < nv; ++i) {
+        const std::uint32_t vi = static_cast<std::uint32_t>(i);
+        const glm::vec3 normal = m.normals[i];
+        const std::size_t slot = sum_slot(vi);
+        std::uint8_t groups = used[i];
+        if (groups == 0) groups = (sums.used[slot] & 1) ? 1 : (sums.used[slot] & 2);  // only degenerate corners
+        if (out.remap) out.remap[i] = vi;
+        // Slot i is written exactly once per input vertex: count its normal there.
+        if (groups == 0) {
+            const unsigned f = write(i, sums.get(slot, 0), normal, 1.0f);
+            r.fallback_frames += f & 1;
+            r.invalid_normals += f >> 1;
+            continue;
+        }
+        if (groups & 1) {
+            const unsigned f = write(i, sums.get(slot, 0), normal, 1.0f);
+            r.fallback_frames += f & 1;
+            r.invalid_normals += f >> 1;
+        }
+        if (groups & 2) {
+            std::size_t target = i;
+            if (groups == 3) {
+                target = next_slot++;
+                split_slot[i] = static_cast<std::uint32_t>(target);
+                if (out.remap) out.remap[target] = vi;
+            }
+            const unsigned f = write(target, sums.get(slot, 1), normal, -1.0f);
+            r.fallback_frames += f & 1;
+            if (groups == 2) r.invalid_normals += f >> 1;
+        }
+    }
+
+    if (out.indices) {
+        if (!splits) {
+            copy_indices(m, out.indices);
+        } else {
+            for (std::size_t t = 0; t < nt; ++t) {
+                const std::uint8_t tag = corner_tag[t];
+                for (int c = 0; c < 3; ++c) {
+                    const std::uint32_t vi = m.corner_vertex(3 * t + c);
+                    const bool to_split = !(tag & 8) && (tag >> c & 1) && used[vi] == 3;
+                    out.indices[3 * t + c] = to_split ? split_slot[vi] : vi;
+                }
+            }
+        }
+    }
+    return r;
+}
+
+// Frame writer for sums kept in double (quality): always the double Gram-Schmidt of basis.hpp.
+inline auto double_frame_writer(const TangentOutput& out) {
+    return [&out](std::size_t slot, const glm::dvec3& t, const glm::vec3& normal, float sign) -> unsigned {
+        const OrthonormalFrame f = write_frame(out, slot, t, normal, sign);
+        return unsigned(f.fallback) | unsigned(f.invalid_normal) << 1;
+    };
+}
+
+// quality: double sums of projected, angle-weighted unit tangents, shared across wrap-around seams.
+inline Report quality_frames(const MeshInput& m, const TangentOutput& out, Weighting weighting, Workspace& ws) {
     Report r = validate(m, out);
     if (!r.ok()) return r;
-    if (weighting == Weighting::automatic) weighting = Quality ? Weighting::angle : Weighting::area;
+    if (weighting == Weighting::automatic) weighting = Weighting::angle;
     const bool by_area = weighting == Weighting::area || weighting == Weighting::angle_area;
     const bool by_angle = weighting == Weighting::angle || weighting == Weighting::angle_area;
     const std::size_t nv = m.vertex_count, nt = m.triangle_count();
 
-    std::vector<std::uint32_t> class_of;  // quality: seam class of each vertex
-    if (Quality) r.seam_merged_vertices = wrap_seam_classes(m, class_of);
-    auto sum_slot = [&](std::uint32_t v) -> std::size_t { return Quality ? class_of[v] : v; };
-
+    std::vector<std::uint32_t>& class_of = ws.class_of;
+    r.seam_merged_vertices = wrap_seam_classes(m, class_of);
     const double area_scale = by_area ? area_weight_scale(m) : 1.0;
-    VertexSums<Real> sums(nv);
-    std::vector<std::uint8_t> own_used;       // quality: groups of a vertex's own corners (sums are per class)
-    if (Quality) own_used.assign(nv, 0);
-    std::vector<std::uint8_t> corner_tag(nt); // bits 0-2: corner c has w = -1; bit 3: triangle adds nothing
+    VertexSums<double> sums(nv, ws.sums_double, ws.used);  // per seam class
+    std::vector<std::uint8_t>& own_used = ws.own_used;      // groups of a vertex's own corners
+    own_used.assign(nv, 0);
+    std::vector<std::uint8_t>& corner_tag = ws.corner_tag;
+    corner_tag.assign(nt, 0);
 
     for (std::size_t t = 0; t < nt; ++t) {
         const std::uint32_t v[3] = {m.corner_vertex(3 * t), m.corner_vertex(3 * t + 1), m.corner_vertex(3 * t + 2)};
@@ -146,82 +251,190 @@ Report accumulate_frames(const MeshInput& m, const TangentOutput& out, Weighting
         }
         r.mirrored += s.uv_determinant < 0.0;
         const glm::dvec3 dir = glm::normalize(s.dpdu);
-        double weight = 1.0;
-        if (by_area) weight = glm::length(s.face_normal) * area_scale;
+        const double weight = by_area ? glm::length(s.face_normal) * area_scale : 1.0;
         const glm::dvec3 dp[3] = {glm::dvec3(p[0]), glm::dvec3(p[1]), glm::dvec3(p[2])};
         std::uint8_t tag = 0;
         for (int c = 0; c < 3; ++c) {
             const glm::dvec3 n(m.normals[v[c]]);
             // Corner handedness against the vertex normal: w = sign(N . (T x B)) = sign(det) sign(N . E1xE2).
-            const bool negative = (s.uv_determinant < 0.0) != (glm::dot(n, s.face_normal) < 0.0);
-            const int group = negative ? 1 : 0;
+            const int group = (s.uv_determinant < 0.0) != (glm::dot(n, s.face_normal) < 0.0) ? 1 : 0;
             tag |= std::uint8_t(group << c);
             double w = by_angle ? weight * corner_angle(dp, c) : weight;
             glm::dvec3 d = dir;
-            if (Quality && is_valid_normal(n)) {
+            if (is_valid_normal(n)) {
                 // Project first (MikkTSpace does too): what survives Gram-Schmidt is what should be averaged.
                 const glm::dvec3 nn = glm::normalize(n);
                 d = dir - glm::dot(nn, dir) * nn;
                 const double l = glm::length(d);
                 if (l > kParallelRatio) d /= l; else w = 0.0;
             }
-            const std::size_t slot = sum_slot(v[c]);
-            sums.add(slot, group, d * w);
-            if (Quality) own_used[v[c]] |= std::uint8_t(1u << group);
+            sums.add(class_of[v[c]], group, d * w);
+            own_used[v[c]] |= std::uint8_t(1u << group);
         }
         corner_tag[t] = tag;
     }
-    const std::vector<std::uint8_t>& used = Quality ? own_used : sums.used;
+    return emit_vertices(m, out, r, sums, own_used, corner_tag, ws.split_slot, [&](std::uint32_t v) { return std::size_t(class_of[v]); },
+                         double_frame_writer(out));
+}
 
-    // Output vertices: every input vertex, then one more for each vertex both handedness groups reached.
-    std::size_t splits = 0;
-    for (std::size_t i = 0; i < nv; ++i) splits += used[i] == 3;
-    r.split_vertices = splits;
-    r.vertex_count = nv + splits;
-    if (out.capacity < r.vertex_count) { Report e = fail(Status::capacity_too_small); e.vertex_count = r.vertex_count; return e; }
-    if (splits && !out.indices) return fail(Status::needs_index_output);
-
-    std::vector<std::uint32_t> split_slot;
-    if (splits) split_slot.assign(nv, 0);
-    std::size_t next_slot = nv;
-    for (std::size_t i = 0; i < nv; ++i) {
-        const std::uint32_t vi = static_cast<std::uint32_t>(i);
-        const glm::vec3 normal = m.normals[i];
-        const std::size_t slot = sum_slot(vi);
-        std::uint8_t groups = used[i];
-        r.invalid_normals += !is_valid_normal(glm::dvec3(normal));
-        if (groups == 0) groups = sums.used[slot] & 1 ? 1 : sums.used[slot] & 2;  // only degenerate corners here
-        if (groups == 0) {
-            const OrthonormalFrame f = write_frame(out, i, glm::dvec3(0.0), normal, 1.0);
-            r.fallback_frames += f.fallback;
-            if (out.remap) out.remap[i] = vi;
-            continue;
-        }
-        if (groups & 1) {
-            r.fallback_frames += write_frame(out, i, sums.get(slot, 0), normal, 1.0).fallback;
-        }
-        if (groups & 2) {
-            const std::size_t target = groups == 3 ? next_slot++ : i;
-            if (groups == 3) {
-                split_slot[i] = static_cast<std::uint32_t>(target);
-                if (out.remap) out.remap[target] = vi;
-            }
-            r.fallback_frames += write_frame(out, target, sums.get(slot, 1), normal, -1.0).fallback;
-        }
-        if (out.remap) out.remap[i] = vi;
-    }
-
-    if (out.indices) {
-        for (std::size_t t = 0; t < nt; ++t) {
-            const std::uint8_t tag = corner_tag[t];
-            for (int c = 0; c < 3; ++c) {
-                const std::uint32_t vi = m.corner_vertex(3 * t + c);
-                const bool to_split = !(tag & 8) && (tag >> c & 1) && used[vi] == 3;
-                out.indices[3 * t + c] = to_split ? split_slot[vi] : vi;
+// fast: float sums, one pass over the triangles in float with a power-of-two prescale of the positions (so
+// neither 1e30 nor tiny meshes overflow or underflow, and scaling the mesh by 2^k changes no bit), falling
+// back to the double solve for any triangle the float path cannot judge with certainty.
+// Float Gram-Schmidt where it is exact enough (T at least 30 degrees away from N, magnitudes in range):
+// |T.N| then stays below ~4e-7 in float. Anything else goes through the double version of basis.hpp.
+struct FloatFrameWriter {
+    const TangentOutput& out;
+    TSPACE_INLINE unsigned operator()(std::size_t slot, const glm::vec3& t, const glm::vec3& normal, float sign) const {
+        const float n2 = glm::dot(normal, normal), t2 = glm::dot(t, t);
+        if (n2 >= 1e-20f && n2 <= 1e20f && t2 >= 1e-30f && t2 <= 1e30f) {
+            const glm::vec3 n = normal * (1.0f / std::sqrt(n2));
+            const glm::vec3 p = t - glm::dot(n, t) * n;
+            const float p2 = glm::dot(p, p);
+            if (p2 > 0.25f * t2) {
+                const glm::vec3 T = p * (1.0f / std::sqrt(p2));
+                out.write_tangent(slot, glm::vec4(T, sign));
+                if (out.bitangents) out.write_bitangent(slot, sign * glm::cross(n, T));
+                return 0;
             }
         }
+        const OrthonormalFrame f = write_frame(out, slot, glm::dvec3(t), normal, sign);
+        return unsigned(f.fallback) | unsigned(f.invalid_normal) << 1;
     }
-    return r;
+};
+
+// Corner -> vertex readers, one per index type, so the triangle loop has no per-corner type switch.
+struct U32Corners { const std::uint32_t* p; TSPACE_INLINE std::uint32_t operator()(std::size_t c) const { return p[c]; } };
+struct U16Corners { const std::uint16_t* p; TSPACE_INLINE std::uint32_t operator()(std::size_t c) const { return p[c]; } };
+struct NoIndexCorners { TSPACE_INLINE std::uint32_t operator()(std::size_t c) const { return std::uint32_t(c); } };
+
+struct FastLoopArgs {
+    float ps;            // power-of-two prescale of the positions
+    bool float_ok;       // false: every triangle takes the double path
+    double area_scale;   // ps^2, for areas computed in double
+    float* sums;         // [vertex][+, -][xyz]
+    std::uint8_t* used;  // [vertex] groups reached
+    std::uint8_t* tags;  // [triangle] corner groups, 8 = added nothing
+};
+
+// The fast method's triangle pass. The mesh comes by value and the outputs as raw pointers in locals: byte
+// stores (used, tags) may alias anything, so with references the compiler would reload every stream's
+// pointer and stride after each one. Returns the first triangle with an out-of-range index, or SIZE_MAX.
+template <Weighting W, class Corners>
+std::size_t fast_triangle_loop(const MeshInput m, const Corners corners, const FastLoopArgs a, Report& report) {
+    constexpr bool by_area = W == Weighting::area || W == Weighting::angle_area;
+    constexpr bool by_angle = W == Weighting::angle || W == Weighting::angle_area;
+    constexpr float eps2 = float(4.0 * kDegenerateSine * kDegenerateSine);  // 4x margin: borderline -> double
+    constexpr float kHuge = 3.0e38f;
+    const std::size_t nv = m.vertex_count, nt = m.triangle_count();
+    const float ps = a.ps;
+    const bool float_ok = a.float_ok;
+    float* const sums = a.sums;
+    std::uint8_t* const used = a.used;
+    std::uint8_t* const tags = a.tags;
+    std::size_t mirrored_count = 0, uv_degenerate = 0, position_degenerate = 0, non_finite = 0;
+    for (std::size_t t = 0; t < nt; ++t) {
+        const std::uint32_t v[3] = {corners(3 * t), corners(3 * t + 1), corners(3 * t + 2)};
+        if (v[0] >= nv || v[1] >= nv || v[2] >= nv) return t;
+        const glm::vec3 p0 = m.positions[v[0]] * ps, p1 = m.positions[v[1]] * ps, p2 = m.positions[v[2]] * ps;
+        const glm::vec2 t0 = m.uvs[v[0]], t1 = m.uvs[v[1]], t2 = m.uvs[v[2]];
+        const glm::vec3 e1 = p1 - p0, e2 = p2 - p0;
+        const glm::vec2 d1 = t1 - t0, d2 = t2 - t0;
+        const float det = d1.x * d2.y - d2.x * d1.y;
+        const glm::vec3 fn = glm::cross(e1, e2);
+        const float sign = det < 0.0f ? -1.0f : 1.0f;
+        glm::vec3 dir = (e1 * d2.y - e2 * d1.y) * sign;  // dP/du times |det|: the direction without a division
+        const float det2 = det * det, fn2 = glm::dot(fn, fn), dir2 = glm::dot(dir, dir);
+        const float uvq = eps2 * glm::dot(d1, d1) * glm::dot(d2, d2), pq = eps2 * glm::dot(e1, e1) * glm::dot(e2, e2);
+        float weight;
+        glm::vec3 face = fn;
+        bool mirrored = det < 0.0f;
+        // NaN fails every comparison and Inf fails the upper bounds: both take the double path.
+        if (float_ok && uvq < det2 && det2 < kHuge && pq < fn2 && fn2 < kHuge && 0.0f < dir2 && dir2 < kHuge) {
+            weight = by_area ? std::sqrt(fn2 / dir2) : 1.0f / std::sqrt(dir2);
+        } else {
+            // The double solve decides: degenerate, non-finite, or a triangle float could not judge.
+            const TriangleTangent s = solve_triangle(m.positions[v[0]], m.positions[v[1]], m.positions[v[2]], t0, t1, t2);
+            if (!s.finite || s.degenerate()) {
+                non_finite += !s.finite;
+                uv_degenerate += s.finite && s.uv_degenerate;
+                position_degenerate += s.finite && s.position_degenerate;
+                tags[t] = 8;
+                continue;
+            }
+            const double area = glm::length(s.face_normal) * a.area_scale;
+            dir = glm::vec3(glm::normalize(s.dpdu));
+            weight = by_area ? float(std::min(area, 1e30)) : 1.0f;
+            face = glm::vec3(s.face_normal / glm::length(s.face_normal));
+            mirrored = s.uv_determinant < 0.0;
+        }
+        mirrored_count += mirrored;
+        std::uint8_t tag = 0;
+        for (int c = 0; c < 3; ++c) {
+            // Corner handedness against the vertex normal: w = sign(N . (T x B)) = sign(det) sign(N . E1xE2).
+            const int group = mirrored != (glm::dot(m.normals[v[c]], face) < 0.0f) ? 1 : 0;
+            tag |= std::uint8_t(group << c);
+            float w = weight;
+            if (by_angle) {
+                const glm::vec3 ea = (c == 0 ? e1 : c == 1 ? p2 - p1 : p0 - p2), eb = (c == 0 ? e2 : c == 1 ? p0 - p1 : p1 - p2);
+                w *= std::atan2(glm::length(glm::cross(ea, eb)), glm::dot(ea, eb));
+            }
+            float* sum = sums + 6 * std::size_t(v[c]) + 3 * group;
+            sum[0] += dir.x * w;
+            sum[1] += dir.y * w;
+            sum[2] += dir.z * w;
+            used[v[c]] |= std::uint8_t(1u << group);
+        }
+        tags[t] = tag;
+    }
+    report.mirrored += mirrored_count;
+    report.uv_degenerate += uv_degenerate;
+    report.position_degenerate += position_degenerate;
+    report.non_finite_triangles += non_finite;
+    return SIZE_MAX;
+}
+
+template <Weighting W>
+Report fast_frames(const MeshInput& m, const TangentOutput& out, Workspace& ws) {
+    Report r;
+    if (!m.positions.data || !m.normals.data || !m.uvs.data || !out.tangents || m.corner_count() % 3 != 0 ||
+        (m.indexed() && !m.indices.data && m.indices.count) || m.vertex_count > UINT32_MAX - 1)
+        return fail(Status::invalid_argument);
+    const std::size_t nv = m.vertex_count, nt = m.triangle_count();
+    r.triangle_count = nt;
+
+    // Scale 2^-e with max |coordinate| = f 2^e, f in [0.5, 1): scaled coordinates lie within [-1, 1].
+    const double area_scale = area_weight_scale(m);  // 2^-2e
+    int e = 0;
+    std::frexp(std::sqrt(1.0 / area_scale), &e);
+    const bool float_ok = e > -100 && e < 100;  // outside, 2^-e is no float: every triangle takes the double path
+    const float ps = float_ok ? float(std::sqrt(area_scale)) : 1.0f;
+
+    VertexSums<float> sums(nv, ws.sums_float, ws.used);
+    std::vector<std::uint8_t>& corner_tag = ws.corner_tag;
+    corner_tag.resize(nt);  // every entry is written below
+    const FastLoopArgs args{ps, float_ok, area_scale, ws.sums_float.data(), ws.used.data(), corner_tag.data()};
+    std::size_t bad = SIZE_MAX;
+    if (m.indices.type == IndexType::u32)
+        bad = fast_triangle_loop<W>(m, U32Corners{static_cast<const std::uint32_t*>(m.indices.data)}, args, r);
+    else if (m.indices.type == IndexType::u16)
+        bad = fast_triangle_loop<W>(m, U16Corners{static_cast<const std::uint16_t*>(m.indices.data)}, args, r);
+    else
+        bad = fast_triangle_loop<W>(m, NoIndexCorners{}, args, r);
+    if (bad != SIZE_MAX) return fail(Status::index_out_of_range, bad);
+
+    const FloatFrameWriter write{out};
+    return emit_vertices(m, out, r, sums, sums.used, corner_tag, ws.split_slot, [](std::uint32_t v) { return std::size_t(v); }, write);
+}
+
+inline Report fast_frames(const MeshInput& m, const TangentOutput& out, Weighting weighting, Workspace& ws) {
+    switch (weighting) {
+        case Weighting::none: return fast_frames<Weighting::none>(m, out, ws);
+        case Weighting::angle: return fast_frames<Weighting::angle>(m, out, ws);
+        case Weighting::angle_area: return fast_frames<Weighting::angle_area>(m, out, ws);
+        case Weighting::automatic:
+        case Weighting::area: break;
+    }
+    return fast_frames<Weighting::area>(m, out, ws);
 }
 
 // flat: every corner gets its own triangle's tangent, orthonormalised against the corner's normal. Output

@@ -13,3 +13,10 @@
 #ifndef TSPACE_ASSERT
 #define TSPACE_ASSERT(condition) assert(condition)
 #endif
+
+// Small accessors in the hot loops must inline at -O2 too (GCC's -O2 inliner leaves some out of line).
+#if defined(__GNUC__) || defined(__clang__)
+#define TSPACE_INLINE inline __attribute__((always_inline))
+#else
+#define TSPACE_INLINE inline
+#endif

@@ -14,11 +14,16 @@
 
 namespace tspace {
 
-inline Report generate_tangents(const MeshInput& mesh, const TangentOutput& out, const Options& options = {}) {
+// `workspace` (optional) keeps scratch memory between calls, so a loop over meshes allocates only when a mesh
+// is larger than every one before it.
+inline Report generate_tangents(const MeshInput& mesh, const TangentOutput& out, const Options& options = {},
+                                Workspace* workspace = nullptr) {
+    Workspace local;
+    Workspace& ws = workspace ? *workspace : local;
     switch (options.method) {
         case Method::flat: return detail::flat_frames(mesh, out);
-        case Method::fast: return detail::accumulate_frames<false>(mesh, out, options.weighting);
-        case Method::quality: return detail::accumulate_frames<true>(mesh, out, options.weighting);
+        case Method::fast: return detail::fast_frames(mesh, out, options.weighting, ws);
+        case Method::quality: return detail::quality_frames(mesh, out, options.weighting, ws);
         case Method::mikktspace: break;
     }
     return detail::fail(Status::invalid_argument);

@@ -24,9 +24,9 @@ struct FloatStream {
     FloatStream() = default;
     FloatStream(const void* d, std::size_t byte_stride = 0) : data(d), stride(byte_stride) {}
 
-    std::size_t step() const { return stride ? stride : sizeof(float) * N; }
+    TSPACE_INLINE std::size_t step() const { return stride ? stride : sizeof(float) * N; }
     // memcpy keeps unaligned and interleaved layouts free of undefined behaviour; it compiles to plain loads.
-    glm::vec<N, float> operator[](std::size_t i) const {
+    TSPACE_INLINE glm::vec<N, float> operator[](std::size_t i) const {
         glm::vec<N, float> v;
         std::memcpy(&v, static_cast<const char*>(data) + i * step(), sizeof(float) * N);
         return v;
@@ -40,7 +40,7 @@ struct IndexStream {
     IndexType type = IndexType::none;
     std::size_t count = 0;
 
-    std::uint32_t operator[](std::size_t i) const {
+    TSPACE_INLINE std::uint32_t operator[](std::size_t i) const {
         if (type == IndexType::u16) return static_cast<const std::uint16_t*>(data)[i];
         return static_cast<const std::uint32_t*>(data)[i];
     }
@@ -57,7 +57,7 @@ struct MeshInput {
     bool indexed() const { return indices.type != IndexType::none; }
     std::size_t corner_count() const { return indexed() ? indices.count : vertex_count; }
     std::size_t triangle_count() const { return corner_count() / 3; }
-    std::uint32_t corner_vertex(std::size_t corner) const {
+    TSPACE_INLINE std::uint32_t corner_vertex(std::size_t corner) const {
         return indexed() ? indices[corner] : static_cast<std::uint32_t>(corner);
     }
 };
@@ -88,10 +88,10 @@ struct TangentOutput {
     std::uint32_t* indices = nullptr;      // the rewritten index buffer, one entry per input corner; required
                                            // when vertices split (indexed input) and for the flat method
 
-    void write_tangent(std::size_t i, const glm::vec4& t) const {
+    TSPACE_INLINE void write_tangent(std::size_t i, const glm::vec4& t) const {
         std::memcpy(reinterpret_cast<char*>(tangents) + i * (tangent_stride ? tangent_stride : 16), &t, 16);
     }
-    void write_bitangent(std::size_t i, const glm::vec3& b) const {
+    TSPACE_INLINE void write_bitangent(std::size_t i, const glm::vec3& b) const {
         std::memcpy(reinterpret_cast<char*>(bitangents) + i * (bitangent_stride ? bitangent_stride : 12), &b, 12);
     }
 };

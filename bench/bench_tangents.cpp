@@ -1,0 +1,67 @@
+// Speed of the tangent methods on a 1M-triangle indexed mesh (a 1000 x 500 torus grid, 501,501 vertices),
+// one thread, each beside a memcpy of the same input and output bytes measured in the same run.
+//   cmake -S . -B build-bench -DCMAKE_BUILD_TYPE=Release -DTSPACE_BUILD_BENCH=ON && cmake --build build-bench
+//   build-bench/bench/tspace_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+// Counters: ns_per_tri (time / triangles) and x_memcpy (time / memcpy time of this run's same bytes).
+#define DOCTEST_CONFIG_DISABLE
+#include "../tests/support.hpp"
+
+#include <benchmark/benchmark.h>
+
+#include <cstring>
+
+namespace {
+
+const test::Mesh& mesh() {
+    static const test::Mesh m = test::torus(1000, 500, 0.0);
+    return m;
+}
+
+// Bytes a tangent generator must at least read and write: positions, normals, UVs and indices in; a vec4
+// tangent per vertex and the rewritten index buffer out.
+std::size_t io_bytes() {
+    const test::Mesh& m = mesh();
+    return m.positions.size() * (12 + 12 + 8 + 16) + m.indices.size() * 4 * 2;
+}
+
+void BM_memcpy(benchmark::State& state) {
+    const std::size_t n = io_bytes();
+    std::vector<char> src(n, 1), dst(n);
+    for (auto _ : state) {
+        std::memcpy(dst.data(), src.data(), n);
+        benchmark::DoNotOptimize(dst.data());
+        benchmark::ClobberMemory();
+    }
+    state.counters["ns_per_tri"] = benchmark::Counter(double(mesh().indices.size() / 3), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+    state.SetBytesProcessed(std::int64_t(state.iterations()) * std::int64_t(n));
+}
+
+void BM_method(benchmark::State& state, tspace::Method method, tspace::Weighting weighting) {
+    const test::Mesh& m = mesh();
+    const tspace::MeshInput in = m.view();
+    std::vector<glm::vec4> tangents(tspace::output_capacity(method, in));
+    std::vector<std::uint32_t> indices(in.corner_count());
+    tspace::TangentOutput out;
+    out.tangents = &tangents[0].x;
+    out.capacity = tangents.size();
+    out.indices = indices.data();
+    tspace::Workspace ws;  // reused: steady state, as an engine importing many meshes sees it
+    for (auto _ : state) {
+        const tspace::Report r = tspace::generate_tangents(in, out, {method, weighting}, &ws);
+        benchmark::DoNotOptimize(r);
+        benchmark::ClobberMemory();
+    }
+    state.counters["ns_per_tri"] = benchmark::Counter(double(m.indices.size() / 3), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+    state.counters["scratch_B_per_tri"] = double(ws.bytes()) / double(m.indices.size() / 3);
+}
+
+}  // namespace
+
+BENCHMARK(BM_memcpy)->Unit(benchmark::kMillisecond)->MinTime(1.0);
+BENCHMARK_CAPTURE(BM_method, flat, tspace::Method::flat, tspace::Weighting::automatic)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_method, fast_area, tspace::Method::fast, tspace::Weighting::area)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_method, fast_none, tspace::Method::fast, tspace::Weighting::none)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_method, fast_angle, tspace::Method::fast, tspace::Weighting::angle)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_method, quality, tspace::Method::quality, tspace::Weighting::automatic)->Unit(benchmark::kMillisecond);
+
+BENCHMARK_MAIN();
