@@ -10,7 +10,14 @@ option(TSPACE_BUILD_TESTS "Build the unit tests" ${PROJECT_IS_TOP_LEVEL})
 option(TSPACE_BUILD_CLI "Build the tspace command-line tool" ${PROJECT_IS_TOP_LEVEL})
 option(TSPACE_BUILD_BENCH "Build the benchmarks (Google Benchmark)" OFF)
 option(TSPACE_WERROR "Treat warnings as errors" ${PROJECT_IS_TOP_LEVEL})
+option(TSPACE_SANITIZE "Build everything with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 
+if(TSPACE_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+include(GNUInstallDirs)
 find_package(glm CONFIG REQUIRED)
 
 # The library: headers only, GLM only.
@@ -57,7 +64,6 @@ if(TSPACE_BUILD_BENCH)
 endif()
 
 # Install + package config so that find_package(tspace CONFIG) works.
-include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(TARGETS tspace EXPORT tspaceTargets)

@@ -26,3 +26,11 @@ add_executable(tspace_make_fixtures make_fixtures.cpp)
 target_link_libraries(tspace_make_fixtures PRIVATE tspace::tspace doctest::doctest)
 target_compile_definitions(tspace_make_fixtures PRIVATE TSPACE_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 tspace_warnings(tspace_make_fixtures)
+
+# A downstream project built both ways (add_subdirectory and an installed find_package).
+foreach(mode subdirectory find_package)
+  add_test(NAME consumer_${mode}
+           COMMAND ${CMAKE_COMMAND} -DMODE=${mode} -DSOURCE=${PROJECT_SOURCE_DIR}
+                   -DWORK=${CMAKE_CURRENT_BINARY_DIR}/consumer_${mode} -DMESH=${PROJECT_SOURCE_DIR}/data/spot.obj
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/check.cmake)
+endforeach()

@@ -1,0 +1,11 @@
+# A downstream project using tspace either way: add_subdirectory(TSPACE_SOURCE) or find_package(tspace).
+cmake_minimum_required(VERSION 3.16)
+project(tspace_consumer LANGUAGES CXX)
+set(CMAKE_CXX_STANDARD 17)
+if(TSPACE_SOURCE)
+  add_subdirectory(${TSPACE_SOURCE} tspace)
+else()
+  find_package(tspace 0.1 CONFIG REQUIRED)
+endif()
+add_executable(consumer main.cpp)
+target_link_libraries(consumer PRIVATE tspace::tspace tspace::obj)
