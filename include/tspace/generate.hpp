@@ -11,6 +11,7 @@
 
 #include <tspace/accumulate.hpp>
 #include <tspace/mesh.hpp>
+#include <tspace/mikktspace.hpp>
 
 namespace tspace {
 
@@ -24,7 +25,7 @@ inline Report generate_tangents(const MeshInput& mesh, const TangentOutput& out,
         case Method::flat: return detail::flat_frames(mesh, out);
         case Method::fast: return detail::fast_frames(mesh, out, options.weighting, ws);
         case Method::quality: return detail::quality_frames(mesh, out, options.weighting, ws);
-        case Method::mikktspace: break;
+        case Method::mikktspace: return generate_mikktspace(mesh, out, &ws);
     }
     return detail::fail(Status::invalid_argument);
 }

@@ -4,6 +4,7 @@
 //   basis.hpp       Gram-Schmidt, handedness, the fallback basis from N (Duff et al. 2017)
 //   seams.hpp       wrap-around seam detection (used by the quality method)
 //   accumulate.hpp  methods flat, fast and quality; mirror-seam splitting
+//   mikktspace.hpp  MikkTSpace-identical per-corner frames, welded into vertices
 //   generate.hpp    generate_tangents(): the method picked by Options::method
 //   tbn.hpp         TBN matrix, world <-> tangent space, transforming frames by a model matrix
 // The OBJ adapter (obj.hpp) is separate: it is the only header that needs tinyobjloader.
@@ -15,5 +16,6 @@
 #include <tspace/basis.hpp>
 #include <tspace/seams.hpp>
 #include <tspace/accumulate.hpp>
+#include <tspace/mikktspace.hpp>
 #include <tspace/generate.hpp>
 #include <tspace/tbn.hpp>

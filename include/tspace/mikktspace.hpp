@@ -1,0 +1,620 @@
+// tspace: MikkTSpace-identical tangents (Mikkelsen 2008, "Simulation of wrinkled surfaces revisited"), the
+// basis bakers use, so normal maps render as they were baked.
+//
+// Implemented from the algorithm, step by step as the reference defines its output:
+//   1. corners are welded where position, normal and UV are equal (the caller's indexing is not trusted);
+//   2. triangles with two equal positions are set aside (degenerate); quads are split along the shorter UV
+//      diagonal (tie: the shorter position diagonal) and both halves get the orientation of the larger one;
+//   3. per triangle, the normalised first-order derivatives (eq. 18/19) and an orientation flag; a triangle
+//      with zero UV area or a vanishing derivative "groups with anything";
+//   4. per welded vertex, triangles are grouped by walking across shared edges around the vertex, never
+//      across a change of orientation (so mirror seams split);
+//   5. per group, each triangle's derivatives are projected into the vertex normal's plane, normalised and
+//      averaged weighted by the corner angle between the projected edges;
+//   6. degenerate triangles copy the frame of the first good corner with the same welded vertex.
+// Every float operation is the reference's, in its order, so the output is bit-identical wherever the
+// maths library's acos agrees (DESIGN.md §3). The data structures are tspace's own: a weld hash over
+// vertices, a corner-incidence list per welded vertex from which each vertex's edge pairing is derived
+// locally, and no per-triangle storage beyond one flag byte — scratch stays below 48 bytes per triangle.
+//
+// Float contraction (FMA) would change bits: this header turns it off for its own functions.
+#pragma once
+
+#include <tspace/accumulate.hpp>
+#include <tspace/basis.hpp>
+#include <tspace/mesh.hpp>
+#include <tspace/seams.hpp>
+
+#include <algorithm>
+#include <cfloat>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <vector>
+
+#if defined(__clang__)
+#define TSPACE_MIKK_BEGIN_EXACT _Pragma("clang fp contract(off)")
+#elif defined(__GNUC__)
+#pragma GCC push_options
+#pragma GCC optimize("fp-contract=off")
+#define TSPACE_MIKK_BEGIN_EXACT
+#else
+#define TSPACE_MIKK_BEGIN_EXACT
+#endif
+
+namespace tspace {
+
+// Faces for MikkTSpace: with sizes == nullptr the corners are triangles; otherwise face f has sizes[f] corners
+// (3 or 4), consecutive in the corner stream (quads are split as the reference splits them).
+struct FaceSizes {
+    const std::uint8_t* sizes = nullptr;
+    std::size_t count = 0;
+};
+
+namespace detail {
+namespace mikk {
+
+// The reference's own vector arithmetic, one rounding per operation, left to right.
+struct V3 {
+    float x, y, z;
+};
+inline V3 v3(const glm::vec3& v) { return {v.x, v.y, v.z}; }
+inline V3 add(V3 a, V3 b) { TSPACE_MIKK_BEGIN_EXACT return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+inline V3 sub(V3 a, V3 b) { TSPACE_MIKK_BEGIN_EXACT return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+inline V3 scale(float s, V3 v) { TSPACE_MIKK_BEGIN_EXACT return {s * v.x, s * v.y, s * v.z}; }
+inline float dot(V3 a, V3 b) { TSPACE_MIKK_BEGIN_EXACT return a.x * b.x + a.y * b.y + a.z * b.z; }
+inline float length(V3 v) { return std::sqrt(dot(v, v)); }
+inline V3 normalize(V3 v) { TSPACE_MIKK_BEGIN_EXACT return scale(1.0f / length(v), v); }
+inline bool not_zero(float f) { return std::fabs(f) > FLT_MIN; }
+inline bool not_zero(V3 v) { return not_zero(v.x) || not_zero(v.y) || not_zero(v.z); }
+inline bool equal(V3 a, V3 b) { return a.x == b.x && a.y == b.y && a.z == b.z; }
+inline V3 project(V3 v, V3 n) {  // v - (n.v) n, normalised when not zero
+    V3 p = sub(v, scale(dot(n, v), n));
+    return not_zero(p) ? normalize(p) : p;
+}
+
+enum : std::uint8_t {
+    kDegenerate = 1,      // two equal positions
+    kQuadOneDegen = 2,    // the other half of its quad is degenerate
+    kGroupWithAny = 4,    // zero UV area or a vanishing derivative: joins any group
+    kOrientPreserving = 8,
+    kAssigned0 = 16,      // corner k assigned to a group: kAssigned0 << k
+};
+
+struct TriDerivatives {
+    V3 os{0, 0, 0}, ot{0, 0, 0};
+    float mag_s = 0, mag_t = 0;
+    bool orient = false, any = true;
+};
+
+struct TSpace {
+    V3 os{1, 0, 0};
+    float mag_s = 1;
+    V3 ot{0, 1, 0};
+    float mag_t = 1;
+    int counter = 0;
+    bool orient = false;
+};
+
+// The mesh seen as the reference sees it: triangles (quads split), corners welded into vertex classes.
+struct Mesh {
+    const MeshInput& in;
+    std::vector<std::uint32_t> tri_corner;    // quads only: 3 stream corners per triangle
+    std::vector<std::uint32_t> tri_face;      // quads only: the face of each triangle
+    std::vector<std::uint8_t> tri_vert;       // quads only: 3 corner numbers within the face (0..3)
+    std::vector<std::uint32_t> face_first;    // quads only: first stream corner of each face
+    std::vector<std::uint32_t> weld;          // per vertex: welded class (smallest equal vertex)
+    std::size_t triangles = 0;
+
+    bool has_quads() const { return !tri_corner.empty(); }
+    std::uint32_t corner(std::size_t t, int k) const {
+        return has_quads() ? tri_corner[3 * t + k] : std::uint32_t(3 * t + k);
+    }
+    std::uint32_t face(std::size_t t) const { return has_quads() ? tri_face[t] : std::uint32_t(t); }
+    std::uint32_t vertex(std::size_t t, int k) const { return in.corner_vertex(corner(t, k)); }
+    std::uint32_t id(std::size_t t, int k) const { return weld[vertex(t, k)]; }
+    V3 pos(std::size_t t, int k) const { return v3(in.positions[vertex(t, k)]); }
+    V3 nrm(std::size_t t, int k) const { return v3(in.normals[vertex(t, k)]); }
+    glm::vec2 uv(std::size_t t, int k) const { return in.uvs[vertex(t, k)]; }
+};
+
+// Position, normal and UV equal as floats (so +0 == -0 and NaN equals nothing): one class per value.
+inline void weld_vertices(const MeshInput& m, std::vector<std::uint32_t>& weld) {
+    const std::size_t n = m.vertex_count;
+    weld.resize(n);
+    const std::size_t size = table_size_for(n);
+    std::vector<std::uint32_t> table(size, UINT32_MAX);
+    auto values_equal = [&](std::size_t a, std::size_t b) {
+        return m.positions[a] == m.positions[b] && m.normals[a] == m.normals[b] && m.uvs[a] == m.uvs[b];
+    };
+    for (std::size_t v = 0; v < n; ++v) {
+        const glm::vec3 p = m.positions[v], q = m.normals[v];
+        const glm::vec2 t = m.uvs[v];
+        const float f[8] = {p.x, p.y, p.z, q.x, q.y, q.z, t.x, t.y};
+        bool has_nan = false;
+        std::uint64_t h = 0x9E3779B97F4A7C15ull;
+        for (float x : f) {
+            has_nan |= x != x;
+            h = mix64(h ^ float_bits(x));
+        }
+        weld[v] = static_cast<std::uint32_t>(v);
+        if (has_nan) continue;  // never equal to anything, itself included
+        for (std::size_t i = h & (size - 1);; i = (i + 1) & (size - 1)) {
+            if (table[i] == UINT32_MAX) { table[i] = static_cast<std::uint32_t>(v); break; }
+            if (values_equal(table[i], v)) { weld[v] = weld[table[i]]; break; }
+        }
+    }
+}
+
+// Eq. 18/19 of the paper and the reference's flags, for triangle t (never stored: recomputed when needed).
+inline TriDerivatives derivatives(const Mesh& m, std::size_t t) {
+    TSPACE_MIKK_BEGIN_EXACT
+    TriDerivatives d;
+    const V3 v1 = m.pos(t, 0), v2 = m.pos(t, 1), v3_ = m.pos(t, 2);
+    const glm::vec2 t1 = m.uv(t, 0), t2 = m.uv(t, 1), t3 = m.uv(t, 2);
+    const float t21x = t2.x - t1.x, t21y = t2.y - t1.y, t31x = t3.x - t1.x, t31y = t3.y - t1.y;
+    const V3 d1 = sub(v2, v1), d2 = sub(v3_, v1);
+    const float area = t21x * t31y - t21y * t31x;  // twice the signed UV area
+    V3 os = sub(scale(t31y, d1), scale(t21y, d2));
+    V3 ot = add(scale(-t31x, d1), scale(t21x, d2));
+    d.orient = area > 0;
+    if (not_zero(area)) {
+        const float abs_area = std::fabs(area), len_os = length(os), len_ot = length(ot);
+        const float s = d.orient ? 1.0f : -1.0f;
+        if (not_zero(len_os)) d.os = scale(s / len_os, os);
+        if (not_zero(len_ot)) d.ot = scale(s / len_ot, ot);
+        d.mag_s = len_os / abs_area;
+        d.mag_t = len_ot / abs_area;
+        d.any = !(not_zero(d.mag_s) && not_zero(d.mag_t));
+    }
+    return d;
+}
+
+inline float uv_area_abs(const Mesh& m, std::size_t t) {
+    TSPACE_MIKK_BEGIN_EXACT
+    const glm::vec2 t1 = m.uv(t, 0), t2 = m.uv(t, 1), t3 = m.uv(t, 2);
+    const float t21x = t2.x - t1.x, t21y = t2.y - t1.y, t31x = t3.x - t1.x, t31y = t3.y - t1.y;
+    const float a = t21x * t31y - t21y * t31x;
+    return a < 0 ? -a : a;
+}
+
+// The frame of one subgroup at vertex class v: projected derivatives weighted by the projected corner angle,
+// summed over the members in ascending triangle order (the reference's order; float sums are not associative).
+inline TSpace eval_tspace(const Mesh& m, const std::vector<std::uint8_t>& flags, const std::uint32_t* members,
+                          std::size_t count, std::uint32_t v) {
+    TSPACE_MIKK_BEGIN_EXACT
+    TSpace res;
+    res.os = res.ot = V3{0, 0, 0};
+    res.mag_s = res.mag_t = 0;
+    float angle_sum = 0;
+    for (std::size_t i = 0; i < count; ++i) {
+        const std::uint32_t f = members[i];
+        if (flags[f] & kGroupWithAny) continue;
+        int k = 0;
+        while (m.id(f, k) != v) ++k;
+        const TriDerivatives d = derivatives(m, f);
+        const V3 n = m.nrm(f, k);
+        const V3 os = project(d.os, n), ot = project(d.ot, n);
+        const V3 p0 = m.pos(f, (k + 2) % 3), p1 = m.pos(f, k), p2 = m.pos(f, (k + 1) % 3);
+        const V3 e1 = project(sub(p0, p1), n), e2 = project(sub(p2, p1), n);
+        float c = dot(e1, e2);
+        c = c > 1 ? 1 : (c < -1 ? -1 : c);
+        const float angle = float(std::acos(double(c)));
+        res.os = add(res.os, scale(angle, os));
+        res.ot = add(res.ot, scale(angle, ot));
+        res.mag_s += angle * d.mag_s;
+        res.mag_t += angle * d.mag_t;
+        angle_sum += angle;
+    }
+    if (not_zero(res.os)) res.os = normalize(res.os);
+    if (not_zero(res.ot)) res.ot = normalize(res.ot);
+    if (angle_sum > 0) {
+        res.mag_s /= angle_sum;
+        res.mag_t /= angle_sum;
+    }
+    return res;
+}
+
+// Two halves of a quad meeting at one corner: the reference's average (unchanged when both are equal).
+inline TSpace average(const TSpace& a, const TSpace& b) {
+    TSPACE_MIKK_BEGIN_EXACT
+    TSpace r;
+    if (a.mag_s == b.mag_s && a.mag_t == b.mag_t && equal(a.os, b.os) && equal(a.ot, b.ot)) {
+        r = a;
+    } else {
+        r.mag_s = 0.5f * (a.mag_s + b.mag_s);
+        r.mag_t = 0.5f * (a.mag_t + b.mag_t);
+        r.os = add(a.os, b.os);
+        r.ot = add(a.ot, b.ot);
+        if (not_zero(r.os)) r.os = normalize(r.os);
+        if (not_zero(r.ot)) r.ot = normalize(r.ot);
+    }
+    return r;
+}
+
+// Where frames are stored until output: per stream corner. Triangle meshes write straight into the caller's
+// vec4 output (each corner is written once); quads keep full frames, since their shared corners average.
+struct Slots {
+    glm::vec4* out;
+    std::vector<TSpace> full;  // quads only
+    void put(std::size_t slot, const TSpace& ts) {
+        if (full.empty()) {
+            out[slot] = glm::vec4(ts.os.x, ts.os.y, ts.os.z, ts.orient ? 1.0f : -1.0f);
+            return;
+        }
+        TSpace& s = full[slot];
+        const bool orient = ts.orient;
+        if (s.counter == 1) {
+            s = average(s, ts);
+            s.counter = 2;
+        } else {
+            s = ts;
+            s.counter = 1;
+        }
+        s.orient = orient;
+    }
+    void copy(std::size_t dst, std::size_t src) {
+        if (full.empty()) out[dst] = out[src];
+        else full[dst] = full[src];
+    }
+};
+
+// One vertex's triangles and their edges at the vertex, paired as the reference pairs them: per edge key,
+// entries in ascending triangle order; an unpaired entry takes the first later opposite-direction one.
+struct LocalFan {
+    struct Entry {
+        std::uint32_t tri;
+        int k;                      // the vertex's corner in tri
+        std::int64_t nb_out = -1;   // neighbour across edge k (vertex -> next)
+        std::int64_t nb_in = -1;    // neighbour across edge k-1 (previous -> vertex)
+    };
+    std::vector<Entry> entries;     // ascending tri
+    struct EdgeRef { std::uint32_t other; std::uint32_t entry; bool out; };
+    std::vector<EdgeRef> edges;
+
+    void build(const Mesh& m, const std::uint32_t* tri_corners, std::size_t count) {
+        entries.clear();
+        edges.clear();
+        for (std::size_t i = 0; i < count; ++i) {
+            const std::uint32_t tk = tri_corners[i];
+            entries.push_back({tk / 3, int(tk % 3)});
+        }
+        for (std::uint32_t e = 0; e < entries.size(); ++e) {
+            const Entry& en = entries[e];
+            edges.push_back({m.id(en.tri, (en.k + 1) % 3), e, true});
+            edges.push_back({m.id(en.tri, (en.k + 2) % 3), e, false});
+        }
+        // Stable: entries of one key stay in ascending triangle order.
+        std::stable_sort(edges.begin(), edges.end(), [](const EdgeRef& a, const EdgeRef& b) { return a.other < b.other; });
+        for (std::size_t a = 0; a < edges.size();) {
+            std::size_t b = a;
+            while (b < edges.size() && edges[b].other == edges[a].other) ++b;
+            for (std::size_t i = a; i < b; ++i) {
+                Entry& ei = entries[edges[i].entry];
+                std::int64_t& nbi = edges[i].out ? ei.nb_out : ei.nb_in;
+                if (nbi != -1) continue;
+                for (std::size_t j = i + 1; j < b; ++j) {
+                    if (edges[j].out == edges[i].out) continue;
+                    Entry& ej = entries[edges[j].entry];
+                    std::int64_t& nbj = edges[j].out ? ej.nb_out : ej.nb_in;
+                    if (nbj != -1) continue;
+                    nbi = ej.tri;
+                    nbj = ei.tri;
+                    break;
+                }
+            }
+            a = b;
+        }
+    }
+    const Entry* find(std::uint32_t tri) const {
+        auto it = std::lower_bound(entries.begin(), entries.end(), tri, [](const Entry& e, std::uint32_t t) { return e.tri < t; });
+        return it != entries.end() && it->tri == tri ? &*it : nullptr;
+    }
+};
+
+}  // namespace mikk
+
+// Per-corner MikkTSpace frames for any triangle (or triangle + quad) input.
+inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, FaceSizes faces, Workspace& ws) {
+    using namespace mikk;
+    Report r;
+    const std::size_t nc = in.corner_count();
+    if (!in.positions.data || !in.normals.data || !in.uvs.data || !corner_out || in.vertex_count > UINT32_MAX - 1 ||
+        (!faces.sizes && nc % 3 != 0) || (in.indexed() && !in.indices.data && in.indices.count))
+        return fail(Status::invalid_argument);
+    if (in.indexed())
+        for (std::size_t c = 0; c < nc; ++c)
+            if (in.indices[c] >= in.vertex_count) return fail(Status::index_out_of_range, c / 3);
+
+    Mesh m{in, {}, {}, {}, {}, {}, 0};
+    if (faces.sizes) {
+        // Quads: split along the shorter UV diagonal; a tie takes the shorter position diagonal (else 0-2).
+        std::size_t c = 0;
+        for (std::size_t f = 0; f < faces.count; ++f) {
+            const int n = faces.sizes[f];
+            if ((n != 3 && n != 4) || c + n > nc) return fail(Status::invalid_argument);
+            m.face_first.push_back(std::uint32_t(c));
+            auto tri = [&](int a, int b, int d) {
+                m.tri_corner.insert(m.tri_corner.end(), {std::uint32_t(c + a), std::uint32_t(c + b), std::uint32_t(c + d)});
+                m.tri_vert.insert(m.tri_vert.end(), {std::uint8_t(a), std::uint8_t(b), std::uint8_t(d)});
+                m.tri_face.push_back(std::uint32_t(f));
+            };
+            if (n == 3) {
+                tri(0, 1, 2);
+            } else {
+                TSPACE_MIKK_BEGIN_EXACT
+                auto uv3 = [&](int i) { const glm::vec2 t = in.uvs[in.corner_vertex(c + i)]; return V3{t.x, t.y, 1.0f}; };
+                auto p3 = [&](int i) { return v3(in.positions[in.corner_vertex(c + i)]); };
+                const V3 d02 = sub(uv3(2), uv3(0)), d13 = sub(uv3(3), uv3(1));
+                const float uv02 = dot(d02, d02), uv13 = dot(d13, d13);
+                bool diag02;
+                if (uv02 < uv13) diag02 = true;
+                else if (uv13 < uv02) diag02 = false;
+                else {
+                    const V3 e02 = sub(p3(2), p3(0)), e13 = sub(p3(3), p3(1));
+                    diag02 = !(dot(e13, e13) < dot(e02, e02));
+                }
+                if (diag02) { tri(0, 1, 2); tri(0, 2, 3); }
+                else { tri(0, 1, 3); tri(1, 2, 3); }
+            }
+            c += std::size_t(n);
+        }
+        if (c != nc) return fail(Status::invalid_argument);
+        // A mesh of triangles only needs none of this: keep the fast layout then.
+        if (std::all_of(faces.sizes, faces.sizes + faces.count, [](std::uint8_t s) { return s == 3; })) {
+            m.tri_corner.clear(); m.tri_vert.clear(); m.tri_face.clear(); m.face_first.clear();
+        }
+    }
+    m.triangles = faces.sizes ? (m.has_quads() ? m.tri_face.size() : faces.count) : nc / 3;
+    const std::size_t nt = m.triangles;
+    r.triangle_count = nt;
+    r.vertex_count = nc;
+
+    weld_vertices(in, m.weld);
+
+    // Flags: degenerate (two equal positions), orientation, group-with-anything.
+    std::vector<std::uint8_t>& flags = ws.corner_tag;
+    flags.assign(nt, 0);
+    for (std::size_t t = 0; t < nt; ++t) {
+        const V3 p0 = m.pos(t, 0), p1 = m.pos(t, 1), p2 = m.pos(t, 2);
+        if (equal(p0, p1) || equal(p0, p2) || equal(p1, p2)) { flags[t] = kDegenerate; ++r.position_degenerate; continue; }
+        const TriDerivatives d = derivatives(m, t);
+        flags[t] = std::uint8_t((d.orient ? kOrientPreserving : 0) | (d.any ? kGroupWithAny : 0));
+        r.uv_degenerate += d.any;
+    }
+    if (m.has_quads()) {
+        for (std::size_t t = 0; t + 1 < nt; ++t) {
+            if (m.face(t) != m.face(t + 1)) continue;
+            const bool da = flags[t] & kDegenerate, db = flags[t + 1] & kDegenerate;
+            if (da != db) { flags[t] |= kQuadOneDegen; flags[t + 1] |= kQuadOneDegen; }
+            if (!da && !db && ((flags[t] ^ flags[t + 1]) & kOrientPreserving)) {
+                // Both halves take the orientation of the one with the larger UV area (or the healthy one).
+                const bool first = (flags[t + 1] & kGroupWithAny) || uv_area_abs(m, t) >= uv_area_abs(m, t + 1);
+                const std::size_t src = first ? t : t + 1, dst = first ? t + 1 : t;
+                flags[dst] = std::uint8_t((flags[dst] & ~kOrientPreserving) | (flags[src] & kOrientPreserving));
+            }
+            ++t;
+        }
+    }
+    for (std::size_t t = 0; t < nt; ++t) r.mirrored += !(flags[t] & (kDegenerate | kOrientPreserving | kGroupWithAny));
+
+    // Corner incidence per welded vertex (good triangles only), ascending by triangle: entry = 3 t + k.
+    std::vector<std::uint32_t>& start = ws.split_slot;
+    std::vector<std::uint32_t>& incident = ws.class_of;
+    start.assign(in.vertex_count + 1, 0);
+    for (std::size_t t = 0; t < nt; ++t)
+        if (!(flags[t] & kDegenerate))
+            for (int k = 0; k < 3; ++k) ++start[m.id(t, k) + 1];
+    for (std::size_t v = 0; v < in.vertex_count; ++v) start[v + 1] += start[v];
+    incident.resize(start[in.vertex_count]);
+    {
+        std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
+        for (std::size_t t = 0; t < nt; ++t)
+            if (!(flags[t] & kDegenerate))
+                for (int k = 0; k < 3; ++k) incident[fill[m.id(t, k)]++] = std::uint32_t(3 * t + k);
+    }
+
+    Slots slots{corner_out, {}};
+    if (m.has_quads()) slots.full.assign(nc, TSpace{});
+    else std::fill(corner_out, corner_out + nc, glm::vec4(1.0f, 0.0f, 0.0f, -1.0f));
+    auto slot_of = [&](std::size_t t, int k) -> std::size_t {
+        return m.has_quads() ? m.face_first[m.tri_face[t]] + m.tri_vert[3 * t + k] : 3 * t + k;
+    };
+
+    // Groups, created in the reference's order (triangle, then corner), each grown by a depth-first walk
+    // across paired edges at its vertex and evaluated at once. The walk order matters only for
+    // group-with-anything triangles, which take the orientation of the first group reaching them.
+    const float thres_cos = float(std::cos(double((180.0f * float(3.1415926535897932384626433832795)) / 180.0f)));
+    LocalFan fan;
+    std::vector<std::uint32_t> members, stack, sub, sub_all;
+    std::vector<V3> proj_os, proj_ot;
+    struct Subgroup { std::size_t first, count; TSpace ts; };
+    std::vector<Subgroup> subgroups;
+    for (std::size_t f = 0; f < nt; ++f) {
+        if (flags[f] & (kDegenerate | kGroupWithAny)) continue;
+        for (int i = 0; i < 3; ++i) {
+            if (flags[f] & (kAssigned0 << i)) continue;
+            const std::uint32_t v = m.id(f, i);
+            const bool orient = flags[f] & kOrientPreserving;
+            fan.build(m, incident.data() + start[v], start[v + 1] - start[v]);
+            members.clear();
+            stack.clear();
+            members.push_back(std::uint32_t(f));
+            flags[f] |= std::uint8_t(kAssigned0 << i);
+            {
+                const LocalFan::Entry* e = fan.find(std::uint32_t(f));
+                if (e->nb_in >= 0) stack.push_back(std::uint32_t(e->nb_in));    // right, visited second
+                if (e->nb_out >= 0) stack.push_back(std::uint32_t(e->nb_out));  // left, visited first
+            }
+            while (!stack.empty()) {
+                const std::uint32_t t = stack.back();
+                stack.pop_back();
+                const LocalFan::Entry* e = fan.find(t);
+                const std::uint8_t bit = std::uint8_t(kAssigned0 << e->k);
+                if (flags[t] & bit) continue;
+                if ((flags[t] & kGroupWithAny) && !(flags[t] & (7 * kAssigned0)))
+                    flags[t] = std::uint8_t((flags[t] & ~kOrientPreserving) | (orient ? kOrientPreserving : 0));
+                if (bool(flags[t] & kOrientPreserving) != orient) continue;
+                members.push_back(t);
+                flags[t] |= bit;
+                if (e->nb_in >= 0) stack.push_back(std::uint32_t(e->nb_in));
+                if (e->nb_out >= 0) stack.push_back(std::uint32_t(e->nb_out));
+            }
+
+            // Subgroups: with the default 180-degree threshold a member is left out only when its projected
+            // derivative points exactly opposite (cos <= -1); quads' halves and group-with-anything always join.
+            const std::size_t g = members.size();
+            proj_os.resize(g);
+            proj_ot.resize(g);
+            const V3 n = m.nrm(f, i);
+            for (std::size_t a = 0; a < g; ++a) {
+                const TriDerivatives d = derivatives(m, members[a]);
+                proj_os[a] = project(d.os, n);
+                proj_ot[a] = project(d.ot, n);
+            }
+            subgroups.clear();
+            sub_all.clear();
+            for (std::size_t a = 0; a < g; ++a) {
+                const std::uint32_t fa = members[a];
+                sub.clear();
+                for (std::size_t b = 0; b < g; ++b) {
+                    const std::uint32_t fb = members[b];
+                    const bool any = (flags[fa] | flags[fb]) & kGroupWithAny;
+                    if (any || m.face(fa) == m.face(fb) ||
+                        (dot(proj_os[a], proj_os[b]) > thres_cos && dot(proj_ot[a], proj_ot[b]) > thres_cos))
+                        sub.push_back(fb);
+                }
+                std::sort(sub.begin(), sub.end());
+                const Subgroup* found = nullptr;
+                for (const Subgroup& s : subgroups)
+                    if (s.count == sub.size() && std::equal(sub.begin(), sub.end(), sub_all.begin() + std::ptrdiff_t(s.first))) { found = &s; break; }
+                if (!found) {
+                    subgroups.push_back({sub_all.size(), sub.size(), eval_tspace(m, flags, sub.data(), sub.size(), v)});
+                    sub_all.insert(sub_all.end(), sub.begin(), sub.end());
+                    found = &subgroups.back();
+                }
+                int k = 0;
+                while (m.id(fa, k) != v) ++k;
+                TSpace ts = found->ts;
+                ts.orient = orient;
+                slots.put(slot_of(fa, k), ts);
+            }
+        }
+    }
+
+    // Degenerate triangles copy the frame of the first good corner with the same welded vertex.
+    for (std::size_t t = 0; t < nt; ++t) {
+        if (!(flags[t] & kDegenerate) || (flags[t] & kQuadOneDegen)) continue;
+        for (int k = 0; k < 3; ++k) {
+            const std::uint32_t v = m.id(t, k);
+            if (start[v] == start[v + 1]) continue;  // used by degenerate triangles only: the default frame
+            const std::uint32_t tk = incident[start[v]];
+            slots.copy(slot_of(t, k), slot_of(tk / 3, int(tk % 3)));
+        }
+    }
+    // A quad with one degenerate half: its fourth corner copies the good half's corner at the same position.
+    if (m.has_quads()) {
+        for (std::size_t t = 0; t < nt; ++t) {
+            if ((flags[t] & kDegenerate) || !(flags[t] & kQuadOneDegen)) continue;
+            const std::uint8_t* vn = &m.tri_vert[3 * t];
+            const int present = (1 << vn[0]) | (1 << vn[1]) | (1 << vn[2]);
+            const int missing = !(present & 2) ? 1 : !(present & 4) ? 2 : !(present & 8) ? 3 : 0;
+            const std::size_t first = m.face_first[m.tri_face[t]];
+            const V3 target = v3(in.positions[in.corner_vertex(first + std::size_t(missing))]);
+            for (int k = 0; k < 3; ++k)
+                if (equal(v3(in.positions[in.corner_vertex(first + vn[k])]), target)) {
+                    slots.copy(first + std::size_t(missing), first + vn[k]);
+                    break;
+                }
+        }
+        for (std::size_t c = 0; c < nc; ++c) {
+            const TSpace& s = slots.full[c];
+            corner_out[c] = glm::vec4(s.os.x, s.os.y, s.os.z, s.orient ? 1.0f : -1.0f);
+        }
+    }
+    for (std::size_t c = 0; c < nc; ++c) r.fallback_frames += corner_out[c] == glm::vec4(0, 0, 0, corner_out[c].w);
+    return r;
+}
+
+}  // namespace detail
+
+// MikkTSpace frames per corner of the input (corner_count() entries: xyz + sign, 1 or -1), identical to the
+// reference genTangSpaceDefault. Where the reference gives a zero tangent, so does this (Report::fallback_frames
+// counts them); a vertex used only by degenerate triangles gets the reference's default (1, 0, 0, -1).
+// `faces` (optional) makes the corner stream a list of triangles and quads.
+inline Report generate_mikktspace_corners(const MeshInput& mesh, glm::vec4* corner_tangents, FaceSizes faces = {},
+                                          Workspace* workspace = nullptr) {
+    Workspace local;
+    return detail::mikktspace_frames(mesh, corner_tangents, faces, workspace ? *workspace : local);
+}
+
+// Per-corner frames into the vertex API of generate_tangents: output vertex i < vertex_count is input vertex
+// i with the frame of its first corner; every further distinct frame of the vertex is a split vertex appended
+// after them, with remap and the rewritten index buffer as for the other methods.
+inline Report weld_corner_frames(const MeshInput& mesh, const glm::vec4* corner_tangents, const TangentOutput& out,
+                                 Report r) {
+    const std::size_t nv = mesh.vertex_count, nc = mesh.corner_count();
+    if (mesh.indexed() && !out.indices) return detail::fail(Status::needs_index_output);
+    std::vector<std::uint32_t> corner_slot(nc);
+    // Pass 1: distinct frames per vertex, in corner order; slot numbers assigned after all vertices.
+    std::vector<std::uint32_t> chain_head(nv, UINT32_MAX), chain_next;
+    std::vector<glm::vec4> chain_frame;
+    for (std::size_t c = 0; c < nc; ++c) {
+        const std::uint32_t v = mesh.corner_vertex(c);
+        const glm::vec4 t = corner_tangents[c];
+        std::uint32_t* link = &chain_head[v];
+        std::uint32_t k = *link;
+        while (k != UINT32_MAX && std::memcmp(&chain_frame[k], &t, sizeof t) != 0) { link = &chain_next[k]; k = *link; }
+        if (k == UINT32_MAX) {
+            k = std::uint32_t(chain_frame.size());
+            chain_frame.push_back(t);
+            chain_next.push_back(UINT32_MAX);
+            *link = k;
+        }
+        corner_slot[c] = k;
+    }
+    const std::size_t total = nv + (chain_frame.size() - std::count_if(chain_head.begin(), chain_head.end(), [](std::uint32_t h) { return h != UINT32_MAX; }));
+    r.vertex_count = total;
+    r.split_vertices = total - nv;
+    if (out.capacity < total) { Report e = detail::fail(Status::capacity_too_small); e.vertex_count = total; return e; }
+    if (!mesh.indexed() && total != nv) return detail::fail(Status::needs_index_output);
+    std::vector<std::uint32_t> slot_of_frame(chain_frame.size());
+    std::size_t next_slot = nv;
+    for (std::size_t v = 0; v < nv; ++v) {
+        std::uint32_t k = chain_head[v];
+        if (k == UINT32_MAX) {  // unreferenced vertex: no reference frame exists; a valid one from N
+            const OrthonormalFrame f = orthonormalize(glm::dvec3(0.0), glm::dvec3(mesh.normals[v]), 1.0);
+            out.write_tangent(v, f.tangent);
+            if (out.remap) out.remap[v] = std::uint32_t(v);
+            continue;
+        }
+        for (bool primary = true; k != UINT32_MAX; k = chain_next[k], primary = false) {
+            const std::size_t slot = primary ? v : next_slot++;
+            slot_of_frame[k] = std::uint32_t(slot);
+            out.write_tangent(slot, chain_frame[k]);
+            if (out.bitangents) {
+                const glm::vec4 t = chain_frame[k];
+                out.write_bitangent(slot, t.w * glm::cross(mesh.normals[v], glm::vec3(t)));
+            }
+            if (out.remap) out.remap[slot] = std::uint32_t(v);
+        }
+    }
+    if (out.indices)
+        for (std::size_t c = 0; c < nc; ++c) out.indices[c] = slot_of_frame[corner_slot[c]];
+    return r;
+}
+
+inline Report generate_mikktspace(const MeshInput& mesh, const TangentOutput& out, Workspace* workspace = nullptr) {
+    if (!out.tangents) return detail::fail(Status::invalid_argument);
+    std::vector<glm::vec4> corners(mesh.corner_count());
+    const Report r = generate_mikktspace_corners(mesh, corners.data(), {}, workspace);
+    if (!r.ok()) return r;
+    return weld_corner_frames(mesh, corners.data(), out, r);
+}
+
+}  // namespace tspace
+
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC pop_options
+#endif
+#undef TSPACE_MIKK_BEGIN_EXACT
