@@ -11,6 +11,7 @@ set(TSPACE_TEST_SOURCES
   test_real_meshes.cpp
   test_obj.cpp
   test_cli.cpp
+  test_mikktspace.cpp
 )
 add_executable(tspace_tests ${TSPACE_TEST_SOURCES})
 target_link_libraries(tspace_tests PRIVATE tspace::obj doctest::doctest)
@@ -23,7 +24,7 @@ tspace_warnings(tspace_tests)
 doctest_discover_tests(tspace_tests)
 
 add_executable(tspace_make_fixtures make_fixtures.cpp)
-target_link_libraries(tspace_make_fixtures PRIVATE tspace::tspace doctest::doctest)
+target_link_libraries(tspace_make_fixtures PRIVATE tspace::obj doctest::doctest)
 target_compile_definitions(tspace_make_fixtures PRIVATE TSPACE_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 tspace_warnings(tspace_make_fixtures)
 

@@ -9,7 +9,7 @@ build="${1:-$root/build}"
 cmake --build "$build" --target tspace_make_fixtures
 "$build/tests/tspace_make_fixtures" "$root/tests/data"
 for obj in "$root"/tests/data/*.obj "$root"/data/*.obj; do
-  case "$(basename "$obj")" in bad_*) continue ;; esac
+  case "$(basename "$obj")" in spot_quadrangulated.obj) continue ;; esac  # quads: the oracle takes triangles
   ref="${obj%.obj}.mikk.txt"
   node "$root/tools/oracle/mikk_ref.mjs" "$obj" "$ref"
   echo "$ref"

@@ -29,20 +29,23 @@ namespace tspace {
 struct ObjMesh {
     std::vector<glm::vec3> positions, normals;
     std::vector<glm::vec2> uvs;
-    std::vector<std::uint32_t> indices;      // three per triangle
-    std::vector<std::uint32_t> face_lines;   // per triangle: the line of the OBJ face it came from (1-based)
+    std::vector<std::uint32_t> indices;      // three per triangle (or face_sizes[f] per face without triangulation)
+    std::vector<std::uint8_t> face_sizes;    // only when loaded with triangulate = false: 3 or 4 per face
+    std::vector<std::uint32_t> face_lines;   // per triangle (per face without triangulation): its OBJ line
     std::size_t shape_count = 0;
     std::size_t generated_normals = 0;       // vertices whose normal was generated (the file had none)
     std::size_t corners_without_uvs = 0;     // only when ObjLoadOptions::require_uvs is false: uv = (0, 0)
 
-    std::size_t triangle_count() const { return indices.size() / 3; }
+    std::size_t face_count() const { return face_sizes.empty() ? indices.size() / 3 : face_sizes.size(); }
+    std::size_t triangle_count() const { return indices.size() / 3; }  // triangulated meshes
     MeshInput view() const {
         return make_mesh(positions.data(), normals.data(), uvs.data(), positions.size(), indices.data(), indices.size());
     }
 };
 
 struct ObjLoadOptions {
-    bool require_uvs = true;  // refuse faces without texture coordinates (tangents need them)
+    bool require_uvs = true;   // refuse faces without texture coordinates (tangents need them)
+    bool triangulate = true;   // false: keep triangles and quads as faces (MikkTSpace splits quads itself)
 };
 
 struct ObjResult {
@@ -160,13 +163,20 @@ inline ObjResult load_obj(const std::string& path, const ObjLoadOptions& options
     if (!file) { result.error = path + ": cannot open file"; return result; }
     detail::ObjScan scan = detail::scan_obj(path, file, options.require_uvs);
     if (!scan.error.empty()) { result.error = scan.error; return result; }
+    if (!options.triangulate)
+        for (std::size_t f = 0; f < scan.face_corners.size(); ++f)
+            if (scan.face_corners[f] > 4) {
+                result.error = path + ":" + std::to_string(scan.face_lines[f]) + ": face with " +
+                               std::to_string(scan.face_corners[f]) + " corners (without triangulation only triangles and quads are kept)";
+                return result;
+            }
 
     tinyobj::attrib_t attrib;
     std::vector<tinyobj::shape_t> shapes;
     std::vector<tinyobj::material_t> materials;
     std::string warn, err;
     const std::string dir = path.find('/') == std::string::npos ? std::string() : path.substr(0, path.rfind('/') + 1);
-    if (!tinyobj::LoadObj(&attrib, &shapes, &materials, &warn, &err, path.c_str(), dir.c_str(), true)) {
+    if (!tinyobj::LoadObj(&attrib, &shapes, &materials, &warn, &err, path.c_str(), dir.c_str(), options.triangulate)) {
         std::string first = err.substr(0, err.find('\n'));
         result.error = path + ": " + (first.empty() ? "tinyobjloader could not parse the file" : first);
         return result;
@@ -204,23 +214,33 @@ inline ObjResult load_obj(const std::string& path, const ObjLoadOptions& options
             }
             m.indices.push_back(it->second);
         }
+        if (!options.triangulate)
+            for (unsigned char n : shape.mesh.num_face_vertices) m.face_sizes.push_back(std::uint8_t(n));
     }
-    // Triangle -> OBJ line: a face of k corners became k - 2 triangles, in file order.
-    std::size_t expected = 0;
-    for (std::uint32_t k : scan.face_corners) expected += k - 2;
-    if (expected == m.triangle_count()) {
-        for (std::size_t f = 0; f < scan.face_lines.size(); ++f)
-            for (std::uint32_t k = 2; k < scan.face_corners[f]; ++k) m.face_lines.push_back(scan.face_lines[f]);
+    if (options.triangulate) {
+        // Triangle -> OBJ line: a face of k corners became k - 2 triangles, in file order.
+        std::size_t expected = 0;
+        for (std::uint32_t k : scan.face_corners) expected += k - 2;
+        if (expected == m.triangle_count())
+            for (std::size_t f = 0; f < scan.face_lines.size(); ++f)
+                for (std::uint32_t k = 2; k < scan.face_corners[f]; ++k) m.face_lines.push_back(scan.face_lines[f]);
+    } else if (m.face_sizes.size() == scan.face_lines.size()) {
+        m.face_lines = scan.face_lines;
     }
 
     if (std::find(needs_normal.begin(), needs_normal.end(), true) != needs_normal.end()) {
         // Smooth normals per OBJ position: the area-weighted sum of the face normals around it.
+        // Faces as fans (a quad's normal is the sum of its two halves').
         std::vector<glm::dvec3> sum(attrib.vertices.size() / 3, glm::dvec3(0.0));
-        for (std::size_t t = 0; t < m.triangle_count(); ++t) {
-            const glm::dvec3 a(m.positions[m.indices[3 * t]]), b(m.positions[m.indices[3 * t + 1]]),
-                c(m.positions[m.indices[3 * t + 2]]);
-            const glm::dvec3 n = glm::cross(b - a, c - a);
-            for (int k = 0; k < 3; ++k) sum[std::size_t(position_of[m.indices[3 * t + k]])] += n;
+        std::size_t first = 0;
+        for (std::size_t f = 0; f < m.face_count(); ++f) {
+            const std::size_t n = m.face_sizes.empty() ? 3 : m.face_sizes[f];
+            const glm::dvec3 a(m.positions[m.indices[first]]);
+            glm::dvec3 face(0.0);
+            for (std::size_t k = 1; k + 1 < n; ++k)
+                face += glm::cross(glm::dvec3(m.positions[m.indices[first + k]]) - a, glm::dvec3(m.positions[m.indices[first + k + 1]]) - a);
+            for (std::size_t k = 0; k < n; ++k) sum[std::size_t(position_of[m.indices[first + k]])] += face;
+            first += n;
         }
         for (std::size_t v = 0; v < m.positions.size(); ++v) {
             if (!needs_normal[v]) continue;

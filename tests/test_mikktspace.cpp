@@ -1,0 +1,289 @@
+// MikkTSpace mode: identical to the reference on the shipped reference tangents, on the generated hard cases
+// (oracle fixtures), on hundreds of seeded random meshes run live through the npm oracle, for quads, and
+// through the vertex API (welded output).
+#include "hard_cases.hpp"
+#include "support.hpp"
+#include "temp_dir.hpp"
+
+#include <tspace/obj.hpp>
+
+#include <array>
+#include <map>
+#include <cstdlib>
+#include <random>
+
+namespace {
+
+struct Diff {
+    double max_abs = 0;
+    std::size_t sign_mismatches = 0, not_bit_identical = 0;
+};
+
+Diff compare(const std::vector<glm::vec4>& ours, const std::vector<glm::vec4>& ref) {
+    REQUIRE(ours.size() == ref.size());
+    Diff d;
+    for (std::size_t c = 0; c < ours.size(); ++c) {
+        for (int k = 0; k < 3; ++k) d.max_abs = std::max(d.max_abs, double(std::abs(ours[c][k] - ref[c][k])));
+        d.sign_mismatches += ours[c].w != ref[c].w;
+        d.not_bit_identical += std::memcmp(&ours[c], &ref[c], sizeof(glm::vec4)) != 0;
+    }
+    return d;
+}
+
+std::vector<glm::vec4> mikk_corners(const tspace::MeshInput& in, tspace::FaceSizes faces = {}) {
+    std::vector<glm::vec4> out(in.corner_count(), glm::vec4(-7.0f));
+    const tspace::Report r = tspace::generate_mikktspace_corners(in, out.data(), faces);
+    REQUIRE(r.ok());
+    return out;
+}
+
+void check_fixture(const std::string& obj_path, const std::string& ref_path) {
+    CAPTURE(obj_path);
+    const tspace::ObjResult obj = tspace::load_obj(obj_path);
+    REQUIRE(obj.ok);
+    const Diff d = compare(mikk_corners(obj.mesh.view()), test::read_corner_tangents(ref_path));
+    CHECK(d.not_bit_identical == 0);
+    CHECK(d.sign_mismatches == 0);
+    CHECK(d.max_abs == 0.0);
+}
+
+// Seeded random mesh: a small pool of vertices on a coarse lattice (so positions, UVs and normals repeat),
+// random triangles over it, some repeating a vertex (degenerate), some duplicated or flipped.
+test::Mesh random_mesh(std::uint32_t seed) {
+    std::mt19937 rng(seed);
+    auto pick = [&](int n) { return int(rng() % std::uint32_t(n)); };
+    const int pool = 4 + pick(40);
+    std::vector<glm::vec3> P, N;
+    std::vector<glm::vec2> U;
+    for (int i = 0; i < pool; ++i) {
+        P.push_back(glm::vec3(float(pick(5)), float(pick(5)), float(pick(3))) * (pick(4) == 0 ? 0.37f : 1.0f));
+        const glm::vec3 dirs[] = {{0, 0, 1}, {0, 1, 0}, {1, 0, 0}, glm::normalize(glm::vec3(1, 1, 1)), {0, 0, -1}, {0, 0, 0}};
+        N.push_back(dirs[pick(10) < 7 ? 0 : pick(6)]);
+        U.push_back(glm::vec2(float(pick(6)) / 5.0f, float(pick(6)) / 5.0f));
+    }
+    test::Mesh m;
+    const int tris = 1 + pick(60);
+    for (int t = 0; t < tris; ++t) {
+        int a = pick(pool), b = pick(pool), c = pick(pool);
+        if (pick(8) == 0) b = a;                                   // degenerate by index
+        for (int v : {a, b, c}) {
+            m.positions.push_back(P[std::size_t(v)]);
+            m.normals.push_back(N[std::size_t(v)]);
+            m.uvs.push_back(pick(12) == 0 ? glm::vec2(0.5f) : U[std::size_t(v)]);
+        }
+        if (pick(10) == 0) {                                       // duplicated or flipped copy
+            const std::size_t s = m.positions.size() - 3;
+            const bool flip = pick(2);
+            for (int k : {0, flip ? 2 : 1, flip ? 1 : 2}) {
+                m.positions.push_back(m.positions[s + std::size_t(k)]);
+                m.normals.push_back(m.normals[s + std::size_t(k)]);
+                m.uvs.push_back(m.uvs[s + std::size_t(k)]);
+            }
+        }
+    }
+    return m;
+}
+
+// True when every corner where ours and ref differ sits on one welded vertex X or on a vertex sharing a
+// triangle edge with X (welded as the reference welds: equal position, normal and UV).
+bool differences_around_one_vertex(const test::Mesh& m, const std::vector<glm::vec4>& ours, const std::vector<glm::vec4>& ref) {
+    auto key = [&](std::size_t c) {
+        return std::array<float, 8>{m.positions[c].x, m.positions[c].y, m.positions[c].z, m.normals[c].x,
+                                    m.normals[c].y, m.normals[c].z, m.uvs[c].x, m.uvs[c].y};
+    };
+    std::vector<std::array<float, 8>> differing, candidates;
+    for (std::size_t c = 0; c < ours.size(); ++c)
+        if (std::memcmp(&ours[c], &ref[c], sizeof(glm::vec4)) != 0) differing.push_back(key(c));
+    for (std::size_t c = 0; c < ours.size(); ++c) candidates.push_back(key(c));
+    for (const auto& x : candidates) {
+        bool all = true;
+        for (const auto& d : differing) {
+            bool near = d == x;
+            for (std::size_t t = 0; t < ours.size() && !near; t += 3)
+                for (int a = 0; a < 3 && !near; ++a)
+                    for (int b = 0; b < 3 && !near; ++b)
+                        near = a != b && key(t + std::size_t(a)) == x && key(t + std::size_t(b)) == d;
+            if (!near) { all = false; break; }
+        }
+        if (all) return true;
+    }
+    return false;
+}
+
+}  // namespace
+
+TEST_CASE("mikktspace: bit-identical to the shipped reference tangents") {
+    check_fixture(TSPACE_SOURCE_DIR "/data/spot.obj", TSPACE_SOURCE_DIR "/data/spot.mikk.txt");
+    for (const char* name : {"bob", "NormalTangentTest", "torus_32x16_jitter", "sphere_32x16_jitter"})
+        check_fixture(std::string(TSPACE_TEST_DATA) + "/" + name + ".obj", std::string(TSPACE_TEST_DATA) + "/" + name + ".mikk.txt");
+}
+
+TEST_CASE("mikktspace: bit-identical on every generated hard case (oracle fixtures)") {
+    for (const auto& [name, mesh] : test::hard_cases()) {
+        check_fixture(std::string(TSPACE_TEST_DATA) + "/" + name + ".obj", std::string(TSPACE_TEST_DATA) + "/" + name + ".mikk.txt");
+        // The generated mesh itself (indexed as built, not as the OBJ loader welds it) gives the same: the
+        // reference never trusts the index list, and neither does tspace.
+        const Diff d = compare(mikk_corners(mesh.view()), test::read_corner_tangents(std::string(TSPACE_TEST_DATA) + "/" + name + ".mikk.txt"));
+        CHECK(d.not_bit_identical == 0);
+    }
+}
+
+TEST_CASE("mikktspace: the oracle stays live - 300 seeded random meshes through node, identical") {
+    test::TempDir dir;
+    std::vector<test::Mesh> meshes;
+    std::string blob;
+    auto put = [&blob](const void* p, std::size_t n) { blob.append(static_cast<const char*>(p), n); };
+    for (std::uint32_t seed = 1; seed <= 300; ++seed) {
+        meshes.push_back(random_mesh(seed));
+        const test::Mesh& m = meshes.back();
+        const std::uint32_t n = std::uint32_t(m.positions.size());
+        put(&n, 4);
+        put(m.positions.data(), 12 * n);
+        put(m.normals.data(), 12 * n);
+        put(m.uvs.data(), 8 * n);
+    }
+    const std::string in = dir.file("meshes.bin", blob), out = dir / "tangents.bin";
+    const std::string cmd = "node '" TSPACE_SOURCE_DIR "/tools/oracle/mikk_batch.mjs' '" + in + "' '" + out + "'";
+    REQUIRE(std::system(cmd.c_str()) == 0);  // node and tools/oracle/node_modules come from tools/setup.sh
+    std::ifstream f(out, std::ios::binary);
+    std::size_t total = 0, not_identical = 0, sign = 0, oracle_failed = 0, quirk_meshes = 0;
+    double worst = 0;
+    for (std::size_t i = 0; i < meshes.size(); ++i) {
+        std::uint32_t status = 0;
+        f.read(reinterpret_cast<char*>(&status), 4);
+        std::vector<glm::vec4> ref(meshes[i].positions.size());
+        f.read(reinterpret_cast<char*>(ref.data()), std::streamsize(ref.size() * sizeof(glm::vec4)));
+        REQUIRE(f.good());
+        const std::vector<glm::vec4> ours = mikk_corners(meshes[i].view());
+        if (!status) {
+            // The WebAssembly build traps where every triangle is degenerate; the C reference then leaves
+            // every corner at its default frame (1, 0, 0) with sign -1. Check exactly that.
+            ++oracle_failed;
+            const test::Mesh& m = meshes[i];
+            for (std::size_t t = 0; t < m.positions.size(); t += 3)
+                CHECK((m.positions[t] == m.positions[t + 1] || m.positions[t] == m.positions[t + 2] || m.positions[t + 1] == m.positions[t + 2]));
+            for (const glm::vec4& c : ours) CHECK(c == glm::vec4(1, 0, 0, -1));
+            continue;
+        }
+        const Diff d = compare(ours, ref);
+        total += ref.size();
+        if (d.not_bit_identical) {
+            // The one known divergence (docs/mikktspace.md): the reference's neighbour search sorts every
+            // run of its edge list but the last, so edges at its highest-numbered welded vertex X may stay
+            // unpaired. Differences must then be confined to X and the vertices sharing an edge with X.
+            ++quirk_meshes;
+            CAPTURE(i);
+            CHECK(differences_around_one_vertex(meshes[i], ours, ref));
+            continue;
+        }
+        not_identical += d.not_bit_identical;
+        sign += d.sign_mismatches;
+        worst = std::max(worst, d.max_abs);
+    }
+    CAPTURE(total);
+    CAPTURE(worst);
+    CAPTURE(quirk_meshes);
+    CHECK(oracle_failed < 30);   // the comparison covers at least 90 % of the meshes
+    CHECK(quirk_meshes <= 12);   // measured: 7 of these 300
+    CHECK(sign == 0);
+    CHECK(not_identical == 0);
+}
+
+TEST_CASE("mikktspace quads: split on the shorter UV diagonal; both halves take the larger half's handedness") {
+    // One planar quad, corners 0..3 counter-clockwise; UV diagonal 1-3 shorter than 0-2.
+    test::Mesh q;
+    q.positions = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}};
+    q.normals.assign(4, glm::vec3(0, 0, 1));
+    q.uvs = {{0, 0}, {1, 0}, {1.2f, 1.2f}, {0, 1}};
+    const std::uint8_t quad[1] = {4};
+    const std::vector<glm::vec4> t = mikk_corners(q.view(), {quad, 1});
+    // Split 0-1-3 / 1-2-3 (|uv2 - uv0|^2 = 2.88 > |uv3 - uv1|^2 = 2): the half (0,1,3) maps exactly, T = +x.
+    CHECK(t[0] == glm::vec4(1, 0, 0, 1));
+    for (const glm::vec4& c : t) CHECK(c.w == 1.0f);
+
+    SUBCASE("a badly mapped quad: halves of opposite UV orientation both take the larger half's") {
+        test::Mesh b = q;
+        b.uvs = {{0, 0}, {1, 0}, {0.2f, 0.1f}, {0, 1}};  // half (1,2,3) is now mirrored and smaller
+        const std::vector<glm::vec4> u = mikk_corners(b.view(), {quad, 1});
+        for (const glm::vec4& c : u) CHECK(c.w == 1.0f);
+    }
+}
+
+TEST_CASE("mikktspace quads: spot_quadrangulated matches the oracle on its split triangles, averaged at the diagonal") {
+    tspace::ObjLoadOptions o;
+    o.triangulate = false;
+    const tspace::ObjResult obj = tspace::load_obj(std::string(TSPACE_TEST_DATA) + "/spot_quadrangulated.obj", o);
+    REQUIRE(obj.ok);
+    REQUIRE(obj.mesh.face_sizes.size() == 2928);
+    const std::vector<glm::vec4> quads = mikk_corners(obj.mesh.view(), {obj.mesh.face_sizes.data(), obj.mesh.face_sizes.size()});
+    // The oracle's answer for the same quads split as MikkTSpace splits them (tools/make_fixtures.sh wrote
+    // spot_quadrangulated_split.obj, 2 triangles per quad, and its reference).
+    const std::vector<glm::vec4> tri = test::read_corner_tangents(std::string(TSPACE_TEST_DATA) + "/spot_quadrangulated_split.mikk.txt");
+    const tspace::ObjResult split = tspace::load_obj(std::string(TSPACE_TEST_DATA) + "/spot_quadrangulated_split.obj");
+    REQUIRE(split.ok);
+    REQUIRE(tri.size() == 6 * 2928);
+    // The triangle oracle stands for the quad path where the quad rules change nothing: both halves of the
+    // quad healthy with one UV orientation (no forcing), and the same for every quad around the corner's
+    // position (so the grouping there is the same). The forcing itself is checked by hand above.
+    auto uv_area = [&](std::size_t c0) {
+        const glm::vec2 a = split.mesh.uvs[split.mesh.indices[c0]], b = split.mesh.uvs[split.mesh.indices[c0 + 1]],
+                        c = split.mesh.uvs[split.mesh.indices[c0 + 2]];
+        return (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
+    };
+    std::vector<bool> regular(2928);
+    for (std::size_t f = 0; f < 2928; ++f) {
+        const float a0 = uv_area(6 * f), a1 = uv_area(6 * f + 3);
+        regular[f] = a0 != 0 && a1 != 0 && (a0 > 0) == (a1 > 0);
+    }
+    std::map<std::array<float, 3>, bool> position_regular;
+    for (std::size_t f = 0; f < 2928; ++f)
+        for (int k = 0; k < 4; ++k) {
+            const glm::vec3 p = obj.mesh.positions[obj.mesh.indices[4 * f + std::size_t(k)]];
+            auto [it, inserted] = position_regular.emplace(std::array<float, 3>{p.x, p.y, p.z}, true);
+            it->second = it->second && regular[f];
+        }
+    std::size_t checked = 0, sign = 0;
+    double worst = 0;
+    for (std::size_t f = 0; f < 2928; ++f) {
+        for (int k = 0; k < 4; ++k) {
+            const glm::vec3 p = obj.mesh.positions[obj.mesh.indices[4 * f + std::size_t(k)]];
+            if (!position_regular[{p.x, p.y, p.z}]) continue;
+            // Quad corner k appears in one or both split triangles; where both contain it the reference
+            // averages their frames (the normalised sum when they differ).
+            glm::vec3 sum(0.0f);
+            int hits = 0;
+            glm::vec4 only(0.0f);
+            for (int c = 0; c < 6; ++c)
+                if (split.mesh.positions[split.mesh.indices[6 * f + std::size_t(c)]] == p) {
+                    only = tri[6 * f + std::size_t(c)];
+                    sum += glm::vec3(only);
+                    ++hits;
+                }
+            REQUIRE(hits >= 1);
+            const glm::vec4 got = quads[4 * f + std::size_t(k)];
+            const glm::vec3 expect = hits == 1 || glm::length(sum) == 0.0f ? glm::vec3(only) : glm::normalize(sum);
+            worst = std::max(worst, double(glm::length(glm::vec3(got) - expect)));
+            sign += got.w != only.w;
+            ++checked;
+        }
+    }
+    CAPTURE(checked);
+    CHECK(checked >= 4 * 2928 * 95 / 100);
+    CHECK(sign == 0);
+    CHECK(worst <= 1e-6);
+}
+
+TEST_CASE("mikktspace through the vertex API: welded output reproduces every corner's frame") {
+    const tspace::ObjResult obj = tspace::load_obj(TSPACE_SOURCE_DIR "/data/spot.obj");
+    REQUIRE(obj.ok);
+    const std::vector<glm::vec4> corners = mikk_corners(obj.mesh.view());
+    const test::Result r = test::run(obj.mesh.view(), {tspace::Method::mikktspace});
+    REQUIRE(r.report.ok());
+    for (std::size_t c = 0; c < corners.size(); ++c) {
+        REQUIRE(r.tangents[r.indices[c]] == corners[c]);
+        REQUIRE(r.remap[r.indices[c]] == obj.mesh.indices[c]);
+    }
+    // Vertices whose corners disagree (mirror seams) were split; the rest keep their index.
+    CHECK(r.report.vertex_count == obj.mesh.positions.size() + r.report.split_vertices);
+    CHECK(r.report.split_vertices >= 3);
+}
