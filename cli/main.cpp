@@ -1,8 +1,10 @@
 // tspace: the command-line tool for asset pipelines.
-//   tspace tangents IN.obj -o OUT.txt [--method flat|fast|quality] [--weighting W] [--time]
-//   tspace inspect IN.obj [--method M]
+//   tspace tangents IN.obj -o OUT.txt|OUT.glb|OUT.gltf [--method flat|fast|quality|mikktspace] [--weighting W]
+//                   [--keep-quads] [--time]
+//   tspace inspect IN.obj [--method M] [--keep-quads]
 // Failure: a non-zero exit, one line on stderr, and no output file (results go to a temporary file that is
 // renamed into place only when everything succeeded).
+#include <tspace/gltf.hpp>
 #include <tspace/obj.hpp>
 #include <tspace/tspace.hpp>
 
@@ -17,9 +19,12 @@ namespace {
 
 const char* kUsage =
     "usage:\n"
-    "  tspace tangents IN.obj -o OUT.txt [--method flat|fast|quality] [--weighting none|area|angle|angle_area] [--time]\n"
-    "  tspace inspect IN.obj [--method flat|fast|quality]\n"
-    "tangents writes one line per triangle corner, 'x y z w', in OBJ face order (default method: quality).\n";
+    "  tspace tangents IN.obj -o OUT.txt|OUT.glb|OUT.gltf [--method flat|fast|quality|mikktspace]\n"
+    "                  [--weighting none|area|angle|angle_area] [--keep-quads] [--time]\n"
+    "  tspace inspect IN.obj [--method M] [--keep-quads]\n"
+    "tangents writes one line per face corner, 'x y z w', in OBJ face order (default method: quality);\n"
+    "an output ending in .glb or .gltf gets glTF 2.0 instead (welded vertices, glTF's UV and handedness).\n"
+    "--keep-quads (mikktspace only) hands quads to MikkTSpace as quads, as bakers do.\n";
 
 struct CliError {
     int code;
@@ -30,6 +35,7 @@ struct Args {
     std::string command, input, output;
     tspace::Options options;
     bool time = false;
+    bool keep_quads = false;
 };
 
 Args parse_args(int argc, char** argv) {
@@ -46,12 +52,13 @@ Args parse_args(int argc, char** argv) {
         if (arg == "-o" || arg == "--output") a.output = value("-o");
         else if (arg == "--method") {
             const std::string m = value("--method");
-            if (!tspace::parse_method(m, a.options.method) || a.options.method == tspace::Method::mikktspace)
-                throw CliError{2, "unknown method '" + m + "' (flat, fast, quality)"};
+            if (!tspace::parse_method(m, a.options.method))
+                throw CliError{2, "unknown method '" + m + "' (flat, fast, quality, mikktspace)"};
         } else if (arg == "--weighting") {
             const std::string w = value("--weighting");
             if (!tspace::parse_weighting(w, a.options.weighting)) throw CliError{2, "unknown weighting '" + w + "' (none, area, angle, angle_area)"};
         } else if (arg == "--time") a.time = true;
+        else if (arg == "--keep-quads") a.keep_quads = true;
         else if (!arg.empty() && arg[0] == '-') throw CliError{2, "unknown option '" + arg + "'"};
         else if (a.input.empty()) a.input = arg;
         else throw CliError{2, "unexpected argument '" + arg + "'"};
@@ -59,29 +66,42 @@ Args parse_args(int argc, char** argv) {
     if (a.input.empty()) throw CliError{2, a.command + ": missing input file"};
     if (a.command == "tangents" && a.output.empty()) throw CliError{2, "tangents: missing -o OUT.txt"};
     if (a.command == "inspect" && !a.output.empty()) throw CliError{2, "inspect: takes no -o"};
+    if (a.keep_quads && a.options.method != tspace::Method::mikktspace)
+        throw CliError{2, "--keep-quads needs --method mikktspace (the other methods take triangles)"};
     return a;
 }
 
 struct Computed {
     tspace::Report report;
-    std::vector<glm::vec4> tangents;
-    std::vector<std::uint32_t> indices;
+    std::vector<glm::vec4> corners;  // one frame per face corner, in OBJ face order
     double median_ms = 0.0;
 };
 
+bool ends_with(const std::string& s, const char* suffix) {
+    const std::size_t n = std::strlen(suffix);
+    return s.size() >= n && s.compare(s.size() - n, n, suffix) == 0;
+}
+
+// Runs the method (5 times with --time, the median reported: the tangent computation alone, no file I/O).
 Computed compute(const tspace::ObjMesh& mesh, const tspace::Options& options, bool time) {
     Computed c;
     const tspace::MeshInput in = mesh.view();
-    c.tangents.resize(std::max<std::size_t>(1, tspace::output_capacity(options.method, in)));
-    c.indices.resize(in.corner_count());
+    const std::size_t corners = in.corner_count();
+    c.corners.resize(corners);
+    std::vector<glm::vec4> tangents(std::max<std::size_t>(1, tspace::output_capacity(options.method, in)));
+    std::vector<std::uint32_t> indices(corners);
     tspace::TangentOutput out;
-    out.tangents = &c.tangents[0].x;
-    out.capacity = c.tangents.size();
-    out.indices = c.indices.data();
+    out.tangents = &tangents[0].x;
+    out.capacity = tangents.size();
+    out.indices = indices.data();
+    tspace::Workspace ws;
+    const bool mikk = options.method == tspace::Method::mikktspace;
+    const tspace::FaceSizes faces{mesh.face_sizes.empty() ? nullptr : mesh.face_sizes.data(), mesh.face_sizes.size()};
     std::vector<double> ms;
     for (int run = 0; run < (time ? 5 : 1); ++run) {
         const auto t0 = std::chrono::steady_clock::now();
-        c.report = tspace::generate_tangents(in, out, options);
+        c.report = mikk ? tspace::generate_mikktspace_corners(in, c.corners.data(), faces, &ws)
+                        : tspace::generate_tangents(in, out, options, &ws);
         ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
     }
     std::sort(ms.begin(), ms.end());
@@ -93,18 +113,28 @@ Computed compute(const tspace::ObjMesh& mesh, const tspace::Options& options, bo
                     std::to_string(mesh.face_lines[c.report.bad_triangle]) + ")";
         throw CliError{1, std::string("tangent generation failed: ") + tspace::status_message(c.report.status) + where};
     }
+    if (mikk && faces.sizes == nullptr) {
+        // The vertex view of the same frames, for the report's split count.
+        const tspace::Report w = tspace::weld_corner_frames(in, c.corners.data(), out, c.report);
+        c.report.split_vertices = w.split_vertices;
+        c.report.vertex_count = w.vertex_count;
+    }
+    if (!mikk)
+        for (std::size_t k = 0; k < corners; ++k) c.corners[k] = tangents[indices[k]];
     return c;
 }
 
-void write_tangents(const std::string& path, const Computed& c) {
+void write_tangents(const std::string& path, const tspace::ObjMesh& mesh, const Computed& c) {
+    if (ends_with(path, ".glb") || ends_with(path, ".gltf")) {
+        const tspace::GltfWriteResult g = tspace::write_gltf(path, mesh.view(), c.corners.data());
+        if (!g.ok) throw CliError{1, g.error};
+        return;
+    }
     const std::string tmp = path + ".tmp";
     std::FILE* f = std::fopen(tmp.c_str(), "w");
     if (!f) throw CliError{1, path + ": cannot write (" + std::strerror(errno) + ")"};
     bool ok = true;
-    for (std::uint32_t v : c.indices) {
-        const glm::vec4& t = c.tangents[v];
-        ok = ok && std::fprintf(f, "%.9g %.9g %.9g %.9g\n", t.x, t.y, t.z, t.w) > 0;
-    }
+    for (const glm::vec4& t : c.corners) ok = ok && std::fprintf(f, "%.9g %.9g %.9g %.9g\n", t.x, t.y, t.z, t.w) > 0;
     ok = (std::fclose(f) == 0) && ok;
     if (!ok || std::rename(tmp.c_str(), path.c_str()) != 0) {
         std::remove(tmp.c_str());
@@ -118,6 +148,7 @@ void print_inspect(const std::string& path, const tspace::ObjMesh& mesh, const t
     std::printf("shapes: %zu\n", mesh.shape_count);
     std::printf("vertices: %zu (unique position/normal/uv)\n", mesh.positions.size());
     std::printf("triangles: %zu\n", r.triangle_count);
+    if (!mesh.face_sizes.empty()) std::printf("faces: %zu (quads kept)\n", mesh.face_sizes.size());
     std::printf("normals: %s\n", mesh.generated_normals ? ("generated for " + std::to_string(mesh.generated_normals) + " vertices (the file has none)").c_str() : "from the file");
     if (mesh.corners_without_uvs) std::printf("corners without UVs: %zu (uv = 0, 0)\n", mesh.corners_without_uvs);
     std::printf("uv-degenerate triangles: %zu\n", r.uv_degenerate);
@@ -144,6 +175,7 @@ int run(int argc, char** argv) {
     const Args a = parse_args(argc, argv);
     tspace::ObjLoadOptions load;
     load.require_uvs = a.command == "tangents";
+    load.triangulate = !a.keep_quads;
     tspace::ObjResult obj = tspace::load_obj(a.input, load);
     if (!obj.ok) throw CliError{1, obj.error};
     const Computed c = compute(obj.mesh, a.options, a.time);
@@ -151,7 +183,7 @@ int run(int argc, char** argv) {
         print_inspect(a.input, obj.mesh, a.options, c);
         return 0;
     }
-    write_tangents(a.output, c);
+    write_tangents(a.output, obj.mesh, c);
     if (a.time) std::fprintf(stderr, "time: %.3f ms\n", c.median_ms);
     return 0;
 }

@@ -115,7 +115,7 @@ TEST_CASE("cli failures: non-zero exit, one clear line on stderr, no output file
         {"tangents '" + bad + "' -o '" + out + "'", "tspace: " + bad + ":5: face: vertex index 9 out of range (3 vertices)\n"},
         {"tangents '" + nouv + "' -o '" + out + "'", "tspace: " + nouv + ":4: face without texture coordinates (tangents need UVs)\n"},
         {"tangents '" + bad + "'", "tspace: tangents: missing -o OUT.txt\n"},
-        {"tangents '" + bad + "' -o '" + out + "' --method best", "tspace: unknown method 'best' (flat, fast, quality)\n"},
+        {"tangents '" + bad + "' -o '" + out + "' --method best", "tspace: unknown method 'best' (flat, fast, quality, mikktspace)\n"},
         {"tangents '" + bad + "' -o '" + out + "' --frobnicate", "tspace: unknown option '--frobnicate'\n"},
         {"tangents '" TSPACE_SOURCE_DIR "/data/spot.obj' -o '" + (dir / "no/such/dir/out.txt") + "'", ""},
         {"", "tspace: missing command (tangents or inspect); see tspace --help\n"},

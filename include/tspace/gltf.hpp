@@ -1,0 +1,176 @@
+// tspace: glTF 2.0 output (.glb or .gltf with the buffer embedded) through tinygltf (Debian's shared
+// libtinygltf; link tspace::gltf). glTF is where MikkTSpace tangents are required, so this writes the welded
+// vertex buffer with POSITION, NORMAL, TEXCOORD_0 and TANGENT in glTF's conventions:
+//   - UV origin top-left: v_gltf = 1 - v (tspace and OBJ use bottom-left);
+//   - flipping v reverses dP/dv, so the handedness is negated: w_gltf = -w (what the MikkTSpace npm README
+//     prescribes for glTF), and bitangent = w_gltf * cross(N, T) holds for the glTF UVs;
+//   - normals and tangents unit length, w exactly +-1 (the validator requires both).
+// Vertices are the unique (position, normal, uv, tangent) values of the corners, in first-use order.
+#pragma once
+
+#include <tspace/basis.hpp>
+#include <tspace/mesh.hpp>
+#include <tspace/seams.hpp>
+
+#include <tiny_gltf.h>
+
+#include <algorithm>
+#include <cfloat>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+namespace tspace {
+
+struct WeldedVertices {
+    std::vector<std::uint32_t> remap;    // per output vertex: the corner it was first seen at
+    std::vector<std::uint32_t> indices;  // per corner: its output vertex
+};
+
+// Unique (position, normal, uv, tangent) values over the corners: the indexed vertex buffer an engine
+// wants from per-corner frames (split exactly where frames differ).
+inline WeldedVertices weld_corners(const MeshInput& mesh, const glm::vec4* corner_tangents) {
+    WeldedVertices w;
+    const std::size_t nc = mesh.corner_count();
+    w.indices.resize(nc);
+    struct Key {
+        float f[12];
+        bool operator==(const Key& o) const { return std::memcmp(f, o.f, sizeof f) == 0; }
+    };
+    struct KeyHash {
+        std::size_t operator()(const Key& k) const {
+            std::uint64_t h = 0x243F6A8885A308D3ull;
+            for (float x : k.f) h = detail::mix64(h ^ detail::float_bits(x));
+            return std::size_t(h);
+        }
+    };
+    std::unordered_map<Key, std::uint32_t, KeyHash> seen;
+    seen.reserve(nc);
+    for (std::size_t c = 0; c < nc; ++c) {
+        const std::uint32_t v = mesh.corner_vertex(c);
+        const glm::vec3 p = mesh.positions[v], n = mesh.normals[v];
+        const glm::vec2 t = mesh.uvs[v];
+        const glm::vec4 g = corner_tangents[c];
+        Key k{{p.x, p.y, p.z, n.x, n.y, n.z, t.x, t.y, g.x, g.y, g.z, g.w}};
+        for (float& x : k.f)
+            if (x == 0.0f) x = 0.0f;  // +0 and -0 weld
+        auto [it, inserted] = seen.emplace(k, std::uint32_t(w.remap.size()));
+        if (inserted) w.remap.push_back(std::uint32_t(c));
+        w.indices[c] = it->second;
+    }
+    return w;
+}
+
+struct GltfWriteResult {
+    bool ok = false;
+    std::string error;
+    std::size_t vertex_count = 0;
+    std::size_t replaced_tangents = 0;  // zero tangents (MikkTSpace gives some) replaced by a frame from N
+};
+
+// Writes path (.glb: binary; anything else: .gltf JSON with the buffer embedded). Written to path + ".tmp"
+// first and renamed, so a failure leaves no file behind.
+inline GltfWriteResult write_gltf(const std::string& path, const MeshInput& mesh, const glm::vec4* corner_tangents) {
+    GltfWriteResult res;
+    const WeldedVertices w = weld_corners(mesh, corner_tangents);
+    const std::size_t nv = w.remap.size(), nc = w.indices.size();
+    res.vertex_count = nv;
+
+    std::vector<float> pos(3 * nv), nrm(3 * nv), uv(2 * nv), tan(4 * nv);
+    float lo[3] = {FLT_MAX, FLT_MAX, FLT_MAX}, hi[3] = {-FLT_MAX, -FLT_MAX, -FLT_MAX};
+    for (std::size_t i = 0; i < nv; ++i) {
+        const std::uint32_t c = w.remap[i], v = mesh.corner_vertex(c);
+        const glm::vec3 p = mesh.positions[v];
+        glm::dvec3 n(mesh.normals[v]);
+        n = is_valid_normal(n) ? n / std::sqrt(glm::dot(n, n)) : glm::dvec3(0, 0, 1);
+        glm::vec4 t = corner_tangents[c];
+        if (!(glm::dot(glm::vec3(t), glm::vec3(t)) > 0.0f)) {
+            t = orthonormalize(glm::dvec3(0.0), n, double(t.w)).tangent;
+            ++res.replaced_tangents;
+        }
+        const glm::dvec3 tu = glm::normalize(glm::dvec3(glm::vec3(t)));
+        for (int k = 0; k < 3; ++k) {
+            pos[3 * i + k] = p[k];
+            lo[k] = std::min(lo[k], p[k]);
+            hi[k] = std::max(hi[k], p[k]);
+            nrm[3 * i + k] = float(n[k]);
+            tan[4 * i + k] = float(tu[k]);
+        }
+        tan[4 * i + 3] = t.w < 0.0f ? 1.0f : -1.0f;  // w_gltf = -w
+        const glm::vec2 t2 = mesh.uvs[v];
+        uv[2 * i] = t2.x;
+        uv[2 * i + 1] = 1.0f - t2.y;  // v_gltf = 1 - v
+    }
+
+    tinygltf::Model model;
+    model.asset.version = "2.0";
+    model.asset.generator = "tspace";
+    tinygltf::Buffer buffer;
+    auto append = [&buffer](const void* data, std::size_t bytes) {
+        const std::size_t offset = buffer.data.size();
+        buffer.data.resize(offset + bytes);
+        std::memcpy(buffer.data.data() + offset, data, bytes);
+        return offset;
+    };
+    auto add_view = [&](const void* data, std::size_t bytes, int target) {
+        tinygltf::BufferView view;
+        view.buffer = 0;
+        view.byteOffset = append(data, bytes);
+        view.byteLength = bytes;
+        view.target = target;
+        model.bufferViews.push_back(view);
+        return int(model.bufferViews.size() - 1);
+    };
+    auto add_accessor = [&](int view, int component, int type, std::size_t count) {
+        tinygltf::Accessor a;
+        a.bufferView = view;
+        a.componentType = component;
+        a.type = type;
+        a.count = count;
+        model.accessors.push_back(a);
+        return int(model.accessors.size() - 1);
+    };
+    tinygltf::Primitive prim;
+    prim.mode = TINYGLTF_MODE_TRIANGLES;
+    const int ap = add_accessor(add_view(pos.data(), pos.size() * 4, TINYGLTF_TARGET_ARRAY_BUFFER), TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, nv);
+    model.accessors[std::size_t(ap)].minValues = {lo[0], lo[1], lo[2]};
+    model.accessors[std::size_t(ap)].maxValues = {hi[0], hi[1], hi[2]};
+    prim.attributes["POSITION"] = ap;
+    prim.attributes["NORMAL"] = add_accessor(add_view(nrm.data(), nrm.size() * 4, TINYGLTF_TARGET_ARRAY_BUFFER), TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, nv);
+    prim.attributes["TEXCOORD_0"] = add_accessor(add_view(uv.data(), uv.size() * 4, TINYGLTF_TARGET_ARRAY_BUFFER), TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC2, nv);
+    prim.attributes["TANGENT"] = add_accessor(add_view(tan.data(), tan.size() * 4, TINYGLTF_TARGET_ARRAY_BUFFER), TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC4, nv);
+    prim.indices = add_accessor(add_view(w.indices.data(), nc * 4, TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER), TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_TYPE_SCALAR, nc);
+    model.buffers.push_back(std::move(buffer));
+    tinygltf::Mesh gm;
+    gm.name = "tspace";
+    gm.primitives.push_back(prim);
+    model.meshes.push_back(gm);
+    tinygltf::Node node;
+    node.mesh = 0;
+    model.nodes.push_back(node);
+    tinygltf::Scene scene;
+    scene.nodes.push_back(0);
+    model.scenes.push_back(scene);
+    model.defaultScene = 0;
+
+    const bool binary = path.size() >= 4 && path.compare(path.size() - 4, 4, ".glb") == 0;
+    const std::string tmp = path + ".tmp";
+    tinygltf::TinyGLTF writer;
+    if (!writer.WriteGltfSceneToFile(&model, tmp, false, true, !binary, binary)) {
+        std::remove(tmp.c_str());
+        res.error = path + ": writing glTF failed";
+        return res;
+    }
+    if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+        std::remove(tmp.c_str());
+        res.error = path + ": cannot write";
+        return res;
+    }
+    res.ok = true;
+    return res;
+}
+
+}  // namespace tspace

@@ -1,0 +1,106 @@
+// glTF output: read back with tinygltf and checked against the per-corner text output (glTF conventions:
+// v flipped, w negated, welded vertices), validated by the Khronos glTF validator (npm gltf-validator), and
+// the weld step on its own.
+#include "support.hpp"
+#include "temp_dir.hpp"
+
+#include <tspace/gltf.hpp>
+#include <tspace/obj.hpp>
+
+#include <cstdlib>
+#include <filesystem>
+
+namespace {
+
+template <class T>
+std::vector<T> accessor_data(const tinygltf::Model& m, int index, int components) {
+    const tinygltf::Accessor& a = m.accessors[std::size_t(index)];
+    const tinygltf::BufferView& v = m.bufferViews[std::size_t(a.bufferView)];
+    const unsigned char* p = m.buffers[std::size_t(v.buffer)].data.data() + v.byteOffset + a.byteOffset;
+    std::vector<T> out(a.count * std::size_t(components));
+    std::memcpy(out.data(), p, out.size() * sizeof(T));
+    return out;
+}
+
+void check_round_trip(const std::string& gltf_path, const std::string& txt_path, const tspace::ObjMesh& mesh) {
+    CAPTURE(gltf_path);
+    tinygltf::Model model;
+    tinygltf::TinyGLTF loader;
+    std::string err, warn;
+    const bool binary = gltf_path.size() > 4 && gltf_path.substr(gltf_path.size() - 4) == ".glb";
+    REQUIRE((binary ? loader.LoadBinaryFromFile(&model, &err, &warn, gltf_path) : loader.LoadASCIIFromFile(&model, &err, &warn, gltf_path)));
+    REQUIRE(model.meshes.size() == 1);
+    const tinygltf::Primitive& prim = model.meshes[0].primitives.at(0);
+    const std::vector<float> pos = accessor_data<float>(model, prim.attributes.at("POSITION"), 3);
+    const std::vector<float> nrm = accessor_data<float>(model, prim.attributes.at("NORMAL"), 3);
+    const std::vector<float> uv = accessor_data<float>(model, prim.attributes.at("TEXCOORD_0"), 2);
+    const std::vector<float> tan = accessor_data<float>(model, prim.attributes.at("TANGENT"), 4);
+    const std::vector<std::uint32_t> idx = accessor_data<std::uint32_t>(model, prim.indices, 1);
+    const std::vector<glm::vec4> corners = test::read_corner_tangents(txt_path);
+    REQUIRE(idx.size() == mesh.indices.size());
+    REQUIRE(corners.size() == idx.size());
+    std::size_t bad = 0;
+    for (std::size_t c = 0; c < idx.size(); ++c) {
+        const std::size_t v = idx[c], src = mesh.indices[c];
+        const glm::vec3 p(pos[3 * v], pos[3 * v + 1], pos[3 * v + 2]);
+        const glm::vec2 t(uv[2 * v], uv[2 * v + 1]);
+        const glm::vec4 g(tan[4 * v], tan[4 * v + 1], tan[4 * v + 2], tan[4 * v + 3]);
+        const glm::vec3 n(nrm[3 * v], nrm[3 * v + 1], nrm[3 * v + 2]);
+        bool ok = p == mesh.positions[src];
+        ok = ok && t == glm::vec2(mesh.uvs[src].x, 1.0f - mesh.uvs[src].y);        // v_gltf = 1 - v
+        ok = ok && g.w == -corners[c].w;                                            // w_gltf = -w
+        ok = ok && glm::length(glm::vec3(g) - glm::vec3(corners[c])) < 1e-6f;
+        ok = ok && glm::length(n - glm::normalize(mesh.normals[src])) < 1e-6f;
+        bad += !ok;
+    }
+    CHECK(bad == 0);
+    // Welded: fewer vertices than corners, and every vertex distinct.
+    CHECK(pos.size() / 3 < idx.size());
+}
+
+}  // namespace
+
+TEST_CASE("glTF: .glb and .gltf from the CLI read back as the per-corner frames, for every method") {
+    test::TempDir dir;
+    const tspace::ObjResult obj = tspace::load_obj(TSPACE_SOURCE_DIR "/data/spot.obj");
+    REQUIRE(obj.ok);
+    for (const char* method : {"mikktspace", "quality", "fast", "flat"}) {
+        CAPTURE(method);
+        const std::string base = dir / method, cli = std::string("'") + TSPACE_CLI + "' tangents '" TSPACE_SOURCE_DIR "/data/spot.obj' --method " + method + " -o '";
+        REQUIRE(std::system((cli + base + ".txt'").c_str()) == 0);
+        REQUIRE(std::system((cli + base + ".glb'").c_str()) == 0);
+        REQUIRE(std::system((cli + base + ".gltf'").c_str()) == 0);
+        check_round_trip(base + ".glb", base + ".txt", obj.mesh);
+        check_round_trip(base + ".gltf", base + ".txt", obj.mesh);
+        // The Khronos validator: no errors (tools/setup.sh installs it with the oracle).
+        for (const char* ext : {".glb", ".gltf"}) {
+            const std::string v = "node '" TSPACE_SOURCE_DIR "/tools/oracle/validate_gltf.mjs' '" + base + ext + "' >/dev/null";
+            CHECK(std::system(v.c_str()) == 0);
+        }
+    }
+}
+
+TEST_CASE("glTF: a failed write leaves no file") {
+    test::TempDir dir;
+    const std::string target = dir / "missing_dir/out.glb";
+    const std::string cmd = std::string("'") + TSPACE_CLI + "' tangents '" TSPACE_SOURCE_DIR "/data/spot.obj' -o '" + target + "' 2>/dev/null";
+    CHECK(std::system(cmd.c_str()) != 0);
+    CHECK_FALSE(std::filesystem::exists(target));
+    CHECK_FALSE(std::filesystem::exists(target + ".tmp"));
+}
+
+TEST_CASE("weld: unique (position, normal, uv, tangent) -> remap + indices, split exactly where frames differ") {
+    test::Mesh m = test::lab_quad();
+    // Unindexed corners of the quad, frames equal except one corner of vertex 0.
+    test::Mesh corners;
+    for (std::uint32_t v : m.indices) {
+        corners.positions.push_back(m.positions[v]);
+        corners.normals.push_back(m.normals[v]);
+        corners.uvs.push_back(m.uvs[v]);
+    }
+    std::vector<glm::vec4> frames(6, glm::vec4(1, 0, 0, 1));
+    frames[3] = glm::vec4(1, 0, 0, -1);  // the second triangle's copy of vertex 0 is mirrored
+    const tspace::WeldedVertices w = tspace::weld_corners(corners.view(), frames.data());
+    CHECK(w.remap == std::vector<std::uint32_t>{0, 1, 2, 3, 5});
+    CHECK(w.indices == std::vector<std::uint32_t>{0, 1, 2, 3, 2, 4});
+}
