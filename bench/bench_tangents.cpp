@@ -8,7 +8,31 @@
 
 #include <benchmark/benchmark.h>
 
+#include <atomic>
+#include <malloc.h>
+#include <cstdlib>
 #include <cstring>
+#include <new>
+
+// Scratch accounting: every heap allocation in the process is counted, so the peak during one call with a
+// fresh workspace is exactly the scratch memory a method needs (outputs are allocated before).
+namespace {
+std::atomic<std::size_t> g_live{0}, g_peak{0};
+}
+__attribute__((noinline)) void* operator new(std::size_t n) {
+    void* p = std::malloc(n ? n : 1);
+    if (!p) throw std::bad_alloc();
+    const std::size_t live = g_live += malloc_usable_size(p);
+    std::size_t peak = g_peak.load();
+    while (live > peak && !g_peak.compare_exchange_weak(peak, live)) {}
+    return p;
+}
+__attribute__((noinline)) void operator delete(void* p) noexcept {
+    if (!p) return;
+    g_live -= malloc_usable_size(p);
+    std::free(p);
+}
+__attribute__((noinline)) void operator delete(void* p, std::size_t) noexcept { operator delete(p); }
 
 namespace {
 
@@ -36,6 +60,15 @@ void BM_memcpy(benchmark::State& state) {
     state.SetBytesProcessed(std::int64_t(state.iterations()) * std::int64_t(n));
 }
 
+// Peak heap bytes of one call, per triangle.
+template <class Call>
+double scratch_per_triangle(Call&& call) {
+    const std::size_t before = g_live.load();
+    g_peak = before;
+    call();
+    return double(g_peak.load() - before) / double(mesh().indices.size() / 3);
+}
+
 void BM_method(benchmark::State& state, tspace::Method method, tspace::Weighting weighting) {
     const test::Mesh& m = mesh();
     const tspace::MeshInput in = m.view();
@@ -45,14 +78,39 @@ void BM_method(benchmark::State& state, tspace::Method method, tspace::Weighting
     out.tangents = &tangents[0].x;
     out.capacity = tangents.size();
     out.indices = indices.data();
+    const double scratch = scratch_per_triangle([&] {
+        tspace::Workspace fresh;
+        tspace::generate_tangents(in, out, {method, weighting}, &fresh);
+    });
     tspace::Workspace ws;  // reused: steady state, as an engine importing many meshes sees it
+    tspace::generate_tangents(in, out, {method, weighting}, &ws);
     for (auto _ : state) {
         const tspace::Report r = tspace::generate_tangents(in, out, {method, weighting}, &ws);
         benchmark::DoNotOptimize(r);
         benchmark::ClobberMemory();
     }
     state.counters["ns_per_tri"] = benchmark::Counter(double(m.indices.size() / 3), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
-    state.counters["scratch_B_per_tri"] = double(ws.bytes()) / double(m.indices.size() / 3);
+    state.counters["scratch_B_per_tri"] = scratch;
+}
+
+// MikkTSpace per corner (the reference's own output form); the vertex API adds a weld on top.
+void BM_mikktspace(benchmark::State& state) {
+    const test::Mesh& m = mesh();
+    const tspace::MeshInput in = m.view();
+    std::vector<glm::vec4> corners(in.corner_count());
+    const double scratch = scratch_per_triangle([&] {
+        tspace::Workspace fresh;
+        tspace::generate_mikktspace_corners(in, corners.data(), {}, &fresh);
+    });
+    tspace::Workspace ws;
+    tspace::generate_mikktspace_corners(in, corners.data(), {}, &ws);  // warm: the workspace has its size
+    for (auto _ : state) {
+        const tspace::Report r = tspace::generate_mikktspace_corners(in, corners.data(), {}, &ws);
+        benchmark::DoNotOptimize(r);
+        benchmark::ClobberMemory();
+    }
+    state.counters["ns_per_tri"] = benchmark::Counter(double(m.indices.size() / 3), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+    state.counters["scratch_B_per_tri"] = scratch;
 }
 
 }  // namespace
@@ -63,5 +121,6 @@ BENCHMARK_CAPTURE(BM_method, fast_area, tspace::Method::fast, tspace::Weighting:
 BENCHMARK_CAPTURE(BM_method, fast_none, tspace::Method::fast, tspace::Weighting::none)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_method, fast_angle, tspace::Method::fast, tspace::Weighting::angle)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_method, quality, tspace::Method::quality, tspace::Weighting::automatic)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_mikktspace)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
 BENCHMARK_MAIN();

@@ -32,6 +32,11 @@ inline std::size_t output_capacity(Method method, const MeshInput& mesh) {
     return mesh.indexed() ? 2 * mesh.vertex_count : mesh.vertex_count;
 }
 
+// Three floats, the storage of mikktspace.hpp's per-triangle derivatives.
+struct detail_mikk_v3 {
+    float x, y, z;
+};
+
 // Scratch memory of the generators, kept between calls when the caller passes one: repeated calls then
 // allocate nothing (and touch no fresh pages). Sizes are O(vertices + triangles); see Report for what it holds.
 struct Workspace {
@@ -39,10 +44,14 @@ struct Workspace {
     std::vector<double> sums_double;
     std::vector<std::uint8_t> used, own_used, corner_tag;
     std::vector<std::uint32_t> split_slot, class_of;
+    std::vector<std::uint32_t> mikk_weld, mikk_table;        // mikktspace: weld classes, weld hash / fill
+    std::vector<detail_mikk_v3> mikk_derivatives;            // mikktspace: per triangle os, ot
 
     std::size_t bytes() const {
         return sums_float.capacity() * sizeof(float) + sums_double.capacity() * sizeof(double) + used.capacity() +
-               own_used.capacity() + corner_tag.capacity() + (split_slot.capacity() + class_of.capacity()) * 4;
+               own_used.capacity() + corner_tag.capacity() +
+               (split_slot.capacity() + class_of.capacity() + mikk_weld.capacity() + mikk_table.capacity()) * 4 +
+               mikk_derivatives.capacity() * sizeof(detail_mikk_v3);
     }
 };
 

@@ -55,9 +55,7 @@ namespace detail {
 namespace mikk {
 
 // The reference's own vector arithmetic, one rounding per operation, left to right.
-struct V3 {
-    float x, y, z;
-};
+using V3 = detail_mikk_v3;
 inline V3 v3(const glm::vec3& v) { return {v.x, v.y, v.z}; }
 inline V3 add(V3 a, V3 b) { TSPACE_MIKK_BEGIN_EXACT return {a.x + b.x, a.y + b.y, a.z + b.z}; }
 inline V3 sub(V3 a, V3 b) { TSPACE_MIKK_BEGIN_EXACT return {a.x - b.x, a.y - b.y, a.z - b.z}; }
@@ -103,7 +101,8 @@ struct Mesh {
     std::vector<std::uint32_t> tri_face;      // quads only: the face of each triangle
     std::vector<std::uint8_t> tri_vert;       // quads only: 3 corner numbers within the face (0..3)
     std::vector<std::uint32_t> face_first;    // quads only: first stream corner of each face
-    std::vector<std::uint32_t> weld;          // per vertex: welded class (smallest equal vertex)
+    std::vector<std::uint32_t>& weld;         // per vertex: welded class (first equal vertex)
+    std::vector<V3>& derivative;              // per triangle: os, ot (eq. 18/19, normalised, oriented)
     std::size_t triangles = 0;
 
     bool has_quads() const { return !tri_corner.empty(); }
@@ -119,11 +118,11 @@ struct Mesh {
 };
 
 // Position, normal and UV equal as floats (so +0 == -0 and NaN equals nothing): one class per value.
-inline void weld_vertices(const MeshInput& m, std::vector<std::uint32_t>& weld) {
+inline void weld_vertices(const MeshInput& m, std::vector<std::uint32_t>& weld, std::vector<std::uint32_t>& table) {
     const std::size_t n = m.vertex_count;
     weld.resize(n);
     const std::size_t size = table_size_for(n);
-    std::vector<std::uint32_t> table(size, UINT32_MAX);
+    table.assign(size, UINT32_MAX);
     auto values_equal = [&](std::size_t a, std::size_t b) {
         return m.positions[a] == m.positions[b] && m.normals[a] == m.normals[b] && m.uvs[a] == m.uvs[b];
     };
@@ -192,9 +191,8 @@ inline TSpace eval_tspace(const Mesh& m, const std::vector<std::uint8_t>& flags,
         if (flags[f] & kGroupWithAny) continue;
         int k = 0;
         while (m.id(f, k) != v) ++k;
-        const TriDerivatives d = derivatives(m, f);
         const V3 n = m.nrm(f, k);
-        const V3 os = project(d.os, n), ot = project(d.ot, n);
+        const V3 os = project(m.derivative[2 * f], n), ot = project(m.derivative[2 * f + 1], n);
         const V3 p0 = m.pos(f, (k + 2) % 3), p1 = m.pos(f, k), p2 = m.pos(f, (k + 1) % 3);
         const V3 e1 = project(sub(p0, p1), n), e2 = project(sub(p2, p1), n);
         float c = dot(e1, e2);
@@ -202,8 +200,11 @@ inline TSpace eval_tspace(const Mesh& m, const std::vector<std::uint8_t>& flags,
         const float angle = float(std::acos(double(c)));
         res.os = add(res.os, scale(angle, os));
         res.ot = add(res.ot, scale(angle, ot));
-        res.mag_s += angle * d.mag_s;
-        res.mag_t += angle * d.mag_t;
+        if (m.has_quads()) {  // magnitudes reach the output only through the quad average's equality test
+            const TriDerivatives d = derivatives(m, f);
+            res.mag_s += angle * d.mag_s;
+            res.mag_t += angle * d.mag_t;
+        }
         angle_sum += angle;
     }
     if (not_zero(res.os)) res.os = normalize(res.os);
@@ -284,8 +285,17 @@ struct LocalFan {
             edges.push_back({m.id(en.tri, (en.k + 1) % 3), e, true});
             edges.push_back({m.id(en.tri, (en.k + 2) % 3), e, false});
         }
-        // Stable: entries of one key stay in ascending triangle order.
-        std::stable_sort(edges.begin(), edges.end(), [](const EdgeRef& a, const EdgeRef& b) { return a.other < b.other; });
+        // Stable insertion sort by the other end (fans are small): entries of one key stay in ascending
+        // triangle order, and nothing is allocated.
+        if (edges.size() > 32) {  // a big fan: keep it n log n
+            std::stable_sort(edges.begin(), edges.end(), [](const EdgeRef& a, const EdgeRef& b) { return a.other < b.other; });
+        } else for (std::size_t i = 1; i < edges.size(); ++i) {
+            const EdgeRef e = edges[i];
+            std::size_t j = i;
+            while (j > 0 && edges[j - 1].other > e.other) { edges[j] = edges[j - 1]; --j; }
+            edges[j] = e;
+        }
+
         for (std::size_t a = 0; a < edges.size();) {
             std::size_t b = a;
             while (b < edges.size() && edges[b].other == edges[a].other) ++b;
@@ -326,7 +336,7 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
         for (std::size_t c = 0; c < nc; ++c)
             if (in.indices[c] >= in.vertex_count) return fail(Status::index_out_of_range, c / 3);
 
-    Mesh m{in, {}, {}, {}, {}, {}, 0};
+    Mesh m{in, {}, {}, {}, {}, ws.mikk_weld, ws.mikk_derivatives, 0};
     if (faces.sizes) {
         // Quads: split along the shorter UV diagonal; a tie takes the shorter position diagonal (else 0-2).
         std::size_t c = 0;
@@ -370,15 +380,18 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
     r.triangle_count = nt;
     r.vertex_count = nc;
 
-    weld_vertices(in, m.weld);
+    weld_vertices(in, m.weld, ws.mikk_table);
 
     // Flags: degenerate (two equal positions), orientation, group-with-anything.
     std::vector<std::uint8_t>& flags = ws.corner_tag;
     flags.assign(nt, 0);
+    m.derivative.resize(2 * nt);
     for (std::size_t t = 0; t < nt; ++t) {
         const V3 p0 = m.pos(t, 0), p1 = m.pos(t, 1), p2 = m.pos(t, 2);
         if (equal(p0, p1) || equal(p0, p2) || equal(p1, p2)) { flags[t] = kDegenerate; ++r.position_degenerate; continue; }
         const TriDerivatives d = derivatives(m, t);
+        m.derivative[2 * t] = d.os;
+        m.derivative[2 * t + 1] = d.ot;
         flags[t] = std::uint8_t((d.orient ? kOrientPreserving : 0) | (d.any ? kGroupWithAny : 0));
         r.uv_degenerate += d.any;
     }
@@ -408,7 +421,8 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
     for (std::size_t v = 0; v < in.vertex_count; ++v) start[v + 1] += start[v];
     incident.resize(start[in.vertex_count]);
     {
-        std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
+        std::vector<std::uint32_t>& fill = ws.mikk_table;  // the weld table is no longer needed
+        fill.assign(start.begin(), start.end() - 1);
         for (std::size_t t = 0; t < nt; ++t)
             if (!(flags[t] & kDegenerate))
                 for (int k = 0; k < 3; ++k) incident[fill[m.id(t, k)]++] = std::uint32_t(3 * t + k);
@@ -426,7 +440,7 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
     // group-with-anything triangles, which take the orientation of the first group reaching them.
     const float thres_cos = float(std::cos(double((180.0f * float(3.1415926535897932384626433832795)) / 180.0f)));
     LocalFan fan;
-    std::vector<std::uint32_t> members, stack, sub, sub_all;
+    std::vector<std::uint32_t> members, stack, sub, sub_all, sorted_members;
     std::vector<V3> proj_os, proj_ot;
     struct Subgroup { std::size_t first, count; TSpace ts; };
     std::vector<Subgroup> subgroups;
@@ -468,12 +482,37 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
             proj_ot.resize(g);
             const V3 n = m.nrm(f, i);
             for (std::size_t a = 0; a < g; ++a) {
-                const TriDerivatives d = derivatives(m, members[a]);
-                proj_os[a] = project(d.os, n);
-                proj_ot[a] = project(d.ot, n);
+                proj_os[a] = project(m.derivative[2 * members[a]], n);
+                proj_ot[a] = project(m.derivative[2 * members[a] + 1], n);
             }
             subgroups.clear();
             sub_all.clear();
+            sorted_members.assign(members.begin(), members.end());
+            std::sort(sorted_members.begin(), sorted_members.end());
+            // Does any pair fail the threshold test? (With 180 degrees only exactly opposite projected
+            // derivatives do.) Usually none: then every member's subgroup is the whole group, evaluated once.
+            bool all_pass = true;
+            for (std::size_t a = 0; a < g && all_pass; ++a)
+                for (std::size_t b = a + 1; b < g; ++b) {
+                    const std::uint32_t fa = members[a], fb = members[b];
+                    if (((flags[fa] | flags[fb]) & kGroupWithAny) || m.face(fa) == m.face(fb)) continue;
+                    // (float products commute, so the test is symmetric in a and b)
+                    if (!(dot(proj_os[a], proj_os[b]) > thres_cos && dot(proj_ot[a], proj_ot[b]) > thres_cos)) {
+                        all_pass = false;
+                        break;
+                    }
+                }
+            if (all_pass) {
+                TSpace ts = eval_tspace(m, flags, sorted_members.data(), g, v);
+                ts.orient = orient;
+                for (std::size_t a = 0; a < g; ++a) {
+                    const std::uint32_t fa = members[a];
+                    int k = 0;
+                    while (m.id(fa, k) != v) ++k;
+                    slots.put(slot_of(fa, k), ts);
+                }
+                continue;
+            }
             for (std::size_t a = 0; a < g; ++a) {
                 const std::uint32_t fa = members[a];
                 sub.clear();
@@ -486,8 +525,8 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
                 }
                 std::sort(sub.begin(), sub.end());
                 const Subgroup* found = nullptr;
-                for (const Subgroup& s : subgroups)
-                    if (s.count == sub.size() && std::equal(sub.begin(), sub.end(), sub_all.begin() + std::ptrdiff_t(s.first))) { found = &s; break; }
+                for (const Subgroup& sg : subgroups)
+                    if (sg.count == sub.size() && std::equal(sub.begin(), sub.end(), sub_all.begin() + std::ptrdiff_t(sg.first))) { found = &sg; break; }
                 if (!found) {
                     subgroups.push_back({sub_all.size(), sub.size(), eval_tspace(m, flags, sub.data(), sub.size(), v)});
                     sub_all.insert(sub_all.end(), sub.begin(), sub.end());
