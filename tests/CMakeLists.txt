@@ -13,6 +13,7 @@ set(TSPACE_TEST_SOURCES
   test_cli.cpp
   test_mikktspace.cpp
   test_gltf.cpp
+  test_encode.cpp
 )
 add_executable(tspace_tests ${TSPACE_TEST_SOURCES})
 target_link_libraries(tspace_tests PRIVATE tspace::obj tspace::gltf doctest::doctest)

@@ -1,0 +1,223 @@
+// tspace: normals in textures. Unit normal <-> texel codes (UNORM8/16 RGB, SNORM8, two-channel RG with z
+// reconstruction, octahedral 2x8 / 2x16), the green-channel convention, detail-normal blending and height
+// maps to normal maps. Per texel (inline, shader-like) and over whole images (pointer + size + row stride).
+// GLM only. Every decode renormalises and returns a finite unit vector for every code.
+//
+// Error of each encoding against the exact normal (dense hemisphere samples; tests/test_encode.cpp asserts
+// these, bench/bench_encode.cpp times them):
+//   UNORM8 mean 0.17 max 0.38 deg | UNORM16 max 0.0015 | RG8 max 5.8 (grazing) | oct 2x16 max 0.0037
+#pragma once
+
+#include <tspace/config.hpp>
+
+#include <glm/geometric.hpp>
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+
+namespace tspace {
+
+struct RGB8 { std::uint8_t r, g, b; };
+struct RGB16 { std::uint16_t r, g, b; };
+struct SNORM8 { std::int8_t x, y, z; };
+struct RG8 { std::uint8_t r, g; };
+struct RG16 { std::uint16_t r, g; };
+inline bool operator==(RGB8 a, RGB8 b) { return a.r == b.r && a.g == b.g && a.b == b.b; }
+inline bool operator==(RG8 a, RG8 b) { return a.r == b.r && a.g == b.g; }
+inline bool operator==(RG16 a, RG16 b) { return a.r == b.r && a.g == b.g; }
+
+// Which way the map's green channel points: OpenGL / glTF maps store +Y (bitangent up), DirectX maps -Y.
+enum class Green : std::uint8_t { opengl, directx };
+
+namespace detail {
+// A unit vector from any decoded value: renormalised, and +Z when the value vanished (only reachable from
+// codes that cannot come out of an encoder, such as RG codes far outside the unit disc).
+inline glm::vec3 unit_or_z(const glm::vec3& v) {
+    const float l2 = glm::dot(v, v);
+    if (!(l2 > 0.0f) || !std::isfinite(l2)) return glm::vec3(0.0f, 0.0f, 1.0f);
+    return v * (1.0f / std::sqrt(l2));
+}
+template <int Max>
+inline int unorm_code(float x) {  // round((x/2 + 1/2) * Max), clamped: the nearest code (x in [-1, 1])
+    // In double: (x/2 + 1/2) in float would round before the code is rounded and miss the nearest code.
+    const double u = std::min(std::max(double(x) * 0.5 + 0.5, 0.0), 1.0);
+    return int(std::lround(u * Max));
+}
+template <int Max>
+inline float unorm_value(int code) { return float(double(code) * (2.0 / Max) - 1.0); }
+inline float flip(float y, Green g) { return g == Green::directx ? -y : y; }
+}  // namespace detail
+
+// --- RGB: n * 1/2 + 1/2 per channel ----------------------------------------------------------------------
+// UNORM8 has no exact zero (127.5): the "flat" code (128, 128, 255) decodes 0.318 degrees off +Z.
+inline RGB8 encode_rgb8(const glm::vec3& n, Green g = Green::opengl) {
+    return {std::uint8_t(detail::unorm_code<255>(n.x)), std::uint8_t(detail::unorm_code<255>(detail::flip(n.y, g))),
+            std::uint8_t(detail::unorm_code<255>(n.z))};
+}
+inline glm::vec3 decode_rgb8(RGB8 c, Green g = Green::opengl) {
+    return detail::unit_or_z({detail::unorm_value<255>(c.r), detail::flip(detail::unorm_value<255>(c.g), g), detail::unorm_value<255>(c.b)});
+}
+inline RGB16 encode_rgb16(const glm::vec3& n, Green g = Green::opengl) {
+    return {std::uint16_t(detail::unorm_code<65535>(n.x)), std::uint16_t(detail::unorm_code<65535>(detail::flip(n.y, g))),
+            std::uint16_t(detail::unorm_code<65535>(n.z))};
+}
+inline glm::vec3 decode_rgb16(RGB16 c, Green g = Green::opengl) {
+    return detail::unit_or_z({detail::unorm_value<65535>(c.r), detail::flip(detail::unorm_value<65535>(c.g), g), detail::unorm_value<65535>(c.b)});
+}
+
+// --- SNORM8: round(n * 127), -128 decodes as -127 (D3D/GL rule) -----------------------------------------
+inline SNORM8 encode_snorm8(const glm::vec3& n, Green g = Green::opengl) {
+    auto q = [](float x) { return std::int8_t(std::lround(double(std::min(std::max(x, -1.0f), 1.0f)) * 127.0)); };
+    return {q(n.x), q(detail::flip(n.y, g)), q(n.z)};
+}
+inline glm::vec3 decode_snorm8(SNORM8 c, Green g = Green::opengl) {
+    auto v = [](std::int8_t x) { return std::max(float(x) / 127.0f, -1.0f); };
+    return detail::unit_or_z({v(c.x), detail::flip(v(c.y), g), v(c.z)});
+}
+
+// --- Two channels (BC5-style): x and y stored, z = sqrt(max(0, 1 - x^2 - y^2)) (tangent space: z >= 0) ---
+inline RG8 encode_rg8(const glm::vec3& n, Green g = Green::opengl) {
+    return {std::uint8_t(detail::unorm_code<255>(n.x)), std::uint8_t(detail::unorm_code<255>(detail::flip(n.y, g)))};
+}
+inline glm::vec3 reconstruct_z(float x, float y) { return detail::unit_or_z({x, y, std::sqrt(std::max(0.0f, 1.0f - x * x - y * y))}); }
+inline glm::vec3 decode_rg8(RG8 c, Green g = Green::opengl) {
+    return reconstruct_z(detail::unorm_value<255>(c.r), detail::flip(detail::unorm_value<255>(c.g), g));
+}
+inline RG16 encode_rg16(const glm::vec3& n, Green g = Green::opengl) {
+    return {std::uint16_t(detail::unorm_code<65535>(n.x)), std::uint16_t(detail::unorm_code<65535>(detail::flip(n.y, g)))};
+}
+inline glm::vec3 decode_rg16(RG16 c, Green g = Green::opengl) {
+    return reconstruct_z(detail::unorm_value<65535>(c.r), detail::flip(detail::unorm_value<65535>(c.g), g));
+}
+
+// --- Octahedral (Cigolle, Donow, Evangelakos, Mara, McGuire, Meyer 2014, "A Survey of Efficient
+// Representations for Independent Unit Vectors", JCGT 3(2)): project onto the octahedron |x|+|y|+|z| = 1,
+// fold the lower half over the diagonals, store the square [-1,1]^2 as UNORM codes. ---------------------------
+namespace detail {
+inline float sign_not_zero(float v) { return v < 0.0f ? -1.0f : 1.0f; }
+}  // namespace detail
+inline glm::vec2 octahedral_project(const glm::vec3& n) {
+    const float l1 = std::fabs(n.x) + std::fabs(n.y) + std::fabs(n.z);
+    glm::vec2 p = l1 > 0.0f ? glm::vec2(n.x, n.y) / l1 : glm::vec2(0.0f);
+    if (n.z < 0.0f)
+        p = glm::vec2((1.0f - std::fabs(p.y)) * detail::sign_not_zero(p.x), (1.0f - std::fabs(p.x)) * detail::sign_not_zero(p.y));
+    return p;
+}
+inline glm::vec3 octahedral_unproject(const glm::vec2& p) {
+    glm::vec3 n(p.x, p.y, 1.0f - std::fabs(p.x) - std::fabs(p.y));
+    if (n.z < 0.0f)
+        n = glm::vec3((1.0f - std::fabs(p.y)) * detail::sign_not_zero(p.x), (1.0f - std::fabs(p.x)) * detail::sign_not_zero(p.y), n.z);
+    return detail::unit_or_z(n);
+}
+
+template <int Max>
+struct OctCode { std::uint32_t u, v; };
+
+// Nearest-code rounding; with best_of_rounding the four floor/ceil neighbours are decoded and the one
+// closest to n kept (Cigolle et al. §3.2: the nearest code in the square is not always the nearest normal).
+template <int Max>
+inline OctCode<Max> encode_octahedral(const glm::vec3& n, bool best_of_rounding = false) {
+    const glm::vec2 p = octahedral_project(n);
+    if (!best_of_rounding) return {std::uint32_t(detail::unorm_code<Max>(p.x)), std::uint32_t(detail::unorm_code<Max>(p.y))};
+    const double fu = (double(p.x) * 0.5 + 0.5) * Max, fv = (double(p.y) * 0.5 + 0.5) * Max;
+    const int u0 = std::min(std::max(int(std::floor(fu)), 0), Max), v0 = std::min(std::max(int(std::floor(fv)), 0), Max);
+    OctCode<Max> best{std::uint32_t(u0), std::uint32_t(v0)};
+    // Scored in double: at 16 bits the candidates' cosines differ by less than a float's resolution.
+    const glm::dvec3 target = glm::normalize(glm::dvec3(n));
+    double best_dot = -2.0;
+    for (int du = 0; du <= 1; ++du)
+        for (int dv = 0; dv <= 1; ++dv) {
+            const int u = std::min(u0 + du, Max), v = std::min(v0 + dv, Max);
+            const double px = double(u) * (2.0 / Max) - 1.0, py = double(v) * (2.0 / Max) - 1.0;
+            glm::dvec3 c(px, py, 1.0 - std::fabs(px) - std::fabs(py));
+            if (c.z < 0.0) c = glm::dvec3((1.0 - std::fabs(py)) * (px < 0 ? -1.0 : 1.0), (1.0 - std::fabs(px)) * (py < 0 ? -1.0 : 1.0), c.z);
+            const double d = glm::dot(glm::normalize(c), target);
+            if (d > best_dot) { best_dot = d; best = {std::uint32_t(u), std::uint32_t(v)}; }
+        }
+    return best;
+}
+template <int Max>
+inline glm::vec3 decode_octahedral(OctCode<Max> c) {
+    return octahedral_unproject({detail::unorm_value<Max>(int(c.u)), detail::unorm_value<Max>(int(c.v))});
+}
+inline RG8 encode_oct8(const glm::vec3& n, bool best = false) { const auto c = encode_octahedral<255>(n, best); return {std::uint8_t(c.u), std::uint8_t(c.v)}; }
+inline glm::vec3 decode_oct8(RG8 c) { return decode_octahedral<255>({c.r, c.g}); }
+inline RG16 encode_oct16(const glm::vec3& n, bool best = false) { const auto c = encode_octahedral<65535>(n, best); return {std::uint16_t(c.u), std::uint16_t(c.v)}; }
+inline glm::vec3 decode_oct16(RG16 c) { return decode_octahedral<65535>({c.r, c.g}); }
+
+// --- Detail blending (Barre-Brisebois & Hill 2012, "Blending in Detail"): base n1, detail n2, both unit,
+// tangent space. -------------------------------------------------------------------------------------------
+// Reoriented normal mapping: rotates the detail map by the rotation taking +Z to the base normal.
+inline glm::vec3 blend_rnm(const glm::vec3& n1, const glm::vec3& n2) {
+    const glm::vec3 t = n1 + glm::vec3(0.0f, 0.0f, 1.0f);
+    const glm::vec3 u = n2 * glm::vec3(-1.0f, -1.0f, 1.0f);
+    return detail::unit_or_z(t * glm::dot(t, u) - u * t.z);
+}
+inline glm::vec3 blend_whiteout(const glm::vec3& n1, const glm::vec3& n2) {
+    return detail::unit_or_z({n1.x + n2.x, n1.y + n2.y, n1.z * n2.z});
+}
+inline glm::vec3 blend_udn(const glm::vec3& n1, const glm::vec3& n2) {
+    return detail::unit_or_z({n1.x + n2.x, n1.y + n2.y, n1.z});
+}
+
+// --- Whole images ------------------------------------------------------------------------------------------
+// Interleaved channels of type T, rows `row_stride` bytes apart (0 = tightly packed).
+template <class T>
+struct Image {
+    T* data = nullptr;
+    int width = 0, height = 0, channels = 0;
+    std::size_t row_stride = 0;
+    std::size_t stride() const { return row_stride ? row_stride : std::size_t(width) * std::size_t(channels) * sizeof(T); }
+    T* texel(int x, int y) const { return reinterpret_cast<T*>(reinterpret_cast<char*>(data) + std::size_t(y) * stride()) + std::size_t(x) * std::size_t(channels); }
+};
+
+// DirectX <-> OpenGL: g' = max - g on every texel (an involution: twice is the identity).
+template <class T>
+inline void flip_green(const Image<T>& img, T max_value) {
+    for (int y = 0; y < img.height; ++y)
+        for (int x = 0; x < img.width; ++x) {
+            T* t = img.texel(x, y);
+            t[1] = T(max_value - t[1]);
+        }
+}
+
+enum class Edge : std::uint8_t { clamp, wrap };
+enum class Slope : std::uint8_t { central, sobel };
+
+// Height (in [0,1] per texel) -> unit normals: n = normalize(-s dh/dx, -s dh/dy, 1), x right, y up in the
+// OpenGL convention (image rows run down, so dh/dy = h(row - 1) - h(row + 1) over two texels). Derivatives
+// per texel: central differences, or Sobel (its 3x3 weights sum to 8 per direction, divided out so a linear
+// ramp gives the same slope both ways). `strength` scales heights in texels of height per unit.
+template <class Height>
+inline void height_to_normals(const Height& height_at, int width, int height, float strength, Edge edge, Slope slope,
+                              glm::vec3* out) {
+    auto h = [&](int x, int y) -> float {
+        if (edge == Edge::wrap) {
+            x = ((x % width) + width) % width;
+            y = ((y % height) + height) % height;
+        } else {
+            x = std::min(std::max(x, 0), width - 1);
+            y = std::min(std::max(y, 0), height - 1);
+        }
+        return height_at(x, y);
+    };
+    for (int y = 0; y < height; ++y)
+        for (int x = 0; x < width; ++x) {
+            float dx, dy;
+            if (slope == Slope::central) {
+                dx = (h(x + 1, y) - h(x - 1, y)) * 0.5f;
+                dy = (h(x, y - 1) - h(x, y + 1)) * 0.5f;
+            } else {
+                dx = ((h(x + 1, y - 1) + 2 * h(x + 1, y) + h(x + 1, y + 1)) - (h(x - 1, y - 1) + 2 * h(x - 1, y) + h(x - 1, y + 1))) / 8.0f;
+                dy = ((h(x - 1, y - 1) + 2 * h(x, y - 1) + h(x + 1, y - 1)) - (h(x - 1, y + 1) + 2 * h(x, y + 1) + h(x + 1, y + 1))) / 8.0f;
+            }
+            out[std::size_t(y) * std::size_t(width) + std::size_t(x)] = detail::unit_or_z({-strength * dx, -strength * dy, 1.0f});
+        }
+}
+
+}  // namespace tspace

@@ -1,0 +1,200 @@
+// Normal-map encodings: exhaustive over the finite code spaces, error bounds on dense hemisphere samples
+// against DESIGN.md §5, the green convention, detail blending and height maps.
+#include "support.hpp"
+
+#include <tspace/encode.hpp>
+
+using namespace tspace;
+
+namespace {
+
+// Uniform Fibonacci points on the upper hemisphere (tangent-space normals), n of them.
+std::vector<glm::vec3> hemisphere(int n) {
+    std::vector<glm::vec3> v;
+    v.reserve(std::size_t(n));
+    const double golden = test::kPi * (3.0 - std::sqrt(5.0));
+    for (int i = 0; i < n; ++i) {
+        const double z = 1.0 - (i + 0.5) / n, r = std::sqrt(1 - z * z), a = golden * i;
+        v.push_back(glm::vec3(float(r * std::cos(a)), float(r * std::sin(a)), float(z)));
+    }
+    return v;
+}
+
+// Angle in degrees, computed in double with atan2 (acos of a float dot cannot resolve 0.001 degrees).
+double angle(const glm::vec3& a, const glm::vec3& b) {
+    const glm::dvec3 x(a), y(b);
+    return std::atan2(glm::length(glm::cross(x, y)), glm::dot(x, y)) * 180.0 / test::kPi;
+}
+
+template <class RoundTrip>
+std::pair<double, double> error_stats(const std::vector<glm::vec3>& samples, RoundTrip f) {
+    double sum = 0, worst = 0;
+    for (const glm::vec3& n : samples) {
+        const double e = angle(f(n), n);
+        sum += e;
+        worst = std::max(worst, e);
+    }
+    return {sum / double(samples.size()), worst};
+}
+
+bool unit(const glm::vec3& v) {
+    return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z) && std::abs(glm::length(glm::dvec3(v)) - 1.0) <= 1e-6;
+}
+
+}  // namespace
+
+TEST_CASE("RGB8: every one of the 2^24 codes decodes to a finite unit vector, and encoding is exact nearest rounding") {
+    std::size_t not_unit = 0, not_nearest = 0, fixed_points = 0, fixed_broken = 0;
+    for (std::uint32_t code = 0; code < (1u << 24); ++code) {
+        const RGB8 c{std::uint8_t(code >> 16), std::uint8_t(code >> 8), std::uint8_t(code)};
+        const glm::vec3 n = decode_rgb8(c);
+        not_unit += !unit(n);
+        // The nearest code of n, in double: componentwise rounding is the nearest point of a cubic lattice.
+        auto nearest = [](float x) { return std::uint8_t(std::lround((double(x) * 0.5 + 0.5) * 255.0)); };
+        const RGB8 best{nearest(n.x), nearest(n.y), nearest(n.z)};
+        const RGB8 enc = encode_rgb8(n);
+        not_nearest += !(enc == best);
+        if (best == c) {  // c is the nearest code of its own decoded normal: it must come back
+            ++fixed_points;
+            fixed_broken += !(enc == c);
+        }
+    }
+    CHECK(not_unit == 0);
+    CHECK(not_nearest == 0);
+    CHECK(fixed_broken == 0);
+    CHECK(fixed_points > 100000);  // the codes near the unit sphere's shell (a few percent of the cube)
+}
+
+TEST_CASE("octahedral 2x8: every code decodes to a unit normal that encodes back to the same normal") {
+    std::size_t not_unit = 0, normal_changed = 0, code_changed = 0, changed_inside = 0;
+    for (std::uint32_t u = 0; u < 256; ++u)
+        for (std::uint32_t v = 0; v < 256; ++v) {
+            const RG8 c{std::uint8_t(u), std::uint8_t(v)};
+            const glm::vec3 n = decode_oct8(c);
+            not_unit += !unit(n);
+            const RG8 back = encode_oct8(n);
+            normal_changed += !(decode_oct8(back) == n);
+            code_changed += !(back == c);
+            changed_inside += !(back == c) && u != 0 && u != 255 && v != 0 && v != 255;
+        }
+    CHECK(not_unit == 0);
+    CHECK(normal_changed == 0);
+    // The square's border folds onto itself (the z < 0 fold maps (-1, p) and (-1, -p) to one normal): of
+    // each such pair one code comes back, 4 x 128 pairs less the shared corner. Inside, every code is exact.
+    CHECK(changed_inside == 0);
+    CHECK(code_changed == 511);
+}
+
+TEST_CASE("error of each encoding on 2M hemisphere samples matches DESIGN.md §5 within 10 %") {
+    const std::vector<glm::vec3> s = hemisphere(2000000);
+    struct Row { const char* name; double mean, max; std::pair<double, double> got; };
+    const Row rows[] = {
+        {"UNORM8", 0.170, 0.383, error_stats(s, [](glm::vec3 n) { return decode_rgb8(encode_rgb8(n)); })},
+        {"SNORM8", 0.170, 0.387, error_stats(s, [](glm::vec3 n) { return decode_snorm8(encode_snorm8(n)); })},
+        {"UNORM16", 0.00066, 0.0015, error_stats(s, [](glm::vec3 n) { return decode_rgb16(encode_rgb16(n)); })},
+        {"RG8", 0.468, 5.79, error_stats(s, [](glm::vec3 n) { return decode_rg8(encode_rg8(n)); })},
+        {"RG16", 0.0030, 0.357, error_stats(s, [](glm::vec3 n) { return decode_rg16(encode_rg16(n)); })},
+        {"oct 8+8", 0.337, 0.952, error_stats(s, [](glm::vec3 n) { return decode_oct8(encode_oct8(n)); })},
+        {"oct 16+16", 0.0013, 0.0037, error_stats(s, [](glm::vec3 n) { return decode_oct16(encode_oct16(n)); })},
+    };
+    for (const Row& r : rows) {
+        CAPTURE(r.name);
+        CAPTURE(r.got.first);
+        CAPTURE(r.got.second);
+        CHECK(std::abs(r.got.first - r.mean) <= 0.1 * r.mean);
+        CHECK(std::abs(r.got.second - r.max) <= 0.1 * r.max);
+    }
+    // Best-of-rounding octahedral: never worse than plain rounding, much better at the maximum.
+    const auto plain8 = error_stats(s, [](glm::vec3 n) { return decode_oct8(encode_oct8(n)); });
+    const auto best8 = error_stats(s, [](glm::vec3 n) { return decode_oct8(encode_oct8(n, true)); });
+    const auto plain16 = error_stats(s, [](glm::vec3 n) { return decode_oct16(encode_oct16(n)); });
+    const auto best16 = error_stats(s, [](glm::vec3 n) { return decode_oct16(encode_oct16(n, true)); });
+    CHECK(best8.first < plain8.first);
+    CHECK(best8.second < 0.7 * plain8.second);
+    CHECK(best16.first <= plain16.first);
+    CHECK(best16.second < plain16.second);
+}
+
+TEST_CASE("the flat UNORM8 code (128, 128, 255) is 0.318 degrees off +Z; SNORM8 and UNORM16 flat codes are closer") {
+    const glm::vec3 flat = decode_rgb8({128, 128, 255});
+    // Hand-derived: (1/255, 1/255, 1) -> atan(sqrt(2)/255) = 0.3178 degrees.
+    CHECK(angle(flat, {0, 0, 1}) == doctest::Approx(std::atan(std::sqrt(2.0) / 255.0) * 180.0 / test::kPi).epsilon(1e-4));
+    CHECK(angle(flat, {0, 0, 1}) == doctest::Approx(0.318).epsilon(0.002));
+    CHECK(encode_rgb8({0, 0, 1}) == RGB8{128, 128, 255});  // 127.5 rounds half away from zero
+    CHECK(decode_snorm8(encode_snorm8({0, 0, 1})) == glm::vec3(0, 0, 1));
+    CHECK(angle(decode_rgb16(encode_rgb16({0, 0, 1})), {0, 0, 1}) < 0.002);
+}
+
+TEST_CASE("SNORM8: -128 decodes as -127; all 2^24 codes give unit vectors") {
+    CHECK(decode_snorm8({-128, 0, 0}) == decode_snorm8({-127, 0, 0}));
+    std::size_t bad = 0;
+    for (std::uint32_t code = 0; code < (1u << 24); ++code)
+        bad += !unit(decode_snorm8({std::int8_t(code >> 16), std::int8_t(code >> 8), std::int8_t(code)}));
+    CHECK(bad == 0);  // (0,0,0) decodes to +Z
+}
+
+TEST_CASE("RG: z is reconstructed; codes outside the unit disc still decode to unit vectors with z = 0") {
+    CHECK(angle(decode_rg8(encode_rg8({0, 0, 1})), {0, 0, 1}) == doctest::Approx(0.318).epsilon(0.002));  // like UNORM8
+    const glm::vec3 corner = decode_rg8({255, 255});
+    CHECK(corner.z == 0.0f);
+    CHECK(unit(corner));
+    std::size_t bad = 0;
+    for (int r = 0; r < 256; ++r)
+        for (int g = 0; g < 256; ++g) bad += !unit(decode_rg8({std::uint8_t(r), std::uint8_t(g)}));
+    CHECK(bad == 0);
+}
+
+TEST_CASE("green convention: DirectX is OpenGL with y negated; flipping a whole map twice is the identity") {
+    const glm::vec3 n = glm::normalize(glm::vec3(0.3f, 0.5f, 0.8f));
+    const RGB8 gl = encode_rgb8(n, Green::opengl), dx = encode_rgb8(n, Green::directx);
+    CHECK(gl.r == dx.r);
+    CHECK(int(gl.g) + int(dx.g) == 255);  // g' = 1 - g
+    CHECK(decode_rgb8(dx, Green::directx) == decode_rgb8(gl, Green::opengl));
+    std::vector<std::uint8_t> pixels(4 * 3 * 5);
+    for (std::size_t i = 0; i < pixels.size(); ++i) pixels[i] = std::uint8_t(i * 37 + 11);
+    const std::vector<std::uint8_t> original = pixels;
+    const Image<std::uint8_t> img{pixels.data(), 4, 5, 3, 0};
+    flip_green(img, std::uint8_t(255));
+    CHECK(pixels != original);
+    CHECK(pixels[1] == 255 - original[1]);
+    CHECK(pixels[0] == original[0]);
+    flip_green(img, std::uint8_t(255));
+    CHECK(pixels == original);
+}
+
+TEST_CASE("detail blending: a flat detail returns the base, a flat base returns the detail (RNM)") {
+    const glm::vec3 flat(0, 0, 1), base = glm::normalize(glm::vec3(0.4f, -0.2f, 0.9f)), det = glm::normalize(glm::vec3(-0.1f, 0.3f, 0.95f));
+    CHECK(glm::length(blend_rnm(base, flat) - base) < 1e-6f);
+    CHECK(glm::length(blend_rnm(flat, det) - det) < 1e-6f);
+    CHECK(glm::length(blend_whiteout(base, flat) - base) < 1e-6f);
+    CHECK(glm::length(blend_udn(base, flat) - base) < 1e-6f);
+    // RNM rotates the detail by the rotation taking +Z to the base: angles to the base are preserved.
+    CHECK(angle(blend_rnm(base, det), base) == doctest::Approx(angle(det, flat)).epsilon(1e-4));
+}
+
+TEST_CASE("height -> normal: flat, ramps (central and Sobel agree), edges clamped or wrapped") {
+    const int w = 8, h = 6;
+    std::vector<glm::vec3> out(std::size_t(w * h));
+    SUBCASE("flat heights give +Z") {
+        height_to_normals([](int, int) { return 0.5f; }, w, h, 3.0f, Edge::clamp, Slope::central, out.data());
+        for (const glm::vec3& n : out) CHECK(n == glm::vec3(0, 0, 1));
+    }
+    SUBCASE("a ramp rising to the right tilts the normal to -x; rising downwards (rows) tilts it to +y") {
+        for (Slope s : {Slope::central, Slope::sobel}) {
+            height_to_normals([](int x, int) { return 0.1f * float(x); }, w, h, 2.0f, Edge::clamp, s, out.data());
+            const glm::vec3 expect = glm::normalize(glm::vec3(-0.2f, 0.0f, 1.0f));  // -strength * slope
+            CHECK(glm::length(out[std::size_t(2 * w + 3)] - expect) < 1e-6f);
+            // Clamped border: the difference spans one texel instead of two (central: half the slope).
+            if (s == Slope::central) CHECK(glm::length(out[std::size_t(2 * w)] - glm::normalize(glm::vec3(-0.1f, 0.0f, 1.0f))) < 1e-6f);
+            height_to_normals([](int, int y) { return 0.1f * float(y); }, w, h, 2.0f, Edge::clamp, s, out.data());
+            CHECK(glm::length(out[std::size_t(2 * w + 3)] - glm::normalize(glm::vec3(0.0f, 0.2f, 1.0f))) < 1e-6f);
+        }
+    }
+    SUBCASE("wrap: a periodic height has no seam at the border") {
+        auto wave = [](int x, int) { return std::sin(2.0f * float(test::kPi) * float(x) / 8.0f); };
+        height_to_normals(wave, w, h, 1.0f, Edge::wrap, Slope::central, out.data());
+        // x = 0 and x = 4 are the wave's zero crossings with opposite slopes: mirror-image normals.
+        CHECK(glm::length(out[0] - glm::vec3(-out[4].x, out[4].y, out[4].z)) < 1e-6f);
+        CHECK(out[0].x < 0.0f);
+    }
+}
