@@ -57,9 +57,11 @@ if(TSPACE_BUILD_CLI)
   if(NOT tinyobjloader_FOUND OR NOT TinyGLTF_FOUND)
     message(FATAL_ERROR "the tspace CLI needs tinyobjloader and tinygltf (apt-get install libtinyobjloader-dev libtinygltf-dev)")
   endif()
-  add_executable(tspace_cli cli/main.cpp)
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)  # Debian's libstb-dev: PNG for tspace normalmap
+  add_executable(tspace_cli cli/main.cpp cli/normalmap.cpp)
   set_target_properties(tspace_cli PROPERTIES OUTPUT_NAME tspace)
-  target_link_libraries(tspace_cli PRIVATE tspace::obj tspace::gltf)
+  target_link_libraries(tspace_cli PRIVATE tspace::obj tspace::gltf PkgConfig::STB)
   tspace_warnings(tspace_cli)
 endif()
 

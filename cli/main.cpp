@@ -4,6 +4,8 @@
 //   tspace inspect IN.obj [--method M] [--keep-quads]
 // Failure: a non-zero exit, one line on stderr, and no output file (results go to a temporary file that is
 // renamed into place only when everything succeeded).
+#include "normalmap.hpp"
+
 #include <tspace/gltf.hpp>
 #include <tspace/obj.hpp>
 #include <tspace/tspace.hpp>
@@ -22,6 +24,9 @@ const char* kUsage =
     "  tspace tangents IN.obj -o OUT.txt|OUT.glb|OUT.gltf [--method flat|fast|quality|mikktspace]\n"
     "                  [--weighting none|area|angle|angle_area] [--keep-quads] [--time]\n"
     "  tspace inspect IN.obj [--method M] [--keep-quads]\n"
+    "  tspace normalmap convert IN.png OUT.png [--from rgb|rg|oct] [--to rgb|rg|oct] [--flip-green]\n"
+    "  tspace normalmap from-height IN.png OUT.png [--strength S] [--wrap] [--sobel]\n"
+    "  tspace normalmap check IN.png\n"
     "tangents writes one line per face corner, 'x y z w', in OBJ face order (default method: quality);\n"
     "an output ending in .glb or .gltf gets glTF 2.0 instead (welded vertices, glTF's UV and handedness).\n"
     "--keep-quads (mikktspace only) hands quads to MikkTSpace as quads, as bakers do.\n";
@@ -40,9 +45,10 @@ struct Args {
 
 Args parse_args(int argc, char** argv) {
     Args a;
-    if (argc < 2) throw CliError{2, "missing command (tangents or inspect); see tspace --help"};
+    if (argc < 2) throw CliError{2, "missing command (tangents, inspect or normalmap); see tspace --help"};
     a.command = argv[1];
-    if (a.command != "tangents" && a.command != "inspect") throw CliError{2, "unknown command '" + a.command + "'; see tspace --help"};
+    if (a.command != "tangents" && a.command != "inspect")
+        throw CliError{2, "unknown command '" + a.command + "'; see tspace --help"};
     for (int i = 2; i < argc; ++i) {
         const std::string arg = argv[i];
         auto value = [&](const char* flag) -> std::string {
@@ -172,6 +178,7 @@ int run(int argc, char** argv) {
         std::printf("tspace %d.%d.%d\n", TSPACE_VERSION_MAJOR, TSPACE_VERSION_MINOR, TSPACE_VERSION_PATCH);
         return 0;
     }
+    if (argc >= 2 && std::strcmp(argv[1], "normalmap") == 0) return run_normalmap(argc, argv);
     const Args a = parse_args(argc, argv);
     tspace::ObjLoadOptions load;
     load.require_uvs = a.command == "tangents";

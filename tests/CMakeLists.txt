@@ -14,9 +14,10 @@ set(TSPACE_TEST_SOURCES
   test_mikktspace.cpp
   test_gltf.cpp
   test_encode.cpp
+  test_normalmap_cli.cpp
 )
 add_executable(tspace_tests ${TSPACE_TEST_SOURCES})
-target_link_libraries(tspace_tests PRIVATE tspace::obj tspace::gltf doctest::doctest)
+target_link_libraries(tspace_tests PRIVATE tspace::obj tspace::gltf doctest::doctest PkgConfig::STB)
 target_compile_definitions(tspace_tests PRIVATE
   TSPACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   TSPACE_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"

@@ -118,7 +118,7 @@ TEST_CASE("cli failures: non-zero exit, one clear line on stderr, no output file
         {"tangents '" + bad + "' -o '" + out + "' --method best", "tspace: unknown method 'best' (flat, fast, quality, mikktspace)\n"},
         {"tangents '" + bad + "' -o '" + out + "' --frobnicate", "tspace: unknown option '--frobnicate'\n"},
         {"tangents '" TSPACE_SOURCE_DIR "/data/spot.obj' -o '" + (dir / "no/such/dir/out.txt") + "'", ""},
-        {"", "tspace: missing command (tangents or inspect); see tspace --help\n"},
+        {"", "tspace: missing command (tangents, inspect or normalmap); see tspace --help\n"},
         {"frobnicate x", "tspace: unknown command 'frobnicate'; see tspace --help\n"},
     };
     for (const Case& c : cases) {

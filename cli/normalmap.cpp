@@ -1,0 +1,235 @@
+// tspace normalmap: convert, from-height and check for PNG normal maps (stb from Debian's libstb-dev).
+//   tspace normalmap convert IN.png OUT.png [--from rgb|rg|oct] [--to rgb|rg|oct] [--flip-green]
+//   tspace normalmap from-height IN.png OUT.png [--strength S] [--wrap] [--sobel]
+//   tspace normalmap check IN.png
+// Same discipline as the rest of the CLI: one line on stderr, non-zero exit, no partial output file.
+#include "normalmap.hpp"
+
+#include <tspace/encode.hpp>
+
+#include <stb_image.h>
+#include <stb_image_write.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace {
+
+struct Fail {
+    int code;
+    std::string message;
+};
+
+// A PNG as floats in [0, 1], channels as stored (1-4), 8- or 16-bit.
+struct Picture {
+    int width = 0, height = 0, channels = 0, bits = 8;
+    std::vector<float> v;
+    float at(int x, int y, int c) const { return v[(std::size_t(y) * std::size_t(width) + std::size_t(x)) * std::size_t(channels) + std::size_t(c)]; }
+};
+
+Picture load_png(const std::string& path) {
+    Picture p;
+    std::FILE* f = std::fopen(path.c_str(), "rb");
+    if (!f) throw Fail{1, path + ": cannot open file"};
+    const bool sixteen = stbi_is_16_bit_from_file(f);
+    std::fseek(f, 0, SEEK_SET);
+    if (sixteen) {
+        std::unique_ptr<stbi_us, void (*)(void*)> data(stbi_load_from_file_16(f, &p.width, &p.height, &p.channels, 0), stbi_image_free);
+        std::fclose(f);
+        if (!data) throw Fail{1, path + ": not a readable image (" + stbi_failure_reason() + ")"};
+        p.bits = 16;
+        p.v.resize(std::size_t(p.width) * std::size_t(p.height) * std::size_t(p.channels));
+        for (std::size_t i = 0; i < p.v.size(); ++i) p.v[i] = float(data.get()[i]) / 65535.0f;
+    } else {
+        std::unique_ptr<stbi_uc, void (*)(void*)> data(stbi_load_from_file(f, &p.width, &p.height, &p.channels, 0), stbi_image_free);
+        std::fclose(f);
+        if (!data) throw Fail{1, path + ": not a readable image (" + stbi_failure_reason() + ")"};
+        p.v.resize(std::size_t(p.width) * std::size_t(p.height) * std::size_t(p.channels));
+        for (std::size_t i = 0; i < p.v.size(); ++i) p.v[i] = float(data.get()[i]) / 255.0f;
+    }
+    return p;
+}
+
+// RGB8 PNG written to path.tmp and renamed: nothing half-written survives a failure.
+void save_png(const std::string& path, int width, int height, const std::vector<std::uint8_t>& rgb) {
+    const std::string tmp = path + ".tmp";
+    if (!stbi_write_png(tmp.c_str(), width, height, 3, rgb.data(), width * 3)) {
+        std::remove(tmp.c_str());
+        throw Fail{1, path + ": cannot write PNG"};
+    }
+    if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+        std::remove(tmp.c_str());
+        throw Fail{1, path + ": cannot write PNG"};
+    }
+}
+
+enum class Format { rgb, rg, oct };
+
+Format parse_format(const std::string& s) {
+    if (s == "rgb") return Format::rgb;
+    if (s == "rg") return Format::rg;
+    if (s == "oct") return Format::oct;
+    throw Fail{2, "unknown format '" + s + "' (rgb, rg, oct)"};
+}
+
+// One texel's normal, read as `from` (channel values in [0, 1]).
+glm::vec3 read_normal(const Picture& p, int x, int y, Format from) {
+    const float r = p.at(x, y, 0), g = p.channels > 1 ? p.at(x, y, 1) : 0.5f, b = p.channels > 2 ? p.at(x, y, 2) : 1.0f;
+    switch (from) {
+        case Format::rg: return tspace::reconstruct_z(2 * r - 1, 2 * g - 1);
+        case Format::oct: return tspace::octahedral_unproject({2 * r - 1, 2 * g - 1});
+        case Format::rgb: break;
+    }
+    const glm::vec3 n(2 * r - 1, 2 * g - 1, 2 * b - 1);
+    const float l = glm::length(n);
+    return l > 0 ? n / l : glm::vec3(0, 0, 1);
+}
+
+void write_normal(std::uint8_t* out, const glm::vec3& n, Format to) {
+    switch (to) {
+        case Format::rgb: { const tspace::RGB8 c = tspace::encode_rgb8(n); out[0] = c.r; out[1] = c.g; out[2] = c.b; return; }
+        case Format::rg: { const tspace::RG8 c = tspace::encode_rg8(n); out[0] = c.r; out[1] = c.g; out[2] = 0; return; }
+        case Format::oct: { const tspace::RG8 c = tspace::encode_oct8(n, true); out[0] = c.r; out[1] = c.g; out[2] = 0; return; }
+    }
+}
+
+int convert(const std::vector<std::string>& args) {
+    std::string in, out;
+    Format from = Format::rgb, to = Format::rgb;
+    bool flip = false;
+    for (std::size_t i = 0; i < args.size(); ++i) {
+        if (args[i] == "--flip-green") flip = true;
+        else if (args[i] == "--from" || args[i] == "--to") {
+            if (i + 1 >= args.size()) throw Fail{2, args[i] + " needs a value"};
+            (args[i] == "--from" ? from : to) = parse_format(args[i + 1]);
+            ++i;
+        } else if (args[i].rfind("--", 0) == 0) throw Fail{2, "unknown option '" + args[i] + "'"};
+        else if (in.empty()) in = args[i];
+        else if (out.empty()) out = args[i];
+        else throw Fail{2, "unexpected argument '" + args[i] + "'"};
+    }
+    if (in.empty() || out.empty()) throw Fail{2, "normalmap convert: needs IN.png OUT.png"};
+    const Picture p = load_png(in);
+    if (p.channels < 2) throw Fail{1, in + ": a normal map needs at least 2 channels (this one has " + std::to_string(p.channels) + ")"};
+    std::vector<std::uint8_t> rgb(std::size_t(p.width) * std::size_t(p.height) * 3);
+    if (from == Format::rgb && to == Format::rgb && p.bits == 8 && p.channels >= 3) {
+        // Same format: work on the codes (g' = 255 - g), lossless, instead of decoding and re-quantising.
+        for (int y = 0; y < p.height; ++y)
+            for (int x = 0; x < p.width; ++x) {
+                std::uint8_t* o = &rgb[(std::size_t(y) * std::size_t(p.width) + std::size_t(x)) * 3];
+                for (int c = 0; c < 3; ++c) o[c] = std::uint8_t(std::lround(p.at(x, y, c) * 255.0f));
+                if (flip) o[1] = std::uint8_t(255 - o[1]);
+            }
+        save_png(out, p.width, p.height, rgb);
+        return 0;
+    }
+    for (int y = 0; y < p.height; ++y)
+        for (int x = 0; x < p.width; ++x) {
+            glm::vec3 n = read_normal(p, x, y, from);
+            if (flip) n.y = -n.y;  // DirectX <-> OpenGL
+            write_normal(&rgb[(std::size_t(y) * std::size_t(p.width) + std::size_t(x)) * 3], n, to);
+        }
+    save_png(out, p.width, p.height, rgb);
+    return 0;
+}
+
+int from_height(const std::vector<std::string>& args) {
+    std::string in, out;
+    float strength = 1.0f;
+    tspace::Edge edge = tspace::Edge::clamp;
+    tspace::Slope slope = tspace::Slope::central;
+    for (std::size_t i = 0; i < args.size(); ++i) {
+        if (args[i] == "--wrap") edge = tspace::Edge::wrap;
+        else if (args[i] == "--sobel") slope = tspace::Slope::sobel;
+        else if (args[i] == "--strength") {
+            if (i + 1 >= args.size()) throw Fail{2, "--strength needs a value"};
+            char* end = nullptr;
+            strength = std::strtof(args[i + 1].c_str(), &end);
+            if (end == args[i + 1].c_str() || *end || !std::isfinite(strength)) throw Fail{2, "--strength: not a number '" + args[i + 1] + "'"};
+            ++i;
+        } else if (args[i].rfind("--", 0) == 0) throw Fail{2, "unknown option '" + args[i] + "'"};
+        else if (in.empty()) in = args[i];
+        else if (out.empty()) out = args[i];
+        else throw Fail{2, "unexpected argument '" + args[i] + "'"};
+    }
+    if (in.empty() || out.empty()) throw Fail{2, "normalmap from-height: needs IN.png OUT.png"};
+    const Picture p = load_png(in);
+    if (p.channels > 2) throw Fail{1, in + ": a height map must be grey (8- or 16-bit), this one has " + std::to_string(p.channels) + " channels"};
+    // Heights in texels: a full-range step is 255 (8-bit) or 65535 (16-bit) levels; strength scales it,
+    // 1 meaning one height unit of 1 = one texel.
+    std::vector<glm::vec3> normals(std::size_t(p.width) * std::size_t(p.height));
+    tspace::height_to_normals([&](int x, int y) { return p.at(x, y, 0); }, p.width, p.height, strength, edge, slope, normals.data());
+    std::vector<std::uint8_t> rgb(normals.size() * 3);
+    for (std::size_t i = 0; i < normals.size(); ++i) write_normal(&rgb[3 * i], normals[i], Format::rgb);
+    save_png(out, p.width, p.height, rgb);
+    return 0;
+}
+
+int check(const std::vector<std::string>& args) {
+    if (args.size() != 1 || args[0].rfind("--", 0) == 0) throw Fail{2, "normalmap check: needs IN.png"};
+    const std::string& in = args[0];
+    const Picture p = load_png(in);
+    if (p.channels < 3) throw Fail{1, in + ": check reads RGB normal maps (this one has " + std::to_string(p.channels) + " channels)"};
+    const std::size_t texels = std::size_t(p.width) * std::size_t(p.height);
+    glm::dvec3 mean(0.0);
+    std::size_t off_length = 0, below = 0;
+    std::vector<glm::vec3> n(texels);
+    for (int y = 0; y < p.height; ++y)
+        for (int x = 0; x < p.width; ++x) {
+            const glm::vec3 raw(2 * p.at(x, y, 0) - 1, 2 * p.at(x, y, 1) - 1, 2 * p.at(x, y, 2) - 1);
+            const float l = glm::length(raw);
+            off_length += std::abs(l - 1.0f) > 0.1f;
+            const glm::vec3 u = l > 0 ? raw / l : glm::vec3(0, 0, 1);
+            below += u.z < 0.0f;
+            mean += glm::dvec3(u);
+            n[std::size_t(y) * std::size_t(p.width) + std::size_t(x)] = u;
+        }
+    mean /= double(texels);
+    // Green convention from integrability: a map baked from a surface is the gradient of a height field,
+    // so with slopes sx = -nx/nz and sy = -ny/nz (y up) d(sx)/dy = d(sy)/dx. With the other convention the
+    // stored green is negated and the two mixed derivatives anti-correlate.
+    double ab = 0, aa = 0, bb = 0;
+    auto slope = [&](int x, int y, int c) {
+        const glm::vec3 v = n[std::size_t(y) * std::size_t(p.width) + std::size_t(x)];
+        return v.z > 0.05f ? -double(v[c]) / double(v.z) : 0.0;
+    };
+    for (int y = 1; y + 1 < p.height; ++y)
+        for (int x = 1; x + 1 < p.width; ++x) {
+            const double dsx_dy = (slope(x, y - 1, 0) - slope(x, y + 1, 0)) * 0.5;  // rows run down: y up is row - 1
+            const double dsy_dx = (slope(x + 1, y, 1) - slope(x - 1, y, 1)) * 0.5;
+            ab += dsx_dy * dsy_dx;
+            aa += dsx_dy * dsx_dy;
+            bb += dsy_dx * dsy_dx;
+        }
+    const double r = aa > 0 && bb > 0 ? ab / std::sqrt(aa * bb) : 0.0;
+    const char* guess = r > 0.2 ? "OpenGL / glTF (+Y)" : r < -0.2 ? "DirectX (-Y)" : "undetermined";
+    std::printf("file: %s\n", in.c_str());
+    std::printf("size: %d x %d, %d channels, %d-bit\n", p.width, p.height, p.channels, p.bits);
+    std::printf("texels: %zu\n", texels);
+    std::printf("mean normal: %.4f %.4f %.4f\n", mean.x, mean.y, mean.z);
+    std::printf("decoded length off by more than 10%%: %.2f%% (%zu texels)\n", 100.0 * double(off_length) / double(texels), off_length);
+    std::printf("pointing below the surface (z < 0): %.2f%% (%zu texels)\n", 100.0 * double(below) / double(texels), below);
+    std::printf("green convention: %s (integrability correlation %+.3f: +1 = OpenGL, -1 = DirectX)\n", guess, r);
+    return 0;
+}
+
+}  // namespace
+
+int run_normalmap(int argc, char** argv) {
+    try {
+        if (argc < 3) throw Fail{2, "normalmap: missing subcommand (convert, from-height, check)"};
+        const std::string sub = argv[2];
+        const std::vector<std::string> args(argv + 3, argv + argc);
+        if (sub == "convert") return convert(args);
+        if (sub == "from-height") return from_height(args);
+        if (sub == "check") return check(args);
+        throw Fail{2, "normalmap: unknown subcommand '" + sub + "' (convert, from-height, check)"};
+    } catch (const Fail& f) {
+        std::fprintf(stderr, "tspace: %s\n", f.message.c_str());
+        return f.code;
+    }
+}

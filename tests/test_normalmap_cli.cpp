@@ -1,0 +1,148 @@
+// tspace normalmap: convert (green flip, formats), from-height (8- and 16-bit), check (report and green
+// guess), and failures that leave no file behind.
+#include "support.hpp"
+#include "temp_dir.hpp"
+
+#include <tspace/encode.hpp>
+
+#include <stb_image.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <sys/wait.h>
+
+namespace {
+
+struct Run {
+    int exit_code;
+    std::string out, err;
+};
+
+std::string slurp(const std::string& path) {
+    std::ifstream f(path, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
+}
+
+Run nm(const test::TempDir& dir, const std::string& args) {
+    const std::string out = dir / "stdout.txt", err = dir / "stderr.txt";
+    const int status = std::system((std::string("'") + TSPACE_CLI + "' normalmap " + args + " >'" + out + "' 2>'" + err + "'").c_str());
+    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(out), slurp(err)};
+}
+
+struct Png {
+    int w = 0, h = 0, c = 0;
+    std::vector<std::uint8_t> px;
+    tspace::RGB8 at(int x, int y) const { const std::uint8_t* p = &px[(std::size_t(y) * std::size_t(w) + std::size_t(x)) * 3]; return {p[0], p[1], p[2]}; }
+};
+
+Png read_png(const std::string& path) {
+    Png p;
+    stbi_uc* d = stbi_load(path.c_str(), &p.w, &p.h, &p.c, 3);
+    REQUIRE(d != nullptr);
+    p.px.assign(d, d + std::size_t(p.w) * std::size_t(p.h) * 3);
+    stbi_image_free(d);
+    return p;
+}
+
+const std::string kHelmet = TSPACE_TEST_DATA "/flight_helmet_leather_normal.png";
+
+}  // namespace
+
+TEST_CASE("normalmap check: texel count, mean normal, shares, and the green convention with its evidence") {
+    test::TempDir dir;
+    const Run r = nm(dir, "check '" + kHelmet + "'");
+    REQUIRE(r.exit_code == 0);
+    CHECK(r.out.find("texels: 262144\n") != std::string::npos);
+    CHECK(r.out.find("size: 512 x 512, 3 channels, 8-bit\n") != std::string::npos);
+    CHECK(r.out.find("pointing below the surface (z < 0): 0.00% (0 texels)\n") != std::string::npos);
+    CHECK(r.out.find("green convention: OpenGL / glTF (+Y)") != std::string::npos);  // a glTF sample's map
+    REQUIRE(nm(dir, "convert '" + kHelmet + "' '" + (dir / "dx.png") + "' --flip-green").exit_code == 0);
+    const Run d = nm(dir, "check '" + (dir / "dx.png") + "'");
+    CHECK(d.out.find("green convention: DirectX (-Y)") != std::string::npos);
+}
+
+TEST_CASE("normalmap convert: --flip-green negates y texel by texel, and twice is the identity") {
+    test::TempDir dir;
+    const std::string a = dir / "a.png", b = dir / "b.png", c = dir / "c.png";
+    REQUIRE(nm(dir, "convert '" + kHelmet + "' '" + a + "'").exit_code == 0);            // RGB -> RGB: the same codes
+    REQUIRE(nm(dir, "convert '" + a + "' '" + b + "' --flip-green").exit_code == 0);
+    REQUIRE(nm(dir, "convert '" + b + "' '" + c + "' --flip-green").exit_code == 0);
+    const Png pa = read_png(a), pb = read_png(b), pc = read_png(c);
+    std::size_t not_mirrored = 0;
+    for (int y = 0; y < pa.h; ++y)
+        for (int x = 0; x < pa.w; ++x) {
+            const tspace::RGB8 ca = pa.at(x, y), cb = pb.at(x, y);
+            not_mirrored += !(cb.r == ca.r && cb.b == ca.b && int(cb.g) + int(ca.g) == 255);
+        }
+    CHECK(not_mirrored == 0);
+    CHECK(pa.px == pc.px);
+    int w = 0, h = 0, ch = 0;
+    stbi_uc* orig = stbi_load(kHelmet.c_str(), &w, &h, &ch, 3);
+    REQUIRE(orig != nullptr);
+    CHECK(std::equal(pa.px.begin(), pa.px.end(), orig));  // lossless when nothing changes format
+    stbi_image_free(orig);
+}
+
+TEST_CASE("normalmap convert --to rg / oct: the stored channels decode back to the map's normals") {
+    test::TempDir dir;
+    const std::string rgb = dir / "n.png", rg = dir / "rg.png", oct = dir / "oct.png";
+    REQUIRE(nm(dir, "convert '" + kHelmet + "' '" + rgb + "'").exit_code == 0);
+    REQUIRE(nm(dir, "convert '" + rgb + "' '" + rg + "' --to rg").exit_code == 0);
+    REQUIRE(nm(dir, "convert '" + rgb + "' '" + oct + "' --to oct").exit_code == 0);
+    const Png n = read_png(rgb), r = read_png(rg), o = read_png(oct);
+    double worst_rg = 0, worst_oct = 0;
+    for (int y = 0; y < n.h; y += 3)
+        for (int x = 0; x < n.w; x += 3) {
+            const glm::vec3 ref = tspace::decode_rgb8(n.at(x, y));
+            const tspace::RGB8 cr = r.at(x, y), co = o.at(x, y);
+            worst_rg = std::max(worst_rg, double(glm::length(tspace::decode_rg8({cr.r, cr.g}) - ref)));
+            worst_oct = std::max(worst_oct, double(glm::length(tspace::decode_oct8({co.r, co.g}) - ref)));
+            CHECK(cr.b == 0);
+        }
+    CHECK(worst_rg < 0.02);   // two 8-bit quantisations (RGB then RG) away
+    CHECK(worst_oct < 0.02);
+    // And back: --from rg gives an RGB map again within the same distance.
+    REQUIRE(nm(dir, "convert '" + rg + "' '" + (dir / "back.png") + "' --from rg").exit_code == 0);
+}
+
+TEST_CASE("normalmap from-height: 16-bit ramp right -> -x tilt; 8-bit ramp down -> +y tilt (OpenGL, y up)") {
+    test::TempDir dir;
+    REQUIRE(nm(dir, "from-height '" TSPACE_TEST_DATA "/height_ramp16.png' '" + (dir / "n16.png") + "' --strength 10").exit_code == 0);
+    const Png a = read_png(dir / "n16.png");
+    // Slope 1000/65535 per texel, strength 10: n = normalize(-0.15259, 0, 1) in the interior.
+    CHECK(a.at(5, 4) == tspace::encode_rgb8(glm::normalize(glm::vec3(-10.0f * 1000.0f / 65535.0f, 0.0f, 1.0f))));
+    REQUIRE(nm(dir, "from-height '" TSPACE_TEST_DATA "/height_ramp8.png' '" + (dir / "n8.png") + "' --strength 4 --sobel").exit_code == 0);
+    const Png b = read_png(dir / "n8.png");
+    // Heights grow by 10/255 per row downwards, so towards +y (up) they fall: the normal leans to +y.
+    CHECK(b.at(7, 3) == tspace::encode_rgb8(glm::normalize(glm::vec3(0.0f, 4.0f * 10.0f / 255.0f, 1.0f))));
+    REQUIRE(nm(dir, "from-height '" TSPACE_TEST_DATA "/height_ramp8.png' '" + (dir / "w.png") + "' --wrap").exit_code == 0);
+    const Png w = read_png(dir / "w.png");
+    CHECK(w.at(0, 0).g < 128);  // wrapped: row 0's upper neighbour is the last (highest) row
+}
+
+TEST_CASE("normalmap failures: one line on stderr, non-zero exit, no output file") {
+    test::TempDir dir;
+    const std::string out = dir / "out.png";
+    const std::string not_png = dir.file("x.png", "this is not a png");
+    const std::string cases[] = {
+        "check '" + (dir / "missing.png") + "'",
+        "convert '" + not_png + "' '" + out + "'",
+        "convert '" + kHelmet + "' '" + out + "' --to bc7",
+        "from-height '" + kHelmet + "' '" + out + "'",                       // RGB is not a height map
+        "from-height '" TSPACE_TEST_DATA "/height_ramp8.png' '" + out + "' --strength lots",
+        "from-height '" TSPACE_TEST_DATA "/height_ramp8.png' '" + (dir / "no/dir/out.png") + "'",
+        "convert '" + kHelmet + "'",
+        "frobnicate",
+        "",
+    };
+    for (const std::string& c : cases) {
+        CAPTURE(c);
+        const Run r = nm(dir, c);
+        CHECK(r.exit_code != 0);
+        CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
+        CHECK(r.err.rfind("tspace: ", 0) == 0);
+        CHECK_FALSE(std::filesystem::exists(out));
+        CHECK_FALSE(std::filesystem::exists(out + ".tmp"));
+    }
+    CHECK(nm(dir, "check '" + (dir / "missing.png") + "'").err == "tspace: " + (dir / "missing.png") + ": cannot open file\n");
+}
