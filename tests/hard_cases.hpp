@@ -119,6 +119,35 @@ inline std::vector<std::pair<std::string, Mesh>> hard_cases() {
         m.normals[6] = {1, 0, 0};
         cases.emplace_back("hard_normals", m);
     }
+    {   // coordinates near float limits: naive float cross products and squared lengths overflow
+        Mesh m = plane_grid(2, 2);
+        for (glm::vec3& p : m.positions) p *= 1e30f;
+        cases.emplace_back("hard_huge_coordinates", m);
+    }
+    {   // subnormal coordinates: squared lengths underflow to zero in float
+        Mesh m = plane_grid(2, 2);
+        for (glm::vec3& p : m.positions) p *= 1e-41f;
+        cases.emplace_back("hard_subnormal_coordinates", m);
+    }
+    {   // UVs far from the origin with tiny cells (a UDIM tile near 1000): float spacing there is 6e-5
+        Mesh m = plane_grid(3, 3);
+        for (glm::vec2& t : m.uvs) t = glm::vec2(1000.0f) + t * 0.004f;
+        cases.emplace_back("hard_far_uvs", m);
+    }
+    {   // positions far from the origin with small triangles, 16-bit quantised UVs
+        Mesh m = plane_grid(3, 3);
+        for (glm::vec3& p : m.positions) p = glm::vec3(65536.0f, -32768.0f, 4096.0f) + p * 0.125f;
+        for (glm::vec2& t : m.uvs) t = glm::vec2(std::round(t.x * 65535.0f * 0.37f) / 65535.0f, std::round(t.y * 65535.0f * 0.41f) / 65535.0f);
+        cases.emplace_back("hard_far_positions_quantised_uvs", m);
+    }
+    {   // a sliver: one triangle 1e-4 as wide as it is long, with matching UVs
+        Mesh m;
+        m.positions = {{0, 0, 0}, {1, 0, 0}, {0.5f, 1e-4f, 0}, {0.5f, -1e-4f, 0}};
+        m.uvs = {{0, 0}, {1, 0}, {0.5f, 1e-4f}, {0.5f, -1e-4f}};
+        m.normals.assign(4, glm::vec3(0, 0, 1));
+        m.indices = {0, 1, 2, 1, 0, 3};
+        cases.emplace_back("hard_sliver", m);
+    }
     return cases;
 }
 

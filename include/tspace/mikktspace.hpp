@@ -329,7 +329,8 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
     using namespace mikk;
     Report r;
     const std::size_t nc = in.corner_count();
-    if (!in.positions.data || !in.normals.data || !in.uvs.data || !corner_out || in.vertex_count > UINT32_MAX - 1 ||
+    if (!in.positions.data || !in.normals.data || !in.uvs.data || (!corner_out && nc) || in.vertex_count > UINT32_MAX - 1 ||
+        nc >= (std::size_t(1) << 32) / 4 ||
         (!faces.sizes && nc % 3 != 0) || (in.indexed() && !in.indices.data && in.indices.count))
         return fail(Status::invalid_argument);
     if (in.indexed())
@@ -601,14 +602,15 @@ inline Report weld_corner_frames(const MeshInput& mesh, const glm::vec4* corner_
     for (std::size_t c = 0; c < nc; ++c) {
         const std::uint32_t v = mesh.corner_vertex(c);
         const glm::vec4 t = corner_tangents[c];
-        std::uint32_t* link = &chain_head[v];
-        std::uint32_t k = *link;
-        while (k != UINT32_MAX && std::memcmp(&chain_frame[k], &t, sizeof t) != 0) { link = &chain_next[k]; k = *link; }
+        // Walk the vertex's chain of distinct frames (by index: push_back below may move the storage).
+        std::uint32_t prev = UINT32_MAX, k = chain_head[v];
+        while (k != UINT32_MAX && std::memcmp(&chain_frame[k], &t, sizeof t) != 0) { prev = k; k = chain_next[k]; }
         if (k == UINT32_MAX) {
             k = std::uint32_t(chain_frame.size());
             chain_frame.push_back(t);
             chain_next.push_back(UINT32_MAX);
-            *link = k;
+            if (prev == UINT32_MAX) chain_head[v] = k;
+            else chain_next[prev] = k;
         }
         corner_slot[c] = k;
     }

@@ -1,0 +1,226 @@
+// The stability suite: every hard case users hit, through every method, with the exact expectation written
+// next to it. docs/robustness.md is the same list as a table. (MikkTSpace mode is held to the reference
+// instead: the same cases are oracle fixtures in tests/hard_cases.hpp, checked in test_mikktspace.cpp.)
+#include "hard_cases.hpp"
+#include "support.hpp"
+
+using tspace::Method;
+
+namespace {
+
+const Method kVertexMethods[] = {Method::flat, Method::fast, Method::quality};
+const Method kAllMethods[] = {Method::flat, Method::fast, Method::quality, Method::mikktspace};
+
+std::string label(Method m) { return tspace::method_name(m); }
+
+// The Duff et al. basis vector b1 of a normal: what every fallback frame is.
+glm::vec3 fallback_of(const glm::vec3& n) {
+    glm::dvec3 b1, b2;
+    tspace::orthonormal_basis(glm::normalize(glm::dvec3(n)), b1, b2);
+    return glm::vec3(b1);
+}
+
+// Every output frame finite and unit with w = +-1, and orthogonal to its normal where the normal is valid.
+void check_valid(const test::Mesh& m, const test::Result& r, Method method) {
+    if (method == Method::mikktspace) return;  // held to the reference instead
+    CHECK(test::count_invalid_frames(m.normals, r) == 0);
+}
+
+bool near(const glm::vec4& a, const glm::vec4& b, float eps = 1e-6f) {
+    return glm::length(glm::vec3(a) - glm::vec3(b)) <= eps && a.w == b.w;
+}
+
+}  // namespace
+
+TEST_CASE("stability: zero-area triangles (coincident and collinear positions) add nothing and get a fallback") {
+    for (const bool collinear : {false, true}) {
+        test::Mesh m = test::lab_quad();
+        m.positions.push_back(collinear ? glm::vec3(2, 1, 0) : glm::vec3(-1, 1, 0));  // 4: on the line 0-3 / on 0
+        m.normals.push_back({0, 0, 1});
+        m.uvs.push_back({0.5f, 0.5f});
+        m.indices.insert(m.indices.end(), {0, 3, 4});
+        for (Method method : kVertexMethods) {
+            const std::string name = label(method) + (collinear ? " collinear" : " coincident");
+            CAPTURE(name);
+            const test::Result r = test::run(m, {method});
+            REQUIRE(r.report.ok());
+            CHECK(r.report.position_degenerate == 1);
+            check_valid(m, r, method);
+            for (std::size_t c = 0; c < 6; ++c) CHECK(r.corner_tangent(m, c) == glm::vec4(1, 0, 0, 1));
+            // Vertex 4 is used by the degenerate triangle only: the fallback built from +Z is (1, 0, 0) too.
+            CHECK(r.corner_tangent(m, 8) == glm::vec4(fallback_of({0, 0, 1}), 1));
+        }
+    }
+}
+
+TEST_CASE("stability: zero UV area (coincident, collinear, 1e-12 relative) is degenerate at any scale") {
+    for (float scale : {1e-30f, 1.0f, 1e30f}) {
+        for (int kind = 0; kind < 3; ++kind) {
+            test::Mesh m = test::lab_quad();
+            m.positions.push_back({0, 2, 0});
+            m.normals.push_back({0, 0, 1});
+            // kind 0: all UVs equal; 1: collinear; 2: collinear up to a relative 1e-12 (double: exact).
+            const glm::vec2 uv4 = kind == 0 ? m.uvs[0] : kind == 1 ? glm::vec2(0.5f, 1.0f) : glm::vec2(0.5f, 1.0f + 1e-12f);
+            m.uvs.push_back(uv4);
+            if (kind == 0) m.uvs[3] = m.uvs[0];
+            m.indices.insert(m.indices.end(), {0, 3, 4});
+            for (glm::vec2& t : m.uvs) t *= scale;
+            for (Method method : kVertexMethods) {
+                const std::string name = label(method) + " kind " + std::to_string(kind) + " scale " + std::to_string(scale);
+                CAPTURE(name);
+                const test::Result r = test::run(m, {method});
+                REQUIRE(r.report.ok());
+                CHECK(r.report.uv_degenerate >= 1);
+                check_valid(m, r, method);
+                CHECK(r.corner_tangent(m, 8) == glm::vec4(fallback_of({0, 0, 1}), 1));  // vertex 4: nothing usable
+            }
+        }
+    }
+}
+
+TEST_CASE("stability: slivers, duplicated and flipped triangles, non-manifold edges keep the plane's frame") {
+    for (const auto& [name, mesh] : test::hard_cases()) {
+        if (name != "hard_sliver" && name != "hard_duplicated_flipped" && name != "hard_non_manifold") continue;
+        for (Method method : kVertexMethods) {
+            const std::string what = name + "/" + label(method);
+            CAPTURE(what);
+            const test::Result r = test::run(mesh, {method});
+            REQUIRE(r.report.ok());
+            check_valid(mesh, r, method);
+            CHECK(r.report.split_vertices == 0);  // a flipped copy flips det and the face normal: same w
+            // Every corner of the z = 0 plane part (UV = position / size) has T = +x, w = +1.
+            // Every corner of the z = 0 plane part (UV = position / size) has T = +x, w = +1, except where a
+            // non-manifold vertex also averages in the tent triangle leaning out of the plane (0 and 2).
+            for (std::size_t c = 0; c < mesh.corner_count(); ++c) {
+                const std::uint32_t v = mesh.corner_vertex(c);
+                const bool shared_with_tent = name == "hard_non_manifold" && v != 1 && v != 3;
+                if (mesh.positions[v].z == 0.0f && !shared_with_tent) CHECK(near(r.corner_tangent(mesh, c), {1, 0, 0, 1}));
+            }
+        }
+    }
+}
+
+TEST_CASE("stability: isolated vertices and an empty mesh") {
+    test::Mesh m = test::lab_quad();
+    m.positions.push_back({3, 3, 3});
+    m.normals.push_back(glm::normalize(glm::vec3(0, 1, 1)));
+    m.uvs.push_back({0, 0});
+    for (Method method : kAllMethods) {
+        CAPTURE(label(method));
+        const test::Result r = test::run(m, {method});
+        REQUIRE(r.report.ok());
+        if (method != Method::flat) {  // flat outputs one vertex per corner: vertex 4 has none
+            CHECK(r.remap[4] == 4u);
+            CHECK(r.tangents[4] == glm::vec4(fallback_of(m.normals[4]), 1));
+        }
+        check_valid(m, r, method);
+    }
+    test::Mesh empty;
+    for (Method method : kAllMethods) {
+        const tspace::MeshInput in = tspace::make_mesh(nullptr, nullptr, nullptr, 0);
+        std::vector<glm::vec4> t(1, glm::vec4(-7.0f));
+        tspace::TangentOutput out;
+        out.tangents = &t[0].x;
+        out.capacity = 1;
+        const tspace::Report r = tspace::generate_tangents(in, out, {method});
+        CAPTURE(label(method));
+        CHECK(r.status == tspace::Status::invalid_argument);  // no streams at all: said, nothing written
+        CHECK(t[0] == glm::vec4(-7.0f));
+        // Streams present, zero triangles: fine, nothing to do.
+        const glm::vec3 p(0.0f);
+        const glm::vec2 uv(0.0f);
+        const tspace::Report ok = tspace::generate_tangents(tspace::make_mesh(&p, &p, &uv, 0), out, {method});
+        CHECK(ok.ok());
+        CHECK(ok.vertex_count == 0);
+    }
+}
+
+TEST_CASE("stability: normals zero, unnormalised, opposite, along the tangent, NaN and Inf") {
+    const float inf = INFINITY, nan = NAN;
+    struct Case { glm::vec3 n; glm::vec4 expect; std::size_t invalid, fallback; };
+    const Case cases[] = {
+        {{0, 0, 0}, {1, 0, 0, 1}, 1, 0},          // no plane to project into: T keeps its own direction
+        {{0, 0, 7.5f}, {1, 0, 0, 1}, 0, 0},       // unnormalised: normalised first
+        {{0, 0, -1}, {1, 0, 0, -1}, 0, 0},        // opposite to the face: w = sign(N . (T x B)) flips
+        {{1, 0, 0}, {0, 0, -1, 1}, 0, 1},         // along T: Gram-Schmidt leaves nothing -> Duff b1 of +X
+        {{nan, 0, 1}, {1, 0, 0, 1}, 1, 0},
+        {{0, inf, 0}, {1, 0, 0, 1}, 1, 0},
+    };
+    for (const Case& k : cases) {
+        test::Mesh m = test::lab_quad();
+        m.normals[0] = k.n;
+        for (Method method : {Method::fast, Method::quality}) {
+            CAPTURE(label(method));
+            CAPTURE(k.n.x);
+            CAPTURE(k.n.y);
+            CAPTURE(k.n.z);
+            const test::Result r = test::run(m, {method});
+            REQUIRE(r.report.ok());
+            CHECK(near(r.tangents[0], k.expect));
+            CHECK(r.report.invalid_normals == k.invalid);
+            CHECK(r.report.fallback_frames == k.fallback);
+            CHECK(test::count_invalid_frames(m.normals, r) == 0);
+            for (std::size_t v = 1; v < 4; ++v) CHECK(r.tangents[v] == glm::vec4(1, 0, 0, 1));
+        }
+        const test::Result f = test::run(m, {Method::flat});
+        CHECK(near(f.tangents[0], k.expect));
+    }
+}
+
+TEST_CASE("stability: far UVs with tiny cells, far positions, quantised UVs, huge and subnormal coordinates") {
+    for (const auto& [name, mesh] : test::hard_cases()) {
+        if (name != "hard_far_uvs" && name != "hard_far_positions_quantised_uvs" && name != "hard_huge_coordinates" &&
+            name != "hard_subnormal_coordinates")
+            continue;
+        for (Method method : kVertexMethods) {
+            const std::string what = name + "/" + label(method);
+            CAPTURE(what);
+            const test::Result r = test::run(mesh, {method});
+            REQUIRE(r.report.ok());
+            check_valid(mesh, r, method);
+            // The exact answer for the stored floats: each triangle's double solve, here all +x (the grids keep
+            // u along x; quantisation and far offsets change only the magnitudes, not the direction).
+            for (std::size_t c = 0; c < mesh.corner_count(); ++c) CHECK(near(r.corner_tangent(mesh, c), {1, 0, 0, 1}, 2e-6f));
+        }
+    }
+}
+
+TEST_CASE("stability: out-of-range indices and a corner count not a multiple of three, for every method") {
+    for (Method method : kAllMethods) {
+        CAPTURE(label(method));
+        test::Mesh m = test::lab_quad();
+        m.indices[5] = 4;
+        test::Result r = test::run(m, {method});
+        CHECK(r.report.status == tspace::Status::index_out_of_range);
+        CHECK(r.report.bad_triangle == 1);
+        m.indices.pop_back();
+        r = test::run(m, {method});
+        CHECK(r.report.status == tspace::Status::invalid_argument);
+        std::vector<std::uint16_t> i16 = {0, 1, 2, 0, 2, 0xffff};
+        const test::Mesh quad = test::lab_quad();
+        tspace::MeshInput in = quad.view();
+        in.indices = {i16.data(), tspace::IndexType::u16, i16.size()};
+        CHECK(test::run(in, {method}).report.status == tspace::Status::index_out_of_range);
+    }
+}
+
+TEST_CASE("stability: mirrored UVs sharing UV space split at the mirror line (fast, quality)") {
+    // MikkTSpace mode reproduces the reference here (oracle fixture hard_mirrored_shared_uv), which at the
+    // top of the mirror line keeps one mirrored corner in the unmirrored group: its unsorted last edge run
+    // (docs/mikktspace.md) leaves that vertex's edges unpaired.
+    for (const auto& [name, mesh] : test::hard_cases()) {
+        if (name != "hard_mirrored_shared_uv") continue;
+        for (Method method : {Method::fast, Method::quality}) {
+            CAPTURE(label(method));
+            const test::Result r = test::run(mesh, {method});
+            REQUIRE(r.report.ok());
+            CHECK(r.report.split_vertices == 3);  // the middle column of the 4 x 2 grid
+            for (std::size_t c = 0; c < mesh.corner_count(); ++c) {
+                const float x = (mesh.positions[mesh.indices[c - c % 3]].x + mesh.positions[mesh.indices[c - c % 3 + 1]].x +
+                                 mesh.positions[mesh.indices[c - c % 3 + 2]].x) / 3.0f;
+                CAPTURE(c);
+                CHECK(near(r.corner_tangent(mesh, c), x < 2.0f ? glm::vec4(1, 0, 0, 1) : glm::vec4(-1, 0, 0, -1)));
+            }
+        }
+    }
+}
