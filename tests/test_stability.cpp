@@ -224,3 +224,28 @@ TEST_CASE("stability: mirrored UVs sharing UV space split at the mirror line (fa
         }
     }
 }
+
+TEST_CASE("stability: NaN and Inf positions or UVs never reach the output, in any method") {
+    for (int which = 0; which < 4; ++which) {
+        test::Mesh m = test::lab_quad();
+        const float bad = which % 2 ? INFINITY : NAN;
+        if (which < 2) m.positions[2].y = bad;
+        else m.uvs[2].x = bad;
+        for (Method method : kAllMethods) {
+            CAPTURE(label(method));
+            CAPTURE(which);
+            const test::Result r = test::run(m, {method});
+            REQUIRE(r.report.ok());
+            for (const glm::vec4& t : r.tangents) {
+                CHECK(std::isfinite(t.x));
+                CHECK(std::isfinite(t.y));
+                CHECK(std::isfinite(t.z));
+                CHECK((t.w == 1.0f || t.w == -1.0f));
+            }
+            // Vertex 1 is only in triangle (0,1,2), which is skipped: it gets the fallback frame from +Z.
+            // (MikkTSpace mode: whatever the reference computes there, with NaN replaced by zero.)
+            if (method != Method::mikktspace) CHECK(r.corner_tangent(m, 1) == glm::vec4(fallback_of({0, 0, 1}), 1));
+            if (method != Method::mikktspace) CHECK(r.report.non_finite_triangles == 2);  // both use vertex 2
+        }
+    }
+}

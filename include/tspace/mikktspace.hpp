@@ -572,7 +572,16 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
             corner_out[c] = glm::vec4(s.os.x, s.os.y, s.os.z, s.orient ? 1.0f : -1.0f);
         }
     }
-    for (std::size_t c = 0; c < nc; ++c) r.fallback_frames += corner_out[c] == glm::vec4(0, 0, 0, corner_out[c].w);
+    // NaN or Inf input makes the reference emit NaN; tspace never does: such corners get a zero tangent
+    // (the reference's own "no frame" answer) and are counted.
+    for (std::size_t c = 0; c < nc; ++c) {
+        glm::vec4& t = corner_out[c];
+        if (!(std::isfinite(t.x) && std::isfinite(t.y) && std::isfinite(t.z))) {
+            t = glm::vec4(0.0f, 0.0f, 0.0f, t.w);
+            ++r.non_finite_triangles;  // counted per corner here
+        }
+        r.fallback_frames += t == glm::vec4(0, 0, 0, t.w);
+    }
     return r;
 }
 
