@@ -16,6 +16,7 @@ set(TSPACE_TEST_SOURCES
   test_encode.cpp
   test_normalmap_cli.cpp
   test_stability.cpp
+  test_invariants.cpp
 )
 add_executable(tspace_tests ${TSPACE_TEST_SOURCES})
 target_link_libraries(tspace_tests PRIVATE tspace::obj tspace::gltf doctest::doctest PkgConfig::STB)
