@@ -11,6 +11,7 @@ option(TSPACE_BUILD_CLI "Build the tspace command-line tool" ${PROJECT_IS_TOP_LE
 option(TSPACE_BUILD_BENCH "Build the benchmarks (Google Benchmark)" OFF)
 option(TSPACE_WERROR "Treat warnings as errors" ${PROJECT_IS_TOP_LEVEL})
 option(TSPACE_SANITIZE "Build everything with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(TSPACE_BUILD_FUZZ "Build the libFuzzer targets (clang)" OFF)
 
 if(TSPACE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
@@ -72,6 +73,10 @@ endif()
 
 if(TSPACE_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+
+if(TSPACE_BUILD_FUZZ OR TSPACE_BUILD_TESTS)
+  add_subdirectory(fuzz)
 endif()
 
 # Install + package config so that find_package(tspace CONFIG) works.

@@ -4,6 +4,7 @@
 //   tspace inspect IN.obj [--method M] [--keep-quads]
 // Failure: a non-zero exit, one line on stderr, and no output file (results go to a temporary file that is
 // renamed into place only when everything succeeded).
+#include "args.hpp"
 #include "normalmap.hpp"
 
 #include <tspace/gltf.hpp>
@@ -16,6 +17,8 @@
 #include <cstring>
 #include <string>
 #include <vector>
+
+using namespace tspace_cli;
 
 namespace {
 
@@ -30,52 +33,6 @@ const char* kUsage =
     "tangents writes one line per face corner, 'x y z w', in OBJ face order (default method: quality);\n"
     "an output ending in .glb or .gltf gets glTF 2.0 instead (welded vertices, glTF's UV and handedness).\n"
     "--keep-quads (mikktspace only) hands quads to MikkTSpace as quads, as bakers do.\n";
-
-struct CliError {
-    int code;
-    std::string message;
-};
-
-struct Args {
-    std::string command, input, output;
-    tspace::Options options;
-    bool time = false;
-    bool keep_quads = false;
-};
-
-Args parse_args(int argc, char** argv) {
-    Args a;
-    if (argc < 2) throw CliError{2, "missing command (tangents, inspect or normalmap); see tspace --help"};
-    a.command = argv[1];
-    if (a.command != "tangents" && a.command != "inspect")
-        throw CliError{2, "unknown command '" + a.command + "'; see tspace --help"};
-    for (int i = 2; i < argc; ++i) {
-        const std::string arg = argv[i];
-        auto value = [&](const char* flag) -> std::string {
-            if (i + 1 >= argc) throw CliError{2, std::string(flag) + " needs a value"};
-            return argv[++i];
-        };
-        if (arg == "-o" || arg == "--output") a.output = value("-o");
-        else if (arg == "--method") {
-            const std::string m = value("--method");
-            if (!tspace::parse_method(m, a.options.method))
-                throw CliError{2, "unknown method '" + m + "' (flat, fast, quality, mikktspace)"};
-        } else if (arg == "--weighting") {
-            const std::string w = value("--weighting");
-            if (!tspace::parse_weighting(w, a.options.weighting)) throw CliError{2, "unknown weighting '" + w + "' (none, area, angle, angle_area)"};
-        } else if (arg == "--time") a.time = true;
-        else if (arg == "--keep-quads") a.keep_quads = true;
-        else if (!arg.empty() && arg[0] == '-') throw CliError{2, "unknown option '" + arg + "'"};
-        else if (a.input.empty()) a.input = arg;
-        else throw CliError{2, "unexpected argument '" + arg + "'"};
-    }
-    if (a.input.empty()) throw CliError{2, a.command + ": missing input file"};
-    if (a.command == "tangents" && a.output.empty()) throw CliError{2, "tangents: missing -o OUT.txt"};
-    if (a.command == "inspect" && !a.output.empty()) throw CliError{2, "inspect: takes no -o"};
-    if (a.keep_quads && a.options.method != tspace::Method::mikktspace)
-        throw CliError{2, "--keep-quads needs --method mikktspace (the other methods take triangles)"};
-    return a;
-}
 
 struct Computed {
     tspace::Report report;

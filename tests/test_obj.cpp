@@ -92,6 +92,11 @@ TEST_CASE("OBJ: bad input is refused with the file and the line") {
     CHECK(load_error(dir, "v 0 0 0\nv 1 0 0\nvt 0 0\nf 1/1 2/1\n") == "4: face with 2 corners (at least 3 needed)");
     CHECK(load_error(dir, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n") == "4: face without texture coordinates (tangents need UVs)");
     CHECK(load_error(dir, "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/x 3/1\n") == "5: face: bad index");
+    // Found by fuzzing (fuzz/regressions/obj_cli): a corner "2/ 1" that tinyobjloader reads differently.
+    CHECK(load_error(dir, "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/ 1 3/1\n") == "5: face: bad index");
+    // A non-planar pentagon tinyobjloader cannot triangulate (it would drop it silently).
+    const std::string pent = load_error(dir, "v 1 1 202\nv 1 2 530\nv 2 0 0\nv 1 1 2\nv 5 0 0\nf 1 2 3 4 5\n", false);
+    CHECK(pent.rfind("6: tinyobjloader triangulated 0 of 3 triangles", 0) == 0);
     const tspace::ObjResult empty = tspace::load_obj(dir.file("empty.obj", "# nothing\nv 0 0 0\n"));
     CHECK(empty.error == (dir / "empty.obj") + ": no faces");
 }

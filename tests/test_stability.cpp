@@ -115,7 +115,6 @@ TEST_CASE("stability: isolated vertices and an empty mesh") {
         }
         check_valid(m, r, method);
     }
-    test::Mesh empty;
     for (Method method : kAllMethods) {
         const tspace::MeshInput in = tspace::make_mesh(nullptr, nullptr, nullptr, 0);
         std::vector<glm::vec4> t(1, glm::vec4(-7.0f));
@@ -124,14 +123,14 @@ TEST_CASE("stability: isolated vertices and an empty mesh") {
         out.capacity = 1;
         const tspace::Report r = tspace::generate_tangents(in, out, {method});
         CAPTURE(label(method));
-        CHECK(r.status == tspace::Status::invalid_argument);  // no streams at all: said, nothing written
+        CHECK(r.ok());  // nothing to read and nothing to write, whatever the pointers
+        CHECK(r.vertex_count == 0);
         CHECK(t[0] == glm::vec4(-7.0f));
-        // Streams present, zero triangles: fine, nothing to do.
-        const glm::vec3 p(0.0f);
-        const glm::vec2 uv(0.0f);
-        const tspace::Report ok = tspace::generate_tangents(tspace::make_mesh(&p, &p, &uv, 0), out, {method});
-        CHECK(ok.ok());
-        CHECK(ok.vertex_count == 0);
+        // Vertices but no streams is an error, and nothing is written.
+        tspace::MeshInput no_streams = in;
+        no_streams.vertex_count = 3;
+        CHECK(tspace::generate_tangents(no_streams, out, {method}).status == tspace::Status::invalid_argument);
+        CHECK(t[0] == glm::vec4(-7.0f));
     }
 }
 

@@ -16,5 +16,19 @@ run_suite gcc -DCMAKE_CXX_COMPILER=g++ -DCMAKE_BUILD_TYPE=Release -DTSPACE_BUILD
 run_suite clang -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=Release
 ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
   run_suite asan -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=Debug -DTSPACE_SANITIZE=ON
+echo "== fuzzing: each libFuzzer target for ${TSPACE_FUZZ_SECONDS:-60} s under ASan + UBSan (any finding fails)"
+cmake -S "$root" -B "$root/build-fuzz" -G Ninja -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DTSPACE_BUILD_FUZZ=ON -DTSPACE_BUILD_TESTS=OFF -DTSPACE_BUILD_CLI=OFF >/dev/null
+cmake --build "$root/build-fuzz" -j "$jobs"
+for target in generate obj_cli; do
+  work="$(mktemp -d)"   # new inputs go here; the committed seed corpus is only read
+  (cd "$work" && "$root/build-fuzz/fuzz/fuzz_$target" -max_total_time="${TSPACE_FUZZ_SECONDS:-60}" -print_final_stats=1 \
+     "$work" "$root/fuzz/corpus/$target" "$root/fuzz/regressions/$target" 2>&1 | tail -3)
+  if ls "$work"/crash-* "$work"/leak-* "$work"/timeout-* >/dev/null 2>&1; then
+    echo "fuzz_$target found a failing input (copy it to fuzz/regressions/$target):"; ls "$work"/crash-* "$work"/leak-* "$work"/timeout-* 2>/dev/null
+    exit 1
+  fi
+  rm -rf "$work"
+done
 echo "== benchmark (short run, no assertion on speed)"
 "$root/build-gcc/bench/tspace_bench" --benchmark_min_time=0.05 --benchmark_filter='memcpy|fast_area|flat'

@@ -65,8 +65,11 @@ inline Report fail(Status s, std::size_t bad_triangle = SIZE_MAX) {
 }
 
 // Checks what must hold before anything is read: streams present, whole triangles, indices in range.
+inline bool empty_mesh(const MeshInput& m) { return m.vertex_count == 0 && m.corner_count() == 0; }
+
 inline Report validate(const MeshInput& m, const TangentOutput& out) {
     Report r;
+    if (empty_mesh(m)) return r;  // nothing to read, nothing to write: fine with any pointers
     if (!m.positions.data || !m.normals.data || !m.uvs.data || !out.tangents || m.corner_count() % 3 != 0 ||
         (m.indexed() && !m.indices.data && m.indices.count) || m.vertex_count > UINT32_MAX - 1)
         return fail(Status::invalid_argument);
@@ -145,7 +148,7 @@ inline OrthonormalFrame write_frame(const TangentOutput& out, std::size_t slot, 
 inline void copy_indices(const MeshInput& m, std::uint32_t* dst) {
     const std::size_t n = m.corner_count();
     if (m.indices.type == IndexType::u32) {
-        std::memcpy(dst, m.indices.data, n * sizeof(std::uint32_t));
+        if (n) std::memcpy(dst, m.indices.data, n * sizeof(std::uint32_t));  // memcpy(_, nullptr, 0) is UB
     } else if (m.indices.type == IndexType::u16) {
         const auto* src = static_cast<const std::uint16_t*>(m.indices.data);
         for (std::size_t c = 0; c < n; ++c) dst[c] = src[c];
@@ -405,6 +408,7 @@ std::size_t fast_triangle_loop(const MeshInput m, const Corners corners, const F
 template <Weighting W>
 Report fast_frames(const MeshInput& m, const TangentOutput& out, Workspace& ws) {
     Report r;
+    if (empty_mesh(m)) return r;
     if (!m.positions.data || !m.normals.data || !m.uvs.data || !out.tangents || m.corner_count() % 3 != 0 ||
         (m.indexed() && !m.indices.data && m.indices.count) || m.vertex_count > UINT32_MAX - 1)
         return fail(Status::invalid_argument);

@@ -329,6 +329,7 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
     using namespace mikk;
     Report r;
     const std::size_t nc = in.corner_count();
+    if (empty_mesh(in) && !faces.count) return r;
     if (!in.positions.data || !in.normals.data || !in.uvs.data || (!corner_out && nc) || in.vertex_count > UINT32_MAX - 1 ||
         nc >= (std::size_t(1) << 32) / 4 ||
         (!faces.sizes && nc % 3 != 0) || (in.indexed() && !in.indices.data && in.indices.count))
@@ -655,6 +656,7 @@ inline Report weld_corner_frames(const MeshInput& mesh, const glm::vec4* corner_
 }
 
 inline Report generate_mikktspace(const MeshInput& mesh, const TangentOutput& out, Workspace* workspace = nullptr) {
+    if (detail::empty_mesh(mesh)) return Report{};
     if (!out.tangents) return detail::fail(Status::invalid_argument);
     std::vector<glm::vec4> corners(mesh.corner_count());
     const Report r = generate_mikktspace_corners(mesh, corners.data(), {}, workspace);

@@ -115,7 +115,8 @@ inline ObjScan scan_obj(const std::string& path, std::istream& in, bool require_
                 long idx[3] = {0, 0, 0};
                 for (int k = 0; k < 3; ++k) {
                     if (k > 0) { if (*s != '/') break; ++s; }
-                    if (*s == '/' ) continue;  // v//vn
+                    if (k == 1 && *s == '/') continue;  // v//vn
+                    if (!((*s >= '0' && *s <= '9') || *s == '-' || *s == '+')) { fail(line_no, "face: bad index"); break; }
                     char* end = nullptr;
                     const long x = std::strtol(s, &end, 10);
                     if (end == s) { fail(line_no, "face: bad index"); break; }
@@ -215,16 +216,37 @@ inline ObjResult load_obj(const std::string& path, const ObjLoadOptions& options
             m.indices.push_back(it->second);
         }
         if (!options.triangulate)
-            for (unsigned char n : shape.mesh.num_face_vertices) m.face_sizes.push_back(std::uint8_t(n));
+            for (unsigned char n : shape.mesh.num_face_vertices) {
+                if (n < 3 || n > 4) {
+                    result.error = path + ": tinyobjloader read a face with " + std::to_string(int(n)) + " corners";
+                    result.mesh = ObjMesh{};
+                    return result;
+                }
+                m.face_sizes.push_back(std::uint8_t(n));
+            }
     }
     if (options.triangulate) {
-        // Triangle -> OBJ line: a face of k corners became k - 2 triangles, in file order.
+        // Triangle -> OBJ line: a face of k corners became k - 2 triangles, in file order. tinyobjloader drops
+        // polygons it cannot triangulate (non-planar ones with more than four corners) without an error.
         std::size_t expected = 0;
         for (std::uint32_t k : scan.face_corners) expected += k - 2;
-        if (expected == m.triangle_count())
-            for (std::size_t f = 0; f < scan.face_lines.size(); ++f)
-                for (std::uint32_t k = 2; k < scan.face_corners[f]; ++k) m.face_lines.push_back(scan.face_lines[f]);
-    } else if (m.face_sizes.size() == scan.face_lines.size()) {
+        if (expected != m.triangle_count()) {
+            std::size_t first_polygon = 0;
+            while (first_polygon < scan.face_corners.size() && scan.face_corners[first_polygon] <= 4) ++first_polygon;
+            result.error = path + (first_polygon < scan.face_lines.size() ? ":" + std::to_string(scan.face_lines[first_polygon]) : std::string()) +
+                           ": tinyobjloader triangulated " + std::to_string(m.triangle_count()) + " of " + std::to_string(expected) +
+                           " triangles (a polygon it cannot split; triangulate it in your modeller)";
+            result.mesh = ObjMesh{};
+            return result;
+        }
+        for (std::size_t f = 0; f < scan.face_lines.size(); ++f)
+            for (std::uint32_t k = 2; k < scan.face_corners[f]; ++k) m.face_lines.push_back(scan.face_lines[f]);
+    } else {
+        if (m.face_sizes.size() != scan.face_lines.size()) {
+            result.error = path + ": tinyobjloader read " + std::to_string(m.face_sizes.size()) + " of " + std::to_string(scan.face_lines.size()) + " faces";
+            result.mesh = ObjMesh{};
+            return result;
+        }
         m.face_lines = scan.face_lines;
     }
 

@@ -1,0 +1,103 @@
+// libFuzzer target: bytes -> a mesh in raw float bit patterns (NaN, Inf, subnormals and huge values all
+// reachable) with random 16/32-bit indices or none, run through every method. Checks the invariants, not
+// only "no crash": a status that is not ok writes nothing; an ok status gives w = +-1 and finite frames
+// everywhere, unit frames for flat/fast/quality, orthogonal to N wherever N is a valid normal.
+#include <tspace/tspace.hpp>
+
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
+#include <vector>
+
+namespace {
+
+struct Reader {
+    const std::uint8_t* p;
+    std::size_t n;
+    template <class T>
+    T get() {
+        T v{};
+        if (n >= sizeof(T)) {
+            std::memcpy(&v, p, sizeof(T));
+            p += sizeof(T);
+            n -= sizeof(T);
+        }
+        return v;
+    }
+};
+
+void check(bool ok) {
+    if (!ok) std::abort();
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+    Reader in{data, size};
+    const std::uint8_t header = in.get<std::uint8_t>();
+    const std::size_t nv = in.get<std::uint8_t>() % 48;
+    const int index_mode = header % 3;  // none, u16, u32
+    const std::size_t ni = index_mode ? 3 * (in.get<std::uint8_t>() % 32) + (header >> 7) : 0;  // sometimes not % 3
+    std::vector<glm::vec3> pos(nv), nrm(nv);
+    std::vector<glm::vec2> uv(nv);
+    for (std::size_t v = 0; v < nv; ++v) {
+        // Either raw bits (anything) or a small lattice value (so coincidences and degeneracies are common).
+        auto value = [&](void) -> float {
+            const std::uint8_t tag = in.get<std::uint8_t>();
+            if (tag & 1) return in.get<float>();
+            return float(int(tag >> 1) % 5 - 2) * ((tag & 0x80) ? 0.5f : 1.0f);
+        };
+        pos[v] = {value(), value(), value()};
+        nrm[v] = {value(), value(), value()};
+        uv[v] = {value(), value()};
+    }
+    std::vector<std::uint16_t> i16(ni);
+    std::vector<std::uint32_t> i32(ni);
+    for (std::size_t i = 0; i < ni; ++i) {
+        const std::uint8_t b = in.get<std::uint8_t>();
+        i32[i] = b == 255 ? in.get<std::uint32_t>() : std::uint32_t(b % (nv + 1));  // nv itself is out of range
+        i16[i] = std::uint16_t(i32[i]);
+    }
+    tspace::MeshInput mesh = tspace::make_mesh(pos.data(), nrm.data(), uv.data(), nv);
+    if (index_mode == 1) mesh.indices = {i16.data(), tspace::IndexType::u16, ni};
+    if (index_mode == 2) mesh.indices = {i32.data(), tspace::IndexType::u32, ni};
+    if (!index_mode) mesh.vertex_count = nv - nv % 3 + (header >> 7 ? nv % 3 : 0);
+
+    for (tspace::Method method : {tspace::Method::flat, tspace::Method::fast, tspace::Method::quality, tspace::Method::mikktspace}) {
+        const std::size_t cap = tspace::output_capacity(method, mesh);
+        std::vector<glm::vec4> t(cap + 1, glm::vec4(-7.0f));
+        std::vector<glm::vec3> b(cap + 1, glm::vec3(-7.0f));
+        std::vector<std::uint32_t> remap(cap + 1, 0xdeadbeef), idx(mesh.corner_count() + 1, 0xdeadbeef);
+        tspace::TangentOutput out;
+        out.tangents = &t[0].x;
+        out.bitangents = (header & 8) ? &b[0].x : nullptr;
+        out.capacity = cap;
+        out.remap = remap.data();
+        out.indices = idx.data();
+        const tspace::Report r = tspace::generate_tangents(mesh, out, {method, tspace::Weighting(header >> 4 & 3)});
+        if (!r.ok()) {
+            for (const glm::vec4& x : t) check(x == glm::vec4(-7.0f));  // nothing half-written
+            continue;
+        }
+        check(r.vertex_count <= cap);
+        check(t[cap] == glm::vec4(-7.0f));  // nothing past the capacity
+        for (std::size_t v = 0; v < r.vertex_count; ++v) {
+            const glm::vec4 x = t[v];
+            check(std::isfinite(x.x) && std::isfinite(x.y) && std::isfinite(x.z) && (x.w == 1.0f || x.w == -1.0f));
+            check(remap[v] < mesh.vertex_count);
+            if (method == tspace::Method::mikktspace) continue;  // the reference's frames (zeros included)
+            const glm::dvec3 T = glm::dvec3(glm::vec3(x));
+            check(std::abs(glm::length(T) - 1.0) <= 1e-6);
+            const glm::dvec3 n(nrm[remap[v]]);
+            const double l = glm::length(n);
+            if (std::isfinite(l) && l > 0.0) check(std::abs(glm::dot(T, n / l)) <= 1e-6);
+            if (out.bitangents) {
+                const glm::vec3 bb = b[v];
+                check(std::isfinite(bb.x) && std::isfinite(bb.y) && std::isfinite(bb.z));
+            }
+        }
+        for (std::size_t c = 0; c < mesh.corner_count(); ++c) check(idx[c] < r.vertex_count);
+    }
+    return 0;
+}

@@ -1,0 +1,79 @@
+// libFuzzer target: bytes -> an OBJ file (loaded both triangulated and with quads kept, UVs required or not)
+// and the same bytes as CLI arguments. Invariants: a load either fails with "FILE: ..." or gives a mesh whose
+// indices are in range and whose numbers are finite; tangents of a loaded mesh are finite; argument parsing
+// either throws CliError with exit code 1 or 2 or returns a command it knows.
+#include "../cli/args.hpp"
+
+#include <tspace/obj.hpp>
+#include <tspace/tspace.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <unistd.h>
+#include <vector>
+
+namespace {
+void check(bool ok) {
+    if (!ok) std::abort();
+}
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+    static const std::string path = "/tmp/tspace_fuzz_" + std::to_string(getpid()) + ".obj";
+    {
+        std::FILE* f = std::fopen(path.c_str(), "wb");
+        if (!f) return 0;
+        std::fwrite(data, 1, size, f);
+        std::fclose(f);
+    }
+    for (int mode = 0; mode < 4; ++mode) {
+        tspace::ObjLoadOptions o;
+        o.triangulate = mode < 2;
+        o.require_uvs = mode % 2 == 0;
+        const tspace::ObjResult r = tspace::load_obj(path, o);
+        if (!r.ok) {
+            check(r.error.rfind(path + ":", 0) == 0);
+            continue;
+        }
+        const tspace::ObjMesh& m = r.mesh;
+        for (std::uint32_t i : m.indices) check(i < m.positions.size());
+        for (std::size_t v = 0; v < m.positions.size(); ++v)
+            for (int k = 0; k < 3; ++k) check(std::isfinite(m.positions[v][k]) && std::isfinite(m.normals[v][k]));
+        std::vector<glm::vec4> corners(m.indices.size() + 1);
+        const tspace::FaceSizes faces{m.face_sizes.empty() ? nullptr : m.face_sizes.data(), m.face_sizes.size()};
+        check(tspace::generate_mikktspace_corners(m.view(), corners.data(), faces).ok());
+        for (std::size_t c = 0; c < m.indices.size(); ++c) check(std::isfinite(corners[c].x) && std::isfinite(corners[c].y) && std::isfinite(corners[c].z));
+        if (!m.face_sizes.empty()) continue;
+        std::vector<glm::vec4> t(tspace::output_capacity(tspace::Method::fast, m.view()) + 1);
+        std::vector<std::uint32_t> idx(m.indices.size() + 1);
+        tspace::TangentOutput out;
+        out.tangents = &t[0].x;
+        out.capacity = t.size();
+        out.indices = idx.data();
+        const tspace::Report rep = tspace::generate_tangents(m.view(), out, {tspace::Method::fast});
+        check(rep.ok());
+        for (std::size_t v = 0; v < rep.vertex_count; ++v) check(std::isfinite(t[v].x) && std::abs(glm::length(glm::vec3(t[v])) - 1.0f) <= 1e-6f);
+    }
+    // The same bytes as an argument vector (split at NUL and newline).
+    std::vector<std::string> words{"tspace"};
+    std::string cur;
+    for (std::size_t i = 0; i < size && words.size() < 16; ++i) {
+        const char ch = char(data[i]);
+        if (ch == '\0' || ch == '\n') { words.push_back(cur); cur.clear(); }
+        else cur += ch;
+    }
+    if (!cur.empty()) words.push_back(cur);
+    std::vector<const char*> argv;
+    for (const std::string& w : words) argv.push_back(w.c_str());
+    try {
+        const tspace_cli::Args a = tspace_cli::parse_args(int(argv.size()), argv.data());
+        check(a.command == "tangents" || a.command == "inspect");
+        check(!a.input.empty());
+        check(a.command != "tangents" || !a.output.empty());
+    } catch (const tspace_cli::CliError& e) {
+        check((e.code == 1 || e.code == 2) && !e.message.empty());
+    }
+    return 0;
+}
