@@ -41,6 +41,17 @@ const test::Mesh& mesh() {
     return m;
 }
 
+// The same torus scaled by 2^120: no float prescale can bring it into range, so fast's every triangle takes
+// the double path. The difference to fast_area is the cost of the safety net when it is needed everywhere.
+const test::Mesh& huge_mesh() {
+    static const test::Mesh m = [] {
+        test::Mesh h = mesh();
+        for (glm::vec3& p : h.positions) p *= std::ldexp(1.0f, 120);
+        return h;
+    }();
+    return m;
+}
+
 // Bytes a tangent generator must at least read and write: positions, normals, UVs and indices in; a vec4
 // tangent per vertex and the rewritten index buffer out.
 std::size_t io_bytes() {
@@ -69,8 +80,8 @@ double scratch_per_triangle(Call&& call) {
     return double(g_peak.load() - before) / double(mesh().indices.size() / 3);
 }
 
-void BM_method(benchmark::State& state, tspace::Method method, tspace::Weighting weighting) {
-    const test::Mesh& m = mesh();
+void BM_method(benchmark::State& state, tspace::Method method, tspace::Weighting weighting, bool huge = false) {
+    const test::Mesh& m = huge ? huge_mesh() : mesh();
     const tspace::MeshInput in = m.view();
     std::vector<glm::vec4> tangents(tspace::output_capacity(method, in));
     std::vector<std::uint32_t> indices(in.corner_count());
@@ -118,6 +129,7 @@ void BM_mikktspace(benchmark::State& state) {
 BENCHMARK(BM_memcpy)->Unit(benchmark::kMillisecond)->MinTime(1.0);
 BENCHMARK_CAPTURE(BM_method, flat, tspace::Method::flat, tspace::Weighting::automatic)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_method, fast_area, tspace::Method::fast, tspace::Weighting::area)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_method, fast_area_all_double_path, tspace::Method::fast, tspace::Weighting::area, true)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_method, fast_none, tspace::Method::fast, tspace::Weighting::none)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_method, fast_angle, tspace::Method::fast, tspace::Weighting::angle)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_method, quality, tspace::Method::quality, tspace::Weighting::automatic)->Unit(benchmark::kMillisecond);

@@ -132,6 +132,35 @@ TEST_CASE("cli failures: non-zero exit, one clear line on stderr, no output file
     }
 }
 
+TEST_CASE("cli tangents on every hard case: valid frames for flat/fast/quality, the reference's bits for mikktspace") {
+    test::TempDir dir;
+    std::size_t cases = 0;
+    for (const auto& entry : std::filesystem::directory_iterator(TSPACE_TEST_DATA)) {
+        const std::string path = entry.path().string();
+        if (entry.path().extension() != ".obj" || entry.path().filename().string().rfind("hard_", 0) != 0) continue;
+        ++cases;
+        CAPTURE(path);
+        const std::vector<glm::vec4> ref = test::read_corner_tangents(path.substr(0, path.size() - 4) + ".mikk.txt");
+        for (const char* method : {"flat", "fast", "quality", "mikktspace"}) {
+            CAPTURE(method);
+            const std::string out = dir / "out.txt";
+            const Run r = cli(dir, "tangents '" + path + "' -o '" + out + "' --method " + method);
+            REQUIRE(r.exit_code == 0);
+            const std::vector<glm::vec4> t = test::read_corner_tangents(out);
+            REQUIRE(t.size() == ref.size());
+            for (std::size_t c = 0; c < t.size(); ++c) {
+                if (std::string(method) == "mikktspace") {
+                    CHECK(t[c] == ref[c]);  // 9 significant digits: the exact floats
+                    continue;
+                }
+                CHECK(std::abs(glm::length(glm::dvec3(glm::vec3(t[c]))) - 1.0) <= 2e-6);  // printed to 9 digits
+                CHECK((t[c].w == 1.0f || t[c].w == -1.0f));
+            }
+        }
+    }
+    CHECK(cases >= 15);
+}
+
 TEST_CASE("cli --help and --version") {
     test::TempDir dir;
     const Run h = cli(dir, "--help");

@@ -198,3 +198,30 @@ TEST_CASE("height -> normal: flat, ramps (central and Sobel agree), edges clampe
         CHECK(out[0].x < 0.0f);
     }
 }
+
+TEST_CASE("whole images: encode and decode over a strided RGBA image equal the per-texel functions") {
+    const int w = 7, h = 5;
+    std::vector<glm::vec3> normals;
+    for (const glm::vec3& n : hemisphere(w * h)) normals.push_back(n);
+    // RGBA with 4 bytes of row padding: alpha and padding must survive.
+    const std::size_t stride = std::size_t(w) * 4 + 4;
+    std::vector<std::uint8_t> pixels(stride * std::size_t(h), 77);
+    const Image<std::uint8_t> img{pixels.data(), w, h, 4, stride};
+    encode_rgb8_image(normals.data(), img, Green::directx);
+    std::vector<glm::vec3> back(normals.size());
+    decode_rgb8_image(img, back.data(), Green::directx);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            const std::size_t i = std::size_t(y * w + x);
+            const std::uint8_t* t = img.texel(x, y);
+            CHECK((RGB8{t[0], t[1], t[2]} == encode_rgb8(normals[i], Green::directx)));
+            CHECK(t[3] == 77);
+            CHECK(back[i] == decode_rgb8(encode_rgb8(normals[i], Green::directx), Green::directx));
+        }
+    CHECK(pixels[std::size_t(w) * 4] == 77);  // row padding untouched
+    std::vector<std::uint16_t> p16(std::size_t(w * h) * 3);
+    const Image<std::uint16_t> img16{p16.data(), w, h, 3, 0};
+    encode_rgb16_image(normals.data(), img16);
+    decode_rgb16_image(img16, back.data());
+    for (std::size_t i = 0; i < normals.size(); ++i) CHECK(angle(back[i], normals[i]) < 0.0016);
+}

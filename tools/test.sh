@@ -30,5 +30,7 @@ for target in generate obj_cli; do
   fi
   rm -rf "$work"
 done
-echo "== benchmark (short run, no assertion on speed)"
+echo "== benchmarks (short runs so they cannot rot; no assertion on speed)"
 "$root/build-gcc/bench/tspace_bench" --benchmark_min_time=0.05 --benchmark_filter='memcpy|fast_area|flat'
+"$root/build-gcc/bench/tspace_bench_encode" --benchmark_min_time=0.01 --benchmark_filter='unorm8|oct16'
+bash "$root/tools/accuracy_vs_time.sh" --quick

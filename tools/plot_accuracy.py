@@ -1,0 +1,102 @@
+#!/usr/bin/env python3
+"""Turns the accuracy-vs-time results (bench/accuracy_vs_time.cpp, TSV) into docs/accuracy-vs-time.md and
+docs/accuracy-vs-time.svg (gnuplot). Standard library only.
+  tools/plot_accuracy.py RESULTS.tsv DOCS_DIR "COMMAND THAT PRODUCED IT"
+"""
+import csv, os, platform, subprocess, sys
+
+results, docs, command = sys.argv[1], sys.argv[2], sys.argv[3].strip()
+rows = list(csv.DictReader(open(results), delimiter='\t'))
+for r in rows:
+    for k in ('ns_per_tri', 'x_memcpy', 'scratch_B_per_tri', 'mean_deg', 'p99_deg', 'max_deg', 'mikk_max_abs'):
+        r[k] = float(r[k])
+    r['triangles'] = int(r['triangles'])
+    r['sign_mismatches'] = int(r['sign_mismatches'])
+
+def cpu():
+    try:
+        for line in open('/proc/cpuinfo'):
+            if line.startswith('model name'):
+                return line.split(':', 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or 'unknown'
+
+def fmt(x, digits=3):
+    if x < 0:
+        return '—'
+    if x == 0:
+        return '0'
+    return f'{x:.{digits}g}'
+
+meshes = []
+for r in rows:
+    if r['mesh'] not in meshes:
+        meshes.append(r['mesh'])
+
+# The plot: mean error against the analytic tangent on the largest jittered torus, against ns/triangle.
+target = [m for m in meshes if m.startswith('jittered torus')][-1]
+points = [r for r in rows if r['mesh'] == target and r['mean_deg'] > 0 and r['ns_per_tri'] > 0]
+dat = os.path.join(docs, 'accuracy-vs-time.dat')
+with open(dat, 'w') as f:
+    for r in points:
+        series = 0 if r['method'].startswith('tspace') else 1
+        f.write(f'{r["ns_per_tri"]} {r["mean_deg"]} "{r["method"]}" {series}\n')
+svg = os.path.join(docs, 'accuracy-vs-time.svg')
+gp = f'''set terminal svg size 980,640 dynamic enhanced font "sans,12" background "white"
+set output "{svg}"
+set title "{target}: mean angular error against the analytic tangent vs time (one thread)"
+set logscale xy
+set xlabel "ns per triangle (log)"
+set ylabel "mean error, degrees (log)"
+set grid
+set key top right
+plot "{dat}" using ($4==0?$1:1/0):2 with points pt 7 ps 1.2 lc rgb "#1f77b4" title "tspace", \\
+     "{dat}" using ($4==1?$1:1/0):2 with points pt 5 ps 1.2 lc rgb "#d62728" title "peers", \\
+     "{dat}" using 1:2:3 with labels offset 0.6,0.6 left font ",9" notitle
+'''
+subprocess.run(['gnuplot'], input=gp, text=True, check=True)
+os.remove(dat)
+
+out = []
+out.append('# What accuracy costs in time\n')
+out.append('![error vs time](accuracy-vs-time.svg)\n')
+out.append(f'Produced by `{command}` on {platform.machine()}, {os.cpu_count()} cores ({cpu()}), one thread; tspace and '
+           'Assimp in one C++ process (Google Benchmark, median of repetitions), the npm peers in node (median of '
+           'repetitions of the call alone). `x memcpy` divides by a memcpy of the same input and output bytes '
+           'measured in the same run. Error: angle to the analytic tangent (parametric surfaces; the poles of the '
+           'sphere have none). MikkTSpace agreement: the largest per-component difference from the reference '
+           '(tspace\'s mikktspace mode, bit-identical to it) and the corners whose sign differs. '
+           'The machine is shared; single figures vary by ±30 %, ratios less.\n')
+out.append('## Which method for which need\n')
+out.append(f'On {target}:\n')
+out.append('| method | runtime | ns/tri | x memcpy | mean° | p99° | max° | vs MikkTSpace max |Δ| | sign mismatches |')
+out.append('|---|---|---|---|---|---|---|---|---|')
+for r in sorted([r for r in rows if r['mesh'] == target and not r['method'].startswith('memcpy')], key=lambda r: r['ns_per_tri']):
+    out.append(f'| {r["method"]} | {r["runtime"]} | {fmt(r["ns_per_tri"])} | {fmt(r["x_memcpy"])} | {fmt(r["mean_deg"])} | '
+               f'{fmt(r["p99_deg"])} | {fmt(r["max_deg"])} | {fmt(r["mikk_max_abs"])} | {r["sign_mismatches"]} |')
+out.append('')
+out.append('- Baking for a renderer that uses MikkTSpace: `mikktspace` (identical to the reference, ~10x faster '
+           'than its WebAssembly build here and ~8x faster than the C code, docs/benchmarks.md).')
+out.append('- Runtime import where speed matters: `fast (area)` or `fast (none)`, ~27 ns/triangle at 1M.')
+out.append('- The most accurate frames: `quality (angle)`, lowest mean error everywhere; on the regular sphere '
+           'and torus it also removes the seam error MikkTSpace keeps (max 0.0005 vs 0.18 degrees at 1M). On '
+           'the jittered torus every method\'s maximum comes from a few slivers whose UVs are nearly collinear.')
+out.append('- Sign mismatches against MikkTSpace on the jittered torus are its folded triangles, where both the UV '
+           'and the geometric orientation flip: tspace\'s w = sign(N . (T x B)) stays +1 (the bitangent still '
+           'matches the UVs), MikkTSpace\'s sign follows the UV area alone.\n')
+out.append('## Every mesh, every method\n')
+for mesh in meshes:
+    mrows = [r for r in rows if r['mesh'] == mesh]
+    out.append(f'### {mesh} ({mrows[0]["triangles"]} triangles)\n')
+    out.append('| method | runtime | ns/tri | x memcpy | scratch B/tri | mean° | p99° | max° | vs MikkTSpace max |Δ| | sign mismatches |')
+    out.append('|---|---|---|---|---|---|---|---|---|---|')
+    for r in mrows:
+        out.append(f'| {r["method"]} | {r["runtime"]} | {fmt(r["ns_per_tri"])} | {fmt(r["x_memcpy"])} | {fmt(r["scratch_B_per_tri"])} | '
+                   f'{fmt(r["mean_deg"])} | {fmt(r["p99_deg"])} | {fmt(r["max_deg"])} | {fmt(r["mikk_max_abs"])} | {r["sign_mismatches"]} |')
+    out.append('')
+out.append('## Normal-map encodings\n')
+out.append('Error vs bits vs throughput of the encode functions: [encodings.md](encodings.md) '
+           '(`build-bench/bench/tspace_bench_encode --benchmark_counters_tabular=true`).\n')
+open(os.path.join(docs, 'accuracy-vs-time.md'), 'w').write('\n'.join(out) + '\n')
+print(os.path.join(docs, 'accuracy-vs-time.md'), svg)
