@@ -95,8 +95,22 @@ for mesh in meshes:
         out.append(f'| {r["method"]} | {r["runtime"]} | {fmt(r["ns_per_tri"])} | {fmt(r["x_memcpy"])} | {fmt(r["scratch_B_per_tri"])} | '
                    f'{fmt(r["mean_deg"])} | {fmt(r["p99_deg"])} | {fmt(r["max_deg"])} | {fmt(r["mikk_max_abs"])} | {r["sign_mismatches"]} |')
     out.append('')
-out.append('## Normal-map encodings\n')
-out.append('Error vs bits vs throughput of the encode functions: [encodings.md](encodings.md) '
-           '(`build-bench/bench/tspace_bench_encode --benchmark_counters_tabular=true`).\n')
+out.append('## Normal-map encodings: error vs bits vs throughput\n')
+enc_path = os.path.join(docs, 'accuracy-vs-time-encodings.json')
+if os.path.exists(enc_path):
+    import json
+    bits = {'unorm8': 24, 'snorm8': 24, 'unorm16': 48, 'rg8': 16, 'rg16': 32, 'oct8': 16, 'oct8_best': 16, 'oct16': 32, 'oct16_best': 32}
+    table = {}
+    for b in json.load(open(enc_path))['benchmarks']:
+        fmt_name, op = b['name'].replace('BM_', '').split('/')[:2]
+        t = table.setdefault(fmt_name, {})
+        t[op] = b['texels_per_s'] / 1e6
+        t['mean'], t['max'] = b['mean_deg'], b['max_deg']
+    out.append('1,048,576 uniform hemisphere normals, one thread (bench/bench_encode.cpp); details in [encodings.md](encodings.md).\n')
+    out.append('| format | bits / texel | mean error° | max error° | encode M texels/s | decode M texels/s |')
+    out.append('|---|---|---|---|---|---|')
+    for name, t in table.items():
+        out.append(f'| {name} | {bits.get(name, "?")} | {fmt(t["mean"])} | {fmt(t["max"])} | {fmt(t.get("encode", -1))} | {fmt(t.get("decode", -1))} |')
+    out.append('')
 open(os.path.join(docs, 'accuracy-vs-time.md'), 'w').write('\n'.join(out) + '\n')
 print(os.path.join(docs, 'accuracy-vs-time.md'), svg)
