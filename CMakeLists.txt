@@ -20,6 +20,7 @@ endif()
 
 include(GNUInstallDirs)
 find_package(glm CONFIG REQUIRED)
+find_package(Threads REQUIRED)  # the optional parallel MikkTSpace path uses std::thread
 
 # The library: headers only, GLM only.
 add_library(tspace INTERFACE)
@@ -28,7 +29,7 @@ target_include_directories(tspace INTERFACE
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_features(tspace INTERFACE cxx_std_17)
-target_link_libraries(tspace INTERFACE glm::glm)
+target_link_libraries(tspace INTERFACE glm::glm Threads::Threads)
 
 # The OBJ adapter (tspace/obj.hpp) additionally needs tinyobjloader (Debian ships it as a shared library).
 find_package(tinyobjloader CONFIG QUIET)

@@ -105,18 +105,18 @@ void BM_method(benchmark::State& state, tspace::Method method, tspace::Weighting
 }
 
 // MikkTSpace per corner (the reference's own output form); the vertex API adds a weld on top.
-void BM_mikktspace(benchmark::State& state) {
+void BM_mikktspace(benchmark::State& state, unsigned threads) {
     const test::Mesh& m = mesh();
     const tspace::MeshInput in = m.view();
     std::vector<glm::vec4> corners(in.corner_count());
     const double scratch = scratch_per_triangle([&] {
         tspace::Workspace fresh;
-        tspace::generate_mikktspace_corners(in, corners.data(), {}, &fresh);
+        tspace::generate_mikktspace_corners(in, corners.data(), {}, &fresh, threads);
     });
     tspace::Workspace ws;
-    tspace::generate_mikktspace_corners(in, corners.data(), {}, &ws);  // warm: the workspace has its size
+    tspace::generate_mikktspace_corners(in, corners.data(), {}, &ws, threads);  // warm: the workspace has its size
     for (auto _ : state) {
-        const tspace::Report r = tspace::generate_mikktspace_corners(in, corners.data(), {}, &ws);
+        const tspace::Report r = tspace::generate_mikktspace_corners(in, corners.data(), {}, &ws, threads);
         benchmark::DoNotOptimize(r);
         benchmark::ClobberMemory();
     }
@@ -133,6 +133,7 @@ BENCHMARK_CAPTURE(BM_method, fast_area_all_double_path, tspace::Method::fast, ts
 BENCHMARK_CAPTURE(BM_method, fast_none, tspace::Method::fast, tspace::Weighting::none)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_method, fast_angle, tspace::Method::fast, tspace::Weighting::angle)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_method, quality, tspace::Method::quality, tspace::Weighting::automatic)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_mikktspace)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK_CAPTURE(BM_mikktspace, one_thread, 1u)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
+BENCHMARK_CAPTURE(BM_mikktspace, two_threads, 2u)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
 
 BENCHMARK_MAIN();

@@ -287,3 +287,34 @@ TEST_CASE("mikktspace through the vertex API: welded output reproduces every cor
     CHECK(r.report.vertex_count == obj.mesh.positions.size() + r.report.split_vertices);
     CHECK(r.report.split_vertices >= 3);
 }
+
+TEST_CASE("mikktspace parallel path (2 threads): bit-identical, and taken only where the order cannot matter") {
+    std::vector<test::Mesh> meshes = {test::torus(200, 100, 0.3), test::sphere(160, 80)};
+    for (const char* path : {TSPACE_SOURCE_DIR "/data/spot.obj", TSPACE_TEST_DATA "/bob.obj", TSPACE_TEST_DATA "/NormalTangentTest.obj"}) {
+        const tspace::ObjResult obj = tspace::load_obj(path);
+        REQUIRE(obj.ok);
+        test::Mesh m;
+        m.positions = obj.mesh.positions;
+        m.normals = obj.mesh.normals;
+        m.uvs = obj.mesh.uvs;
+        m.indices = obj.mesh.indices;
+        meshes.push_back(m);
+    }
+    std::size_t parallel = 0;
+    for (const test::Mesh& m : meshes) {
+        std::vector<glm::vec4> one(m.corner_count()), two(m.corner_count());
+        const tspace::Report r1 = tspace::generate_mikktspace_corners(m.view(), one.data(), {}, nullptr, 1);
+        const tspace::Report r2 = tspace::generate_mikktspace_corners(m.view(), two.data(), {}, nullptr, 2);
+        REQUIRE(r1.ok());
+        REQUIRE(r2.ok());
+        CHECK(r1.threads_used == 1);
+        parallel += r2.threads_used == 2;
+        CHECK(std::memcmp(one.data(), two.data(), one.size() * sizeof(glm::vec4)) == 0);
+    }
+    CHECK(parallel >= 4);  // the sphere has zero-area pole triangles (group with anything): serial there
+    // A mesh with a group-with-anything triangle keeps the serial order.
+    test::Mesh z = test::torus(100, 50);
+    z.uvs[5] = z.uvs[6] = z.uvs[5 + 101];
+    std::vector<glm::vec4> t(z.corner_count());
+    CHECK(tspace::generate_mikktspace_corners(z.view(), t.data(), {}, nullptr, 2).threads_used == 1);
+}

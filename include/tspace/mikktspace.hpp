@@ -30,6 +30,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <thread>
 #include <vector>
 
 #if defined(__clang__)
@@ -179,7 +180,7 @@ inline float uv_area_abs(const Mesh& m, std::size_t t) {
 
 // The frame of one subgroup at vertex class v: projected derivatives weighted by the projected corner angle,
 // summed over the members in ascending triangle order (the reference's order; float sums are not associative).
-inline TSpace eval_tspace(const Mesh& m, const std::vector<std::uint8_t>& flags, const std::uint32_t* members,
+inline TSpace eval_tspace(const Mesh& m, const std::uint8_t* flags, const std::uint32_t* members,
                           std::size_t count, std::uint32_t v) {
     TSPACE_MIKK_BEGIN_EXACT
     TSpace res;
@@ -188,7 +189,7 @@ inline TSpace eval_tspace(const Mesh& m, const std::vector<std::uint8_t>& flags,
     float angle_sum = 0;
     for (std::size_t i = 0; i < count; ++i) {
         const std::uint32_t f = members[i];
-        if (flags[f] & kGroupWithAny) continue;
+        if (__atomic_load_n(&flags[f], __ATOMIC_RELAXED) & kGroupWithAny) continue;
         int k = 0;
         while (m.id(f, k) != v) ++k;
         const V3 n = m.nrm(f, k);
@@ -322,10 +323,130 @@ struct LocalFan {
     }
 };
 
+// Scratch of one group's construction (one per thread).
+struct GroupScratch {
+    LocalFan fan;
+    std::vector<std::uint32_t> members, stack, sub, sub_all, sorted_members;
+    std::vector<V3> proj_os, proj_ot;
+    struct Subgroup { std::size_t first, count; TSpace ts; };
+    std::vector<Subgroup> subgroups;
+};
+
+// Flag bytes are shared by the three corners of a triangle, which the parallel path hands to different
+// threads: reads and bit-sets are atomic (relaxed: each bit has one writer).
+inline std::uint8_t load(const std::uint8_t& b) { return __atomic_load_n(&b, __ATOMIC_RELAXED); }
+inline void set_bits(std::uint8_t& b, std::uint8_t bits) { __atomic_fetch_or(&b, bits, __ATOMIC_RELAXED); }
+
+// Creates the group of triangle f's corner i: grows it by a depth-first walk across paired edges at its
+// vertex (the reference's order: left neighbour first, then right), splits it into subgroups and writes every
+// member corner's frame.
+template <class SlotOf>
+void make_group(const Mesh& m, std::uint8_t* flags, const std::uint32_t* incident, const std::uint32_t* start, std::size_t f, int i,
+                float thres_cos, GroupScratch& gs, Slots& slots, SlotOf slot_of) {
+    TSPACE_MIKK_BEGIN_EXACT
+    LocalFan& fan = gs.fan;
+    std::vector<std::uint32_t>&members = gs.members, &stack = gs.stack, &sub = gs.sub, &sub_all = gs.sub_all,
+                              &sorted_members = gs.sorted_members;
+    std::vector<V3>&proj_os = gs.proj_os, &proj_ot = gs.proj_ot;
+    using Subgroup = GroupScratch::Subgroup;
+    std::vector<Subgroup>& subgroups = gs.subgroups;
+    const std::uint32_t v = m.id(f, i);
+    const bool orient = load(flags[f]) & kOrientPreserving;
+    fan.build(m, incident + start[v], start[v + 1] - start[v]);
+    members.clear();
+    stack.clear();
+    members.push_back(std::uint32_t(f));
+    set_bits(flags[f], std::uint8_t(kAssigned0 << i));
+    {
+        const LocalFan::Entry* e = fan.find(std::uint32_t(f));
+        if (e->nb_in >= 0) stack.push_back(std::uint32_t(e->nb_in));    // right, visited second
+        if (e->nb_out >= 0) stack.push_back(std::uint32_t(e->nb_out));  // left, visited first
+    }
+    while (!stack.empty()) {
+        const std::uint32_t t = stack.back();
+        stack.pop_back();
+        const LocalFan::Entry* e = fan.find(t);
+        const std::uint8_t bit = std::uint8_t(kAssigned0 << e->k);
+        const std::uint8_t ft = load(flags[t]);
+        if (ft & bit) continue;
+        if ((ft & kGroupWithAny) && !(ft & (7 * kAssigned0)))  // serial path only (see below)
+            flags[t] = std::uint8_t((ft & ~kOrientPreserving) | (orient ? kOrientPreserving : 0));
+        if (bool(load(flags[t]) & kOrientPreserving) != orient) continue;
+        members.push_back(t);
+        set_bits(flags[t], bit);
+        if (e->nb_in >= 0) stack.push_back(std::uint32_t(e->nb_in));
+        if (e->nb_out >= 0) stack.push_back(std::uint32_t(e->nb_out));
+    }
+
+    // Subgroups: with the default 180-degree threshold a member is left out only when its projected
+    // derivative points exactly opposite (cos <= -1); quads' halves and group-with-anything always join.
+    const std::size_t g = members.size();
+    proj_os.resize(g);
+    proj_ot.resize(g);
+    const V3 n = m.nrm(f, i);
+    for (std::size_t a = 0; a < g; ++a) {
+        proj_os[a] = project(m.derivative[2 * members[a]], n);
+        proj_ot[a] = project(m.derivative[2 * members[a] + 1], n);
+    }
+    subgroups.clear();
+    sub_all.clear();
+    sorted_members.assign(members.begin(), members.end());
+    std::sort(sorted_members.begin(), sorted_members.end());
+    // Does any pair fail the threshold test? (With 180 degrees only exactly opposite projected
+    // derivatives do.) Usually none: then every member's subgroup is the whole group, evaluated once.
+    bool all_pass = true;
+    for (std::size_t a = 0; a < g && all_pass; ++a)
+        for (std::size_t b = a + 1; b < g; ++b) {
+            const std::uint32_t fa = members[a], fb = members[b];
+            if (((load(flags[fa]) | load(flags[fb])) & kGroupWithAny) || m.face(fa) == m.face(fb)) continue;
+            // (float products commute, so the test is symmetric in a and b)
+            if (!(dot(proj_os[a], proj_os[b]) > thres_cos && dot(proj_ot[a], proj_ot[b]) > thres_cos)) {
+                all_pass = false;
+                break;
+            }
+        }
+    if (all_pass) {
+        TSpace ts = eval_tspace(m, flags, sorted_members.data(), g, v);
+        ts.orient = orient;
+        for (std::size_t a = 0; a < g; ++a) {
+            const std::uint32_t fa = members[a];
+            int k = 0;
+            while (m.id(fa, k) != v) ++k;
+            slots.put(slot_of(fa, k), ts);
+        }
+        return;
+    }
+    for (std::size_t a = 0; a < g; ++a) {
+        const std::uint32_t fa = members[a];
+        sub.clear();
+        for (std::size_t b = 0; b < g; ++b) {
+            const std::uint32_t fb = members[b];
+            const bool any = (load(flags[fa]) | load(flags[fb])) & kGroupWithAny;
+            if (any || m.face(fa) == m.face(fb) ||
+                (dot(proj_os[a], proj_os[b]) > thres_cos && dot(proj_ot[a], proj_ot[b]) > thres_cos))
+                sub.push_back(fb);
+        }
+        std::sort(sub.begin(), sub.end());
+        const Subgroup* found = nullptr;
+        for (const Subgroup& sg : subgroups)
+            if (sg.count == sub.size() && std::equal(sub.begin(), sub.end(), sub_all.begin() + std::ptrdiff_t(sg.first))) { found = &sg; break; }
+        if (!found) {
+            subgroups.push_back({sub_all.size(), sub.size(), eval_tspace(m, flags, sub.data(), sub.size(), v)});
+            sub_all.insert(sub_all.end(), sub.begin(), sub.end());
+            found = &subgroups.back();
+        }
+        int k = 0;
+        while (m.id(fa, k) != v) ++k;
+        TSpace ts = found->ts;
+        ts.orient = orient;
+        slots.put(slot_of(fa, k), ts);
+    }
+}
+
 }  // namespace mikk
 
 // Per-corner MikkTSpace frames for any triangle (or triangle + quad) input.
-inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, FaceSizes faces, Workspace& ws) {
+inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, FaceSizes faces, Workspace& ws, unsigned threads = 1) {
     using namespace mikk;
     Report r;
     const std::size_t nc = in.corner_count();
@@ -437,110 +558,39 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
         return m.has_quads() ? m.face_first[m.tri_face[t]] + m.tri_vert[3 * t + k] : 3 * t + k;
     };
 
-    // Groups, created in the reference's order (triangle, then corner), each grown by a depth-first walk
-    // across paired edges at its vertex and evaluated at once. The walk order matters only for
-    // group-with-anything triangles, which take the orientation of the first group reaching them.
+    // Groups, created in the reference's order (triangle, then corner). That order matters only for
+    // group-with-anything triangles, which take the orientation of the first group reaching them; without
+    // any (and without quads, whose corners average), every vertex's groups are independent of the others',
+    // so the parallel path hands vertex ranges to threads and gives the same bits.
     const float thres_cos = float(std::cos(double((180.0f * float(3.1415926535897932384626433832795)) / 180.0f)));
-    LocalFan fan;
-    std::vector<std::uint32_t> members, stack, sub, sub_all, sorted_members;
-    std::vector<V3> proj_os, proj_ot;
-    struct Subgroup { std::size_t first, count; TSpace ts; };
-    std::vector<Subgroup> subgroups;
-    for (std::size_t f = 0; f < nt; ++f) {
-        if (flags[f] & (kDegenerate | kGroupWithAny)) continue;
-        for (int i = 0; i < 3; ++i) {
-            if (flags[f] & (kAssigned0 << i)) continue;
-            const std::uint32_t v = m.id(f, i);
-            const bool orient = flags[f] & kOrientPreserving;
-            fan.build(m, incident.data() + start[v], start[v + 1] - start[v]);
-            members.clear();
-            stack.clear();
-            members.push_back(std::uint32_t(f));
-            flags[f] |= std::uint8_t(kAssigned0 << i);
-            {
-                const LocalFan::Entry* e = fan.find(std::uint32_t(f));
-                if (e->nb_in >= 0) stack.push_back(std::uint32_t(e->nb_in));    // right, visited second
-                if (e->nb_out >= 0) stack.push_back(std::uint32_t(e->nb_out));  // left, visited first
-            }
-            while (!stack.empty()) {
-                const std::uint32_t t = stack.back();
-                stack.pop_back();
-                const LocalFan::Entry* e = fan.find(t);
-                const std::uint8_t bit = std::uint8_t(kAssigned0 << e->k);
-                if (flags[t] & bit) continue;
-                if ((flags[t] & kGroupWithAny) && !(flags[t] & (7 * kAssigned0)))
-                    flags[t] = std::uint8_t((flags[t] & ~kOrientPreserving) | (orient ? kOrientPreserving : 0));
-                if (bool(flags[t] & kOrientPreserving) != orient) continue;
-                members.push_back(t);
-                flags[t] |= bit;
-                if (e->nb_in >= 0) stack.push_back(std::uint32_t(e->nb_in));
-                if (e->nb_out >= 0) stack.push_back(std::uint32_t(e->nb_out));
-            }
-
-            // Subgroups: with the default 180-degree threshold a member is left out only when its projected
-            // derivative points exactly opposite (cos <= -1); quads' halves and group-with-anything always join.
-            const std::size_t g = members.size();
-            proj_os.resize(g);
-            proj_ot.resize(g);
-            const V3 n = m.nrm(f, i);
-            for (std::size_t a = 0; a < g; ++a) {
-                proj_os[a] = project(m.derivative[2 * members[a]], n);
-                proj_ot[a] = project(m.derivative[2 * members[a] + 1], n);
-            }
-            subgroups.clear();
-            sub_all.clear();
-            sorted_members.assign(members.begin(), members.end());
-            std::sort(sorted_members.begin(), sorted_members.end());
-            // Does any pair fail the threshold test? (With 180 degrees only exactly opposite projected
-            // derivatives do.) Usually none: then every member's subgroup is the whole group, evaluated once.
-            bool all_pass = true;
-            for (std::size_t a = 0; a < g && all_pass; ++a)
-                for (std::size_t b = a + 1; b < g; ++b) {
-                    const std::uint32_t fa = members[a], fb = members[b];
-                    if (((flags[fa] | flags[fb]) & kGroupWithAny) || m.face(fa) == m.face(fb)) continue;
-                    // (float products commute, so the test is symmetric in a and b)
-                    if (!(dot(proj_os[a], proj_os[b]) > thres_cos && dot(proj_ot[a], proj_ot[b]) > thres_cos)) {
-                        all_pass = false;
-                        break;
-                    }
-                }
-            if (all_pass) {
-                TSpace ts = eval_tspace(m, flags, sorted_members.data(), g, v);
-                ts.orient = orient;
-                for (std::size_t a = 0; a < g; ++a) {
-                    const std::uint32_t fa = members[a];
-                    int k = 0;
-                    while (m.id(fa, k) != v) ++k;
-                    slots.put(slot_of(fa, k), ts);
-                }
-                continue;
-            }
-            for (std::size_t a = 0; a < g; ++a) {
-                const std::uint32_t fa = members[a];
-                sub.clear();
-                for (std::size_t b = 0; b < g; ++b) {
-                    const std::uint32_t fb = members[b];
-                    const bool any = (flags[fa] | flags[fb]) & kGroupWithAny;
-                    if (any || m.face(fa) == m.face(fb) ||
-                        (dot(proj_os[a], proj_os[b]) > thres_cos && dot(proj_ot[a], proj_ot[b]) > thres_cos))
-                        sub.push_back(fb);
-                }
-                std::sort(sub.begin(), sub.end());
-                const Subgroup* found = nullptr;
-                for (const Subgroup& sg : subgroups)
-                    if (sg.count == sub.size() && std::equal(sub.begin(), sub.end(), sub_all.begin() + std::ptrdiff_t(sg.first))) { found = &sg; break; }
-                if (!found) {
-                    subgroups.push_back({sub_all.size(), sub.size(), eval_tspace(m, flags, sub.data(), sub.size(), v)});
-                    sub_all.insert(sub_all.end(), sub.begin(), sub.end());
-                    found = &subgroups.back();
-                }
-                int k = 0;
-                while (m.id(fa, k) != v) ++k;
-                TSpace ts = found->ts;
-                ts.orient = orient;
-                slots.put(slot_of(fa, k), ts);
-            }
+    bool any_group_with_any = false;
+    for (std::size_t t = 0; t < nt && !any_group_with_any; ++t) any_group_with_any = (flags[t] & (kGroupWithAny | kDegenerate)) == kGroupWithAny;
+    const unsigned workers = (threads > 1 && !any_group_with_any && !m.has_quads() && nt >= 4096) ? threads : 1;
+    r.threads_used = workers;
+    if (workers == 1) {
+        GroupScratch gs;
+        for (std::size_t f = 0; f < nt; ++f) {
+            if (flags[f] & (kDegenerate | kGroupWithAny)) continue;
+            for (int i = 0; i < 3; ++i)
+                if (!(flags[f] & (kAssigned0 << i))) make_group(m, flags.data(), incident.data(), start.data(), f, i, thres_cos, gs, slots, slot_of);
         }
+    } else {
+        // Each vertex's groups in the order the serial loop would meet them: its corners ascending.
+        auto run = [&](std::size_t v0, std::size_t v1) {
+            GroupScratch gs;
+            for (std::size_t v = v0; v < v1; ++v)
+                for (std::uint32_t e = start[v]; e < start[v + 1]; ++e) {
+                    const std::uint32_t tk = incident[e];
+                    const std::size_t f = tk / 3;
+                    const int i = int(tk % 3);
+                    if (!(load(flags[f]) & (kAssigned0 << i))) make_group(m, flags.data(), incident.data(), start.data(), f, i, thres_cos, gs, slots, slot_of);
+                }
+        };
+        std::vector<std::thread> pool;
+        const std::size_t nv = in.vertex_count;
+        for (unsigned w = 1; w < workers; ++w) pool.emplace_back(run, nv * w / workers, nv * (w + 1) / workers);
+        run(0, nv / workers);
+        for (std::thread& t : pool) t.join();
     }
 
     // Degenerate triangles copy the frame of the first good corner with the same welded vertex.
@@ -592,10 +642,13 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
 // reference genTangSpaceDefault. Where the reference gives a zero tangent, so does this (Report::fallback_frames
 // counts them); a vertex used only by degenerate triangles gets the reference's default (1, 0, 0, -1).
 // `faces` (optional) makes the corner stream a list of triangles and quads.
+// `threads` > 1: the per-vertex grouping runs on that many std::threads when the mesh has no
+// group-with-anything triangle and no quads (otherwise the reference's global order is needed and it runs on
+// one); the output is bit-identical either way.
 inline Report generate_mikktspace_corners(const MeshInput& mesh, glm::vec4* corner_tangents, FaceSizes faces = {},
-                                          Workspace* workspace = nullptr) {
+                                          Workspace* workspace = nullptr, unsigned threads = 1) {
     Workspace local;
-    return detail::mikktspace_frames(mesh, corner_tangents, faces, workspace ? *workspace : local);
+    return detail::mikktspace_frames(mesh, corner_tangents, faces, workspace ? *workspace : local, threads);
 }
 
 // Per-corner frames into the vertex API of generate_tangents: output vertex i < vertex_count is input vertex
