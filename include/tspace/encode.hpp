@@ -188,35 +188,36 @@ inline void flip_green(const Image<T>& img, T max_value) {
 
 // Whole-image encode / decode for the RGB formats: `normals` is width x height unit normals, row-major and
 // tightly packed; the image has at least 3 channels (extra channels are left as they are).
-inline void encode_rgb8_image(const glm::vec3* normals, const Image<std::uint8_t>& img, Green g = Green::opengl) {
+namespace detail {
+template <class T, class Encode>
+void encode_rgb_image(const glm::vec3* normals, const Image<T>& img, Encode encode) {
     for (int y = 0; y < img.height; ++y)
         for (int x = 0; x < img.width; ++x) {
-            const RGB8 c = encode_rgb8(normals[std::size_t(y) * std::size_t(img.width) + std::size_t(x)], g);
-            std::uint8_t* t = img.texel(x, y);
+            const auto c = encode(normals[std::size_t(y) * std::size_t(img.width) + std::size_t(x)]);
+            T* t = img.texel(x, y);
             t[0] = c.r; t[1] = c.g; t[2] = c.b;
         }
+}
+template <class Code, class T, class Decode>
+void decode_rgb_image(const Image<T>& img, glm::vec3* normals, Decode decode) {
+    for (int y = 0; y < img.height; ++y)
+        for (int x = 0; x < img.width; ++x) {
+            const T* t = img.texel(x, y);
+            normals[std::size_t(y) * std::size_t(img.width) + std::size_t(x)] = decode(Code{t[0], t[1], t[2]});
+        }
+}
+}  // namespace detail
+inline void encode_rgb8_image(const glm::vec3* normals, const Image<std::uint8_t>& img, Green g = Green::opengl) {
+    detail::encode_rgb_image(normals, img, [g](const glm::vec3& n) { return encode_rgb8(n, g); });
 }
 inline void decode_rgb8_image(const Image<std::uint8_t>& img, glm::vec3* normals, Green g = Green::opengl) {
-    for (int y = 0; y < img.height; ++y)
-        for (int x = 0; x < img.width; ++x) {
-            const std::uint8_t* t = img.texel(x, y);
-            normals[std::size_t(y) * std::size_t(img.width) + std::size_t(x)] = decode_rgb8({t[0], t[1], t[2]}, g);
-        }
+    detail::decode_rgb_image<RGB8>(img, normals, [g](RGB8 c) { return decode_rgb8(c, g); });
 }
 inline void encode_rgb16_image(const glm::vec3* normals, const Image<std::uint16_t>& img, Green g = Green::opengl) {
-    for (int y = 0; y < img.height; ++y)
-        for (int x = 0; x < img.width; ++x) {
-            const RGB16 c = encode_rgb16(normals[std::size_t(y) * std::size_t(img.width) + std::size_t(x)], g);
-            std::uint16_t* t = img.texel(x, y);
-            t[0] = c.r; t[1] = c.g; t[2] = c.b;
-        }
+    detail::encode_rgb_image(normals, img, [g](const glm::vec3& n) { return encode_rgb16(n, g); });
 }
 inline void decode_rgb16_image(const Image<std::uint16_t>& img, glm::vec3* normals, Green g = Green::opengl) {
-    for (int y = 0; y < img.height; ++y)
-        for (int x = 0; x < img.width; ++x) {
-            const std::uint16_t* t = img.texel(x, y);
-            normals[std::size_t(y) * std::size_t(img.width) + std::size_t(x)] = decode_rgb16({t[0], t[1], t[2]}, g);
-        }
+    detail::decode_rgb_image<RGB16>(img, normals, [g](RGB16 c) { return decode_rgb16(c, g); });
 }
 
 enum class Edge : std::uint8_t { clamp, wrap };
