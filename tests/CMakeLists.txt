@@ -17,6 +17,7 @@ set(TSPACE_TEST_SOURCES
   test_normalmap_cli.cpp
   test_stability.cpp
   test_invariants.cpp
+  test_example_scene.cpp
 )
 add_executable(tspace_tests ${TSPACE_TEST_SOURCES})
 target_link_libraries(tspace_tests PRIVATE tspace::obj tspace::gltf doctest::doctest PkgConfig::STB)
@@ -25,6 +26,7 @@ target_compile_definitions(tspace_tests PRIVATE
   TSPACE_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
   TSPACE_CLI="$<TARGET_FILE:tspace_cli>")
 add_dependencies(tspace_tests tspace_cli)
+target_include_directories(tspace_tests PRIVATE ${PROJECT_SOURCE_DIR}/examples)  # the example's scene code
 tspace_warnings(tspace_tests)
 doctest_discover_tests(tspace_tests)
 

@@ -1,0 +1,208 @@
+// The CPU reference of the example: the same scene, the same features, the same shading as the GL shaders
+// (shaders.hpp), rasterised in software with tspace's own math, so a GL frame can be checked against it and
+// the effects can be tested without a GPU.
+#pragma once
+
+#include "scene.hpp"
+
+#include <tspace/encode.hpp>
+#include <tspace/tspace.hpp>
+
+#include <glm/gtc/matrix_transform.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+namespace example {
+
+// Only the streams the object's features read: uv with a normal map, tangents when its lighting uses them.
+struct PreparedMesh {
+    std::vector<glm::vec3> positions, normals;
+    std::vector<glm::vec2> uvs;
+    std::vector<glm::vec4> tangents;
+    std::vector<std::uint32_t> indices;
+};
+
+struct PrepareStats {
+    std::size_t tangent_generations = 0;  // calls into tspace::generate_tangents
+};
+
+// The lab's plane: pos1(-1,1,0) pos2(-1,-1,0) pos3(1,-1,0) pos4(1,1,0), uv (0,1) (0,0) (1,0) (1,1), normal +Z.
+inline PreparedMesh prepare_plane(const Features& f, PrepareStats& stats) {
+    PreparedMesh m;
+    m.positions = {{-1, 1, 0}, {-1, -1, 0}, {1, -1, 0}, {1, 1, 0}};
+    m.normals.assign(4, glm::vec3(0, 0, 1));
+    m.indices = {0, 1, 2, 0, 2, 3};
+    if (!f.normal_map) return m;
+    m.uvs = {{0, 1}, {0, 0}, {1, 0}, {1, 1}};
+    if (!f.needs_tangents()) return m;
+    std::vector<glm::vec4> t(8);
+    std::vector<std::uint32_t> idx(6);
+    tspace::TangentOutput out;
+    out.tangents = &t[0].x;
+    out.capacity = t.size();
+    out.indices = idx.data();
+    const tspace::Report r = tspace::generate_tangents(
+        tspace::make_mesh(m.positions.data(), m.normals.data(), m.uvs.data(), 4, m.indices.data(), 6), out, {tspace::Method::fast});
+    ++stats.tangent_generations;
+    t.resize(r.vertex_count);  // the plane splits nothing: 4 vertices
+    m.tangents = t;
+    m.indices = idx;
+    return m;
+}
+
+// A brick wall as a height field (mortar grooves), turned into an RGB8 normal map with tspace's encoder.
+struct NormalMap {
+    int size = 0;
+    std::vector<tspace::RGB8> texels;
+    // Bilinear, repeat, texel centres at (i + 0.5) / size: what GL_LINEAR + GL_REPEAT sample.
+    glm::vec3 sample(glm::vec2 uv) const {
+        const float x = uv.x * float(size) - 0.5f, y = (1.0f - uv.y) * float(size) - 0.5f;  // row 0 is the top (v = 1)
+        const int x0 = int(std::floor(x)), y0 = int(std::floor(y));
+        const float fx = x - float(x0), fy = y - float(y0);
+        auto at = [&](int i, int j) {
+            i = ((i % size) + size) % size;
+            j = ((j % size) + size) % size;
+            const tspace::RGB8 c = texels[std::size_t(j) * std::size_t(size) + std::size_t(i)];
+            return glm::vec3(c.r, c.g, c.b) / 255.0f;
+        };
+        const glm::vec3 rgb = glm::mix(glm::mix(at(x0, y0), at(x0 + 1, y0), fx), glm::mix(at(x0, y0 + 1), at(x0 + 1, y0 + 1), fx), fy);
+        return glm::normalize(rgb * 2.0f - 1.0f);
+    }
+};
+
+inline NormalMap brick_normal_map(int size = 128) {
+    NormalMap map;
+    map.size = size;
+    auto height = [size](int x, int y) {
+        const float u = float(x) / float(size) * 4.0f, v = float(y) / float(size) * 8.0f;  // 4 x 8 bricks
+        const float row = std::floor(v);
+        const float uu = u + (int(row) % 2 ? 0.5f : 0.0f);
+        const float du = std::min(uu - std::floor(uu), std::ceil(uu) - uu), dv = std::min(v - row, row + 1.0f - v);
+        return std::min(1.0f, std::min(du * 6.0f, dv * 3.0f) * 4.0f);  // mortar at the edges, flat brick inside
+    };
+    std::vector<glm::vec3> n(std::size_t(size) * std::size_t(size));
+    tspace::height_to_normals(height, size, size, 2.0f, tspace::Edge::wrap, tspace::Slope::sobel, n.data());
+    for (const glm::vec3& v : n) map.texels.push_back(tspace::encode_rgb8(v));
+    return map;
+}
+
+struct Frame {
+    int width = 0, height = 0;
+    std::vector<std::uint8_t> rgb;
+};
+
+struct View {
+    glm::mat4 model{1.0f}, view_proj{1.0f};
+    glm::vec3 light_pos{0.5f, 1.0f, 2.0f}, view_pos{0.0f, 0.0f, 3.0f};
+    glm::vec3 albedo{0.8f, 0.55f, 0.4f};
+};
+
+inline glm::mat4 default_view_proj(int width, int height) {
+    return glm::perspective(glm::radians(45.0f), float(width) / float(height), 0.1f, 10.0f) *
+           glm::lookAt(glm::vec3(0, 0, 3), glm::vec3(0), glm::vec3(0, 1, 0));
+}
+
+// The fragment shader of shaders.hpp, term by term.
+inline glm::vec3 shade(const Features& f, const NormalMap* map, const View& v, const glm::vec3& frag, const glm::vec3& normal,
+                       const glm::vec2& uv, const glm::vec3& T, const glm::vec3& B) {
+    glm::vec3 n, l, e;
+    const glm::vec3 N = glm::normalize(normal);
+    if (!f.normal_map) {
+        n = N;
+        l = glm::normalize(v.light_pos - frag);
+        e = glm::normalize(v.view_pos - frag);
+    } else {
+        const glm::vec3 texel = map->sample(uv);
+        const glm::mat3 tbn(glm::normalize(T), glm::normalize(B), N);
+        switch (f.lighting) {
+            case Lighting::naive:
+                n = texel;
+                l = glm::normalize(v.light_pos - frag);
+                e = glm::normalize(v.view_pos - frag);
+                break;
+            case Lighting::world_normal:
+                n = glm::normalize(tbn * texel);
+                l = glm::normalize(v.light_pos - frag);
+                e = glm::normalize(v.view_pos - frag);
+                break;
+            case Lighting::tbn_in_fragment:
+            case Lighting::tangent_vertex:  // per vertex then interpolated; on a flat frame the same values
+                n = texel;
+                l = glm::transpose(tbn) * glm::normalize(v.light_pos - frag);
+                e = glm::transpose(tbn) * glm::normalize(v.view_pos - frag);
+                if (f.lighting == Lighting::tangent_vertex) {
+                    const glm::mat3 t = glm::transpose(tbn);
+                    l = glm::normalize(t * v.light_pos - t * frag);
+                    e = glm::normalize(t * v.view_pos - t * frag);
+                }
+                break;
+        }
+    }
+    glm::vec3 color = 0.1f * v.albedo + std::max(glm::dot(n, l), 0.0f) * 0.8f * v.albedo;
+    if (f.specular) color += std::pow(std::max(glm::dot(n, glm::normalize(l + e)), 0.0f), 32.0f) * glm::vec3(0.5f);
+    return color;
+}
+
+// Rasterises the mesh (pixel centres, perspective-correct interpolation, z-buffer) on a black background.
+inline Frame render_cpu(const PreparedMesh& m, const Features& f, const NormalMap* map, const View& v, int width, int height) {
+    Frame out{width, height, std::vector<std::uint8_t>(std::size_t(width) * std::size_t(height) * 3, 0)};
+    std::vector<float> depth(std::size_t(width) * std::size_t(height), 2.0f);
+    const glm::mat3 normal_matrix = tspace::normal_matrix(v.model);
+    for (std::size_t t = 0; t + 2 < m.indices.size(); t += 3) {
+        glm::vec4 clip[3];
+        glm::vec3 world[3], nrm[3], T[3], B[3];
+        glm::vec2 uv[3];
+        for (int k = 0; k < 3; ++k) {
+            const std::uint32_t i = m.indices[t + std::size_t(k)];
+            world[k] = glm::vec3(v.model * glm::vec4(m.positions[i], 1.0f));
+            clip[k] = v.view_proj * glm::vec4(world[k], 1.0f);
+            nrm[k] = glm::normalize(normal_matrix * m.normals[i]);
+            uv[k] = m.uvs.empty() ? glm::vec2(0.0f) : m.uvs[i];
+            if (!m.tangents.empty()) {
+                glm::vec3 tt = glm::normalize(glm::mat3(v.model) * glm::vec3(m.tangents[i]));
+                tt = glm::normalize(tt - glm::dot(tt, nrm[k]) * nrm[k]);
+                T[k] = tt;
+                B[k] = m.tangents[i].w * glm::cross(nrm[k], tt);
+            } else {
+                T[k] = B[k] = glm::vec3(0.0f);
+            }
+        }
+        glm::vec2 px[3];
+        for (int k = 0; k < 3; ++k)
+            px[k] = glm::vec2((clip[k].x / clip[k].w * 0.5f + 0.5f) * float(width), (0.5f - clip[k].y / clip[k].w * 0.5f) * float(height));
+        const float area = (px[1].x - px[0].x) * (px[2].y - px[0].y) - (px[2].x - px[0].x) * (px[1].y - px[0].y);
+        if (std::abs(area) < 1e-12f) continue;
+        const int x0 = std::max(0, int(std::floor(std::min({px[0].x, px[1].x, px[2].x})))), x1 = std::min(width - 1, int(std::ceil(std::max({px[0].x, px[1].x, px[2].x}))));
+        const int y0 = std::max(0, int(std::floor(std::min({px[0].y, px[1].y, px[2].y})))), y1 = std::min(height - 1, int(std::ceil(std::max({px[0].y, px[1].y, px[2].y}))));
+        for (int y = y0; y <= y1; ++y)
+            for (int x = x0; x <= x1; ++x) {
+                const glm::vec2 p(float(x) + 0.5f, float(y) + 0.5f);
+                float b[3];
+                for (int k = 0; k < 3; ++k) {
+                    const glm::vec2 a = px[(k + 1) % 3], c = px[(k + 2) % 3];
+                    b[k] = ((c.x - a.x) * (p.y - a.y) - (p.x - a.x) * (c.y - a.y)) / area;
+                }
+                if (b[0] < 0 || b[1] < 0 || b[2] < 0) continue;
+                // Perspective-correct weights (divide by clip w).
+                float wsum = 0;
+                float pw[3];
+                for (int k = 0; k < 3; ++k) { pw[k] = b[k] / clip[k].w; wsum += pw[k]; }
+                for (float& w : pw) w /= wsum;
+                const float z = b[0] * clip[0].z / clip[0].w + b[1] * clip[1].z / clip[1].w + b[2] * clip[2].z / clip[2].w;
+                float& d = depth[std::size_t(y) * std::size_t(width) + std::size_t(x)];
+                if (z >= d) continue;
+                d = z;
+                auto mix3 = [&](const glm::vec3* a) { return pw[0] * a[0] + pw[1] * a[1] + pw[2] * a[2]; };
+                const glm::vec2 tuv = pw[0] * uv[0] + pw[1] * uv[1] + pw[2] * uv[2];
+                const glm::vec3 c = shade(f, map, v, mix3(world), mix3(nrm), tuv, mix3(T), mix3(B));
+                std::uint8_t* o = &out.rgb[(std::size_t(y) * std::size_t(width) + std::size_t(x)) * 3];
+                for (int k = 0; k < 3; ++k) o[k] = std::uint8_t(std::lround(std::min(std::max(c[k], 0.0f), 1.0f) * 255.0f));
+            }
+    }
+    return out;
+}
+
+}  // namespace example

@@ -1,0 +1,161 @@
+// The example's scenes declare their effects and nothing else runs: no tangents and no tangent input without
+// a normal map, no specular term in the shader or the CPU reference when specular is off; the lab's three
+// lighting methods give the same CPU image; naive mapping on the rotated plane is visibly wrong.
+#include "support.hpp"
+
+#include "reference_renderer.hpp"
+#include "scene.hpp"
+#include "shaders.hpp"
+
+#include <glm/gtc/matrix_transform.hpp>
+
+using example::Features;
+using example::Lighting;
+
+namespace {
+
+int max_channel_difference(const example::Frame& a, const example::Frame& b) {
+    int d = 0;
+    for (std::size_t i = 0; i < a.rgb.size(); ++i) d = std::max(d, std::abs(int(a.rgb[i]) - int(b.rgb[i])));
+    return d;
+}
+
+std::size_t lit_pixels(const example::Frame& f) {
+    std::size_t n = 0;
+    for (std::size_t i = 0; i < f.rgb.size(); i += 3) n += f.rgb[i] | f.rgb[i + 1] | f.rgb[i + 2];
+    return n;
+}
+
+}  // namespace
+
+TEST_CASE("scene files: objects with their material and effects; errors name the line") {
+    const example::SceneResult r = example::parse_scene(
+        "# the lab's plane\nobject plane\nnormal_map brick\nspecular off\nrotation on\nlighting tangent_vertex\n\nobject data/spot.obj\n");
+    REQUIRE(r.ok);
+    REQUIRE(r.scene.objects.size() == 2);
+    const example::SceneObject& p = r.scene.objects[0];
+    CHECK(p.mesh == "plane");
+    CHECK(p.normal_map);
+    CHECK_FALSE(p.specular);
+    CHECK(p.rotation);
+    CHECK(p.lighting == Lighting::tangent_vertex);
+    CHECK_FALSE(r.scene.objects[1].normal_map);  // defaults: no normal map, specular on, no rotation
+    CHECK(r.scene.objects[1].specular);
+    CHECK(example::parse_scene("object plane\nspecular maybe\n", "s.txt").error == "s.txt:2: specular: 'on' or 'off', not 'maybe'");
+    CHECK(example::parse_scene("normal_map brick\n", "s.txt").error == "s.txt:1: 'normal_map' before the first 'object'");
+    CHECK(example::parse_scene("object plane\nglow on\n", "s.txt").error == "s.txt:2: unknown key 'glow'");
+    CHECK(example::parse_scene("object plane\nlighting\n", "s.txt").error == "s.txt:2: 'lighting' needs a value");
+    CHECK(example::parse_scene("# empty\n", "s.txt").error == "s.txt:0: no objects");
+}
+
+TEST_CASE("the bundled scene files parse") {
+    for (const char* name : {"lab_plane.txt", "spot_plain.txt"}) {
+        std::ifstream f(std::string(TSPACE_SOURCE_DIR "/examples/scenes/") + name);
+        const std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+        const example::SceneResult r = example::parse_scene(text, name);
+        CAPTURE(r.error);
+        CHECK(r.ok);
+    }
+}
+
+TEST_CASE("no normal map: no tangents computed, no UV or tangent stream, and the shaders have no tangent input") {
+    const Features f{false, true, false, Lighting::world_normal};
+    example::PrepareStats stats;
+    const example::PreparedMesh m = example::prepare_plane(f, stats);
+    CHECK(stats.tangent_generations == 0);
+    CHECK(m.tangents.empty());
+    CHECK(m.uvs.empty());
+    const std::string vs = example::vertex_shader(f), fs = example::fragment_shader(f);
+    CHECK(vs.find("aTangent") == std::string::npos);
+    CHECK(vs.find("aUV") == std::string::npos);
+    CHECK(fs.find("uNormalMap") == std::string::npos);
+    CHECK(fs.find("vTangent") == std::string::npos);
+
+    // With a normal map: one tangent generation, the lab's T = (1,0,0) w = +1, and the tangent input appears.
+    const Features g{true, true, false, Lighting::world_normal};
+    const example::PreparedMesh n = example::prepare_plane(g, stats);
+    CHECK(stats.tangent_generations == 1);
+    REQUIRE(n.tangents.size() == 4);
+    for (const glm::vec4& t : n.tangents) CHECK(t == glm::vec4(1, 0, 0, 1));
+    CHECK(example::vertex_shader(g).find("layout(location = 3) in vec4 aTangent;") != std::string::npos);
+    // The naive variant maps without TBN: it needs no tangents either.
+    const Features naive{true, true, false, Lighting::naive};
+    example::prepare_plane(naive, stats);
+    CHECK(stats.tangent_generations == 1);
+    CHECK(example::vertex_shader(naive).find("aTangent") == std::string::npos);
+}
+
+TEST_CASE("specular off removes the term from the shader and from the CPU reference") {
+    const example::NormalMap map = example::brick_normal_map(64);
+    for (Lighting lighting : {Lighting::world_normal, Lighting::tbn_in_fragment, Lighting::tangent_vertex}) {
+        const Features on{true, true, false, lighting}, off{true, false, false, lighting};
+        CHECK(example::fragment_shader(on).find("pow(") != std::string::npos);
+        CHECK(example::fragment_shader(off).find("pow(") == std::string::npos);
+        CHECK(example::fragment_shader(off).find("SPECULAR") == std::string::npos);
+        example::PrepareStats stats;
+        const example::PreparedMesh m = example::prepare_plane(on, stats);
+        example::View view;
+        view.view_proj = example::default_view_proj(96, 72);
+        view.view_pos = glm::vec3(0.3f, 0.2f, 3.0f);
+        const example::Frame a = example::render_cpu(m, on, &map, view, 96, 72), b = example::render_cpu(m, off, &map, view, 96, 72);
+        std::size_t brighter = 0, darker = 0;
+        for (std::size_t i = 0; i < a.rgb.size(); ++i) {
+            brighter += a.rgb[i] > b.rgb[i];
+            darker += a.rgb[i] < b.rgb[i];
+        }
+        CHECK(brighter > 100);  // the highlight is gone ...
+        CHECK(darker == 0);     // ... and nothing else changed but what specular adds
+        // Term by term: with specular off the CPU shade is ambient + diffuse exactly.
+        const glm::vec3 frag(0.1f, 0.2f, 0.0f), n(0, 0, 1), T(1, 0, 0), B(0, 1, 0);
+        const glm::vec3 texel = map.sample({0.3f, 0.4f});
+        const glm::vec3 l = glm::normalize(view.light_pos - frag);
+        const glm::vec3 expect = 0.1f * view.albedo + std::max(glm::dot(texel, l), 0.0f) * 0.8f * view.albedo;
+        CHECK(glm::length(example::shade(off, &map, view, frag, n, {0.3f, 0.4f}, T, B) - expect) < 1e-5f);
+    }
+}
+
+TEST_CASE("the lab's three lighting methods give the same CPU image within 1/255, unrotated and rotated") {
+    const example::NormalMap map = example::brick_normal_map(64);
+    for (float angle : {0.0f, 35.0f, -60.0f}) {
+        CAPTURE(angle);
+        example::View view;
+        view.model = glm::rotate(glm::mat4(1.0f), glm::radians(angle), glm::normalize(glm::vec3(1.0f, 0.4f, 0.0f)));
+        view.view_proj = example::default_view_proj(120, 90);
+        example::PrepareStats stats;
+        std::vector<example::Frame> frames;
+        for (Lighting lighting : {Lighting::world_normal, Lighting::tbn_in_fragment, Lighting::tangent_vertex}) {
+            const Features f{true, true, true, lighting};
+            frames.push_back(example::render_cpu(example::prepare_plane(f, stats), f, &map, view, 120, 90));
+        }
+        CHECK(lit_pixels(frames[0]) > 2000);
+        CHECK(max_channel_difference(frames[0], frames[1]) <= 1);
+        CHECK(max_channel_difference(frames[0], frames[2]) <= 1);
+    }
+}
+
+TEST_CASE("naive mapping on the plane rotated -89 deg about X is wrong; TBN matches the unrotated plane under the co-rotated light") {
+    const example::NormalMap map = example::brick_normal_map(64);
+    const glm::mat4 R = glm::rotate(glm::mat4(1.0f), glm::radians(-89.0f), glm::vec3(1, 0, 0));
+    const glm::mat3 R3(R);
+    example::View flat, rotated;
+    rotated.model = R;
+    rotated.light_pos = R3 * flat.light_pos;
+    rotated.view_pos = R3 * flat.view_pos;
+    example::PrepareStats stats;
+    const Features tbn{true, true, true, Lighting::world_normal}, naive{true, true, true, Lighting::naive};
+    const example::PreparedMesh plane = example::prepare_plane(tbn, stats);
+    double worst_tbn = 0, worst_naive = 0;
+    for (float u = 0.05f; u < 1.0f; u += 0.1f)
+        for (float v = 0.05f; v < 1.0f; v += 0.1f) {
+            // The same surface point, shaded before and after the rotation (lights and eye rotated with it).
+            const glm::vec3 p(2 * u - 1, 2 * v - 1, 0.0f);
+            const glm::vec3 ref = example::shade(tbn, &map, flat, p, {0, 0, 1}, {u, v}, glm::vec3(plane.tangents[0]), {0, 1, 0});
+            const glm::vec3 rn = R3 * glm::vec3(0, 0, 1), rt = R3 * glm::vec3(plane.tangents[0]), rb = glm::cross(rn, rt);
+            const glm::vec3 got = example::shade(tbn, &map, rotated, R3 * p, rn, {u, v}, rt, rb);
+            const glm::vec3 bad = example::shade(naive, &map, rotated, R3 * p, rn, {u, v}, rt, rb);
+            worst_tbn = std::max(worst_tbn, double(glm::length(got - ref)));
+            worst_naive = std::max(worst_naive, double(glm::length(bad - ref)));
+        }
+    CHECK(worst_tbn < 1e-4);
+    CHECK(worst_naive > 0.1);
+}
