@@ -42,3 +42,15 @@ foreach(mode subdirectory find_package)
                    -DWORK=${CMAKE_CURRENT_BINARY_DIR}/consumer_${mode} -DMESH=${PROJECT_SOURCE_DIR}/data/spot.obj
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/check.cmake)
 endforeach()
+
+# The example's shaders against a real OpenGL driver (Mesa llvmpipe via EGL surfaceless; tools/setup.sh
+# installs libepoxy-dev, libegl-dev and Mesa).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(EPOXY REQUIRED IMPORTED_TARGET epoxy)
+add_executable(tspace_gl_tests test_gl_shaders.cpp)
+target_link_libraries(tspace_gl_tests PRIVATE doctest::doctest PkgConfig::EPOXY)
+target_include_directories(tspace_gl_tests PRIVATE ${PROJECT_SOURCE_DIR}/examples)
+tspace_warnings(tspace_gl_tests)
+add_test(NAME gl_shader_permutations COMMAND tspace_gl_tests)
+# Mesa's own allocations are not ours to leak-check.
+set_tests_properties(gl_shader_permutations PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
