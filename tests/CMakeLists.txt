@@ -30,7 +30,8 @@ target_include_directories(tspace_tests PRIVATE ${PROJECT_SOURCE_DIR}/examples) 
 tspace_warnings(tspace_tests)
 doctest_discover_tests(tspace_tests)
 
-add_executable(tspace_make_fixtures make_fixtures.cpp)
+# The fixture generator (tools/make_fixtures.sh runs it; it writes files, it tests nothing).
+add_executable(tspace_make_fixtures ${PROJECT_SOURCE_DIR}/tools/make_fixtures.cpp)
 target_link_libraries(tspace_make_fixtures PRIVATE tspace::obj doctest::doctest)
 target_compile_definitions(tspace_make_fixtures PRIVATE TSPACE_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 tspace_warnings(tspace_make_fixtures)

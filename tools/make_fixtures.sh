@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Regenerates the oracle fixtures: the generated meshes (tests/make_fixtures.cpp) and, for every mesh in
+# Regenerates the oracle fixtures: the generated meshes (tools/make_fixtures.cpp) and, for every mesh in
 # tests/data and data/, the reference MikkTSpace tangents NAME.mikk.txt from the npm package (node).
 #   tools/make_fixtures.sh [BUILD_DIR]
 set -euo pipefail

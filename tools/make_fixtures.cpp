@@ -1,7 +1,7 @@
-// Writes the generated test meshes as OBJ into a folder (default tests/data); tools/make_fixtures.sh then
+// Not a test: writes the generated test meshes as OBJ into a folder (default tests/data); tools/make_fixtures.sh then
 // runs the MikkTSpace oracle on each to produce NAME.mikk.txt beside it.
 #define DOCTEST_CONFIG_DISABLE
-#include "hard_cases.hpp"
+#include "../tests/hard_cases.hpp"
 
 #include <tspace/obj.hpp>
 
