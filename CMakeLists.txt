@@ -31,22 +31,21 @@ target_include_directories(tspace INTERFACE
 target_compile_features(tspace INTERFACE cxx_std_17)
 target_link_libraries(tspace INTERFACE glm::glm Threads::Threads)
 
-# The OBJ adapter (tspace/obj.hpp) additionally needs tinyobjloader (Debian ships it as a shared library).
+# Adapter targets: tspace::NAME = tspace plus the one library its header needs (Debian ships both as
+# shared libraries). tspace::obj for tspace/obj.hpp (tinyobjloader), tspace::gltf for tspace/gltf.hpp (tinygltf).
+function(tspace_adapter name dependency)
+  add_library(tspace_${name} INTERFACE)
+  add_library(tspace::${name} ALIAS tspace_${name})
+  set_target_properties(tspace_${name} PROPERTIES EXPORT_NAME ${name})
+  target_link_libraries(tspace_${name} INTERFACE tspace ${dependency})
+endfunction()
 find_package(tinyobjloader CONFIG QUIET)
 if(tinyobjloader_FOUND)
-  add_library(tspace_obj INTERFACE)
-  add_library(tspace::obj ALIAS tspace_obj)
-  set_target_properties(tspace_obj PROPERTIES EXPORT_NAME obj)
-  target_link_libraries(tspace_obj INTERFACE tspace tinyobjloader::tinyobjloader)
+  tspace_adapter(obj tinyobjloader::tinyobjloader)
 endif()
-
-# The glTF writer (tspace/gltf.hpp) additionally needs tinygltf (Debian ships it as a shared library).
 find_package(TinyGLTF CONFIG QUIET)
 if(TinyGLTF_FOUND)
-  add_library(tspace_gltf INTERFACE)
-  add_library(tspace::gltf ALIAS tspace_gltf)
-  set_target_properties(tspace_gltf PROPERTIES EXPORT_NAME gltf)
-  target_link_libraries(tspace_gltf INTERFACE tspace TinyGLTF::TinyGLTF)
+  tspace_adapter(gltf TinyGLTF::TinyGLTF)
 endif()
 
 function(tspace_warnings target)

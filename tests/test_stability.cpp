@@ -4,6 +4,9 @@
 #include "hard_cases.hpp"
 #include "support.hpp"
 
+#include <algorithm>
+#include <initializer_list>
+
 using tspace::Method;
 
 namespace {
@@ -28,6 +31,26 @@ void check_valid(const test::Mesh& m, const test::Result& r, Method method) {
 
 bool near(const glm::vec4& a, const glm::vec4& b, float eps = 1e-6f) {
     return glm::length(glm::vec3(a) - glm::vec3(b)) <= eps && a.w == b.w;
+}
+
+// Runs the named hard cases (tests/hard_cases.hpp) through flat, fast and quality, requires an ok report and
+// valid frames, and hands each result to `check`.
+template <class Check>
+void for_hard_cases(std::initializer_list<std::string> names, Check check) {
+    std::size_t seen = 0;
+    for (const auto& [name, mesh] : test::hard_cases()) {
+        if (std::find(names.begin(), names.end(), name) == names.end()) continue;
+        ++seen;
+        for (Method method : kVertexMethods) {
+            const std::string what = name + "/" + label(method);
+            CAPTURE(what);
+            const test::Result r = test::run(mesh, {method});
+            REQUIRE(r.report.ok());
+            check_valid(mesh, r, method);
+            check(name, mesh, r);
+        }
+    }
+    CHECK(seen == names.size());
 }
 
 }  // namespace
@@ -79,25 +102,17 @@ TEST_CASE("stability: zero UV area (coincident, collinear, 1e-12 relative) is de
 }
 
 TEST_CASE("stability: slivers, duplicated and flipped triangles, non-manifold edges keep the plane's frame") {
-    for (const auto& [name, mesh] : test::hard_cases()) {
-        if (name != "hard_sliver" && name != "hard_duplicated_flipped" && name != "hard_non_manifold") continue;
-        for (Method method : kVertexMethods) {
-            const std::string what = name + "/" + label(method);
-            CAPTURE(what);
-            const test::Result r = test::run(mesh, {method});
-            REQUIRE(r.report.ok());
-            check_valid(mesh, r, method);
-            CHECK(r.report.split_vertices == 0);  // a flipped copy flips det and the face normal: same w
-            // Every corner of the z = 0 plane part (UV = position / size) has T = +x, w = +1.
-            // Every corner of the z = 0 plane part (UV = position / size) has T = +x, w = +1, except where a
-            // non-manifold vertex also averages in the tent triangle leaning out of the plane (0 and 2).
-            for (std::size_t c = 0; c < mesh.corner_count(); ++c) {
-                const std::uint32_t v = mesh.corner_vertex(c);
-                const bool shared_with_tent = name == "hard_non_manifold" && v != 1 && v != 3;
-                if (mesh.positions[v].z == 0.0f && !shared_with_tent) CHECK(near(r.corner_tangent(mesh, c), {1, 0, 0, 1}));
-            }
+    for_hard_cases({"hard_sliver", "hard_duplicated_flipped", "hard_non_manifold"},
+                   [](const std::string& name, const test::Mesh& mesh, const test::Result& r) {
+        CHECK(r.report.split_vertices == 0);  // a flipped copy flips det and the face normal: same w
+        // Every corner of the z = 0 plane part (UV = position / size) has T = +x, w = +1, except where a
+        // non-manifold vertex also averages in the tent triangle leaning out of the plane (0 and 2).
+        for (std::size_t c = 0; c < mesh.corner_count(); ++c) {
+            const std::uint32_t v = mesh.corner_vertex(c);
+            const bool shared_with_tent = name == "hard_non_manifold" && v != 1 && v != 3;
+            if (mesh.positions[v].z == 0.0f && !shared_with_tent) CHECK(near(r.corner_tangent(mesh, c), {1, 0, 0, 1}));
         }
-    }
+    });
 }
 
 TEST_CASE("stability: isolated vertices and an empty mesh") {
@@ -167,21 +182,12 @@ TEST_CASE("stability: normals zero, unnormalised, opposite, along the tangent, N
 }
 
 TEST_CASE("stability: far UVs with tiny cells, far positions, quantised UVs, huge and subnormal coordinates") {
-    for (const auto& [name, mesh] : test::hard_cases()) {
-        if (name != "hard_far_uvs" && name != "hard_far_positions_quantised_uvs" && name != "hard_huge_coordinates" &&
-            name != "hard_subnormal_coordinates")
-            continue;
-        for (Method method : kVertexMethods) {
-            const std::string what = name + "/" + label(method);
-            CAPTURE(what);
-            const test::Result r = test::run(mesh, {method});
-            REQUIRE(r.report.ok());
-            check_valid(mesh, r, method);
-            // The exact answer for the stored floats: each triangle's double solve, here all +x (the grids keep
-            // u along x; quantisation and far offsets change only the magnitudes, not the direction).
-            for (std::size_t c = 0; c < mesh.corner_count(); ++c) CHECK(near(r.corner_tangent(mesh, c), {1, 0, 0, 1}, 2e-6f));
-        }
-    }
+    for_hard_cases({"hard_far_uvs", "hard_far_positions_quantised_uvs", "hard_huge_coordinates", "hard_subnormal_coordinates"},
+                   [](const std::string&, const test::Mesh& mesh, const test::Result& r) {
+        // The exact answer for the stored floats: each triangle's double solve, here all +x (the grids keep
+        // u along x; quantisation and far offsets change only the magnitudes, not the direction).
+        for (std::size_t c = 0; c < mesh.corner_count(); ++c) CHECK(near(r.corner_tangent(mesh, c), {1, 0, 0, 1}, 2e-6f));
+    });
 }
 
 TEST_CASE("stability: out-of-range indices and a corner count not a multiple of three, for every method") {

@@ -64,20 +64,29 @@ inline Report fail(Status s, std::size_t bad_triangle = SIZE_MAX) {
     return r;
 }
 
-// Checks what must hold before anything is read: streams present, whole triangles, indices in range.
 inline bool empty_mesh(const MeshInput& m) { return m.vertex_count == 0 && m.corner_count() == 0; }
 
+// The streams every generator reads are present, an index count comes with index data, vertices fit 32 bits.
+inline bool streams_present(const MeshInput& m) {
+    return m.positions.data && m.normals.data && m.uvs.data && !(m.indexed() && !m.indices.data && m.indices.count) &&
+           m.vertex_count <= UINT32_MAX - 1;
+}
+
+// The first corner whose index is not a vertex, or SIZE_MAX.
+inline std::size_t first_bad_corner(const MeshInput& m) {
+    if (m.indexed())
+        for (std::size_t c = 0; c < m.indices.count; ++c)
+            if (m.indices[c] >= m.vertex_count) return c;
+    return SIZE_MAX;
+}
+
+// Checks what must hold before anything is read: streams present, whole triangles, indices in range.
 inline Report validate(const MeshInput& m, const TangentOutput& out) {
     Report r;
     if (empty_mesh(m)) return r;  // nothing to read, nothing to write: fine with any pointers
-    if (!m.positions.data || !m.normals.data || !m.uvs.data || !out.tangents || m.corner_count() % 3 != 0 ||
-        (m.indexed() && !m.indices.data && m.indices.count) || m.vertex_count > UINT32_MAX - 1)
-        return fail(Status::invalid_argument);
-    if (m.indexed()) {
-        const std::size_t n = m.indices.count;
-        for (std::size_t i = 0; i < n; ++i)
-            if (m.indices[i] >= m.vertex_count) return fail(Status::index_out_of_range, i / 3);
-    }
+    if (!streams_present(m) || !out.tangents || m.corner_count() % 3 != 0) return fail(Status::invalid_argument);
+    const std::size_t bad = first_bad_corner(m);
+    if (bad != SIZE_MAX) return fail(Status::index_out_of_range, bad / 3);
     r.triangle_count = m.triangle_count();
     return r;
 }
@@ -409,9 +418,8 @@ template <Weighting W>
 Report fast_frames(const MeshInput& m, const TangentOutput& out, Workspace& ws) {
     Report r;
     if (empty_mesh(m)) return r;
-    if (!m.positions.data || !m.normals.data || !m.uvs.data || !out.tangents || m.corner_count() % 3 != 0 ||
-        (m.indexed() && !m.indices.data && m.indices.count) || m.vertex_count > UINT32_MAX - 1)
-        return fail(Status::invalid_argument);
+    // Indices are range-checked inside the triangle loop, which reads them anyway.
+    if (!streams_present(m) || !out.tangents || m.corner_count() % 3 != 0) return fail(Status::invalid_argument);
     const std::size_t nv = m.vertex_count, nt = m.triangle_count();
     r.triangle_count = nt;
 

@@ -451,13 +451,9 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
     Report r;
     const std::size_t nc = in.corner_count();
     if (empty_mesh(in) && !faces.count) return r;
-    if (!in.positions.data || !in.normals.data || !in.uvs.data || (!corner_out && nc) || in.vertex_count > UINT32_MAX - 1 ||
-        nc >= (std::size_t(1) << 32) / 4 ||
-        (!faces.sizes && nc % 3 != 0) || (in.indexed() && !in.indices.data && in.indices.count))
+    if (!streams_present(in) || (!corner_out && nc) || nc >= (std::size_t(1) << 32) / 4 || (!faces.sizes && nc % 3 != 0))
         return fail(Status::invalid_argument);
-    if (in.indexed())
-        for (std::size_t c = 0; c < nc; ++c)
-            if (in.indices[c] >= in.vertex_count) return fail(Status::index_out_of_range, c / 3);
+    if (const std::size_t bad = first_bad_corner(in); bad != SIZE_MAX) return fail(Status::index_out_of_range, bad / 3);
 
     Mesh m{in, {}, {}, {}, {}, ws.mikk_weld, ws.mikk_derivatives, 0};
     if (faces.sizes) {
