@@ -12,6 +12,7 @@ option(TSPACE_BUILD_BENCH "Build the benchmarks (Google Benchmark)" OFF)
 option(TSPACE_WERROR "Treat warnings as errors" ${PROJECT_IS_TOP_LEVEL})
 option(TSPACE_SANITIZE "Build everything with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(TSPACE_BUILD_FUZZ "Build the libFuzzer targets (clang)" OFF)
+option(TSPACE_BUILD_EXAMPLES "Build the GL example normal_map_plane (GLFW, libepoxy)" ${PROJECT_IS_TOP_LEVEL})
 
 if(TSPACE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
@@ -64,6 +65,10 @@ if(TSPACE_BUILD_CLI)
   set_target_properties(tspace_cli PROPERTIES OUTPUT_NAME tspace)
   target_link_libraries(tspace_cli PRIVATE tspace::obj tspace::gltf PkgConfig::STB)
   tspace_warnings(tspace_cli)
+endif()
+
+if(TSPACE_BUILD_EXAMPLES)
+  add_subdirectory(examples)
 endif()
 
 if(TSPACE_BUILD_TESTS)

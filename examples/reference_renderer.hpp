@@ -3,12 +3,7 @@
 // the effects can be tested without a GPU.
 #pragma once
 
-#include "scene.hpp"
-
-#include <tspace/encode.hpp>
-#include <tspace/tspace.hpp>
-
-#include <glm/gtc/matrix_transform.hpp>
+#include "assets.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -16,94 +11,6 @@
 #include <vector>
 
 namespace example {
-
-// Only the streams the object's features read: uv with a normal map, tangents when its lighting uses them.
-struct PreparedMesh {
-    std::vector<glm::vec3> positions, normals;
-    std::vector<glm::vec2> uvs;
-    std::vector<glm::vec4> tangents;
-    std::vector<std::uint32_t> indices;
-};
-
-struct PrepareStats {
-    std::size_t tangent_generations = 0;  // calls into tspace::generate_tangents
-};
-
-// The lab's plane: pos1(-1,1,0) pos2(-1,-1,0) pos3(1,-1,0) pos4(1,1,0), uv (0,1) (0,0) (1,0) (1,1), normal +Z.
-inline PreparedMesh prepare_plane(const Features& f, PrepareStats& stats) {
-    PreparedMesh m;
-    m.positions = {{-1, 1, 0}, {-1, -1, 0}, {1, -1, 0}, {1, 1, 0}};
-    m.normals.assign(4, glm::vec3(0, 0, 1));
-    m.indices = {0, 1, 2, 0, 2, 3};
-    if (!f.normal_map) return m;
-    m.uvs = {{0, 1}, {0, 0}, {1, 0}, {1, 1}};
-    if (!f.needs_tangents()) return m;
-    std::vector<glm::vec4> t(8);
-    std::vector<std::uint32_t> idx(6);
-    tspace::TangentOutput out;
-    out.tangents = &t[0].x;
-    out.capacity = t.size();
-    out.indices = idx.data();
-    const tspace::Report r = tspace::generate_tangents(
-        tspace::make_mesh(m.positions.data(), m.normals.data(), m.uvs.data(), 4, m.indices.data(), 6), out, {tspace::Method::fast});
-    ++stats.tangent_generations;
-    t.resize(r.vertex_count);  // the plane splits nothing: 4 vertices
-    m.tangents = t;
-    m.indices = idx;
-    return m;
-}
-
-// A brick wall as a height field (mortar grooves), turned into an RGB8 normal map with tspace's encoder.
-struct NormalMap {
-    int size = 0;
-    std::vector<tspace::RGB8> texels;
-    // Bilinear, repeat, texel centres at (i + 0.5) / size: what GL_LINEAR + GL_REPEAT sample.
-    glm::vec3 sample(glm::vec2 uv) const {
-        const float x = uv.x * float(size) - 0.5f, y = (1.0f - uv.y) * float(size) - 0.5f;  // row 0 is the top (v = 1)
-        const int x0 = int(std::floor(x)), y0 = int(std::floor(y));
-        const float fx = x - float(x0), fy = y - float(y0);
-        auto at = [&](int i, int j) {
-            i = ((i % size) + size) % size;
-            j = ((j % size) + size) % size;
-            const tspace::RGB8 c = texels[std::size_t(j) * std::size_t(size) + std::size_t(i)];
-            return glm::vec3(c.r, c.g, c.b) / 255.0f;
-        };
-        const glm::vec3 rgb = glm::mix(glm::mix(at(x0, y0), at(x0 + 1, y0), fx), glm::mix(at(x0, y0 + 1), at(x0 + 1, y0 + 1), fx), fy);
-        return glm::normalize(rgb * 2.0f - 1.0f);
-    }
-};
-
-inline NormalMap brick_normal_map(int size = 128) {
-    NormalMap map;
-    map.size = size;
-    auto height = [size](int x, int y) {
-        const float u = float(x) / float(size) * 4.0f, v = float(y) / float(size) * 8.0f;  // 4 x 8 bricks
-        const float row = std::floor(v);
-        const float uu = u + (int(row) % 2 ? 0.5f : 0.0f);
-        const float du = std::min(uu - std::floor(uu), std::ceil(uu) - uu), dv = std::min(v - row, row + 1.0f - v);
-        return std::min(1.0f, std::min(du * 6.0f, dv * 3.0f) * 4.0f);  // mortar at the edges, flat brick inside
-    };
-    std::vector<glm::vec3> n(std::size_t(size) * std::size_t(size));
-    tspace::height_to_normals(height, size, size, 2.0f, tspace::Edge::wrap, tspace::Slope::sobel, n.data());
-    for (const glm::vec3& v : n) map.texels.push_back(tspace::encode_rgb8(v));
-    return map;
-}
-
-struct Frame {
-    int width = 0, height = 0;
-    std::vector<std::uint8_t> rgb;
-};
-
-struct View {
-    glm::mat4 model{1.0f}, view_proj{1.0f};
-    glm::vec3 light_pos{0.5f, 1.0f, 2.0f}, view_pos{0.0f, 0.0f, 3.0f};
-    glm::vec3 albedo{0.8f, 0.55f, 0.4f};
-};
-
-inline glm::mat4 default_view_proj(int width, int height) {
-    return glm::perspective(glm::radians(45.0f), float(width) / float(height), 0.1f, 10.0f) *
-           glm::lookAt(glm::vec3(0, 0, 3), glm::vec3(0), glm::vec3(0, 1, 0));
-}
 
 // The fragment shader of shaders.hpp, term by term.
 inline glm::vec3 shade(const Features& f, const NormalMap* map, const View& v, const glm::vec3& frag, const glm::vec3& normal,
@@ -146,10 +53,20 @@ inline glm::vec3 shade(const Features& f, const NormalMap* map, const View& v, c
     return color;
 }
 
-// Rasterises the mesh (pixel centres, perspective-correct interpolation, z-buffer) on a black background.
-inline Frame render_cpu(const PreparedMesh& m, const Features& f, const NormalMap* map, const View& v, int width, int height) {
-    Frame out{width, height, std::vector<std::uint8_t>(std::size_t(width) * std::size_t(height) * 3, 0)};
-    std::vector<float> depth(std::size_t(width) * std::size_t(height), 2.0f);
+// A frame being drawn: colour on a black background and its z-buffer (NDC depth).
+struct CpuTarget {
+    Frame frame;
+    std::vector<float> depth;
+    CpuTarget(int width, int height)
+        : frame{width, height, std::vector<std::uint8_t>(std::size_t(width) * std::size_t(height) * 3, 0)},
+          depth(std::size_t(width) * std::size_t(height), 2.0f) {}
+};
+
+// Rasterises the mesh into the target (pixel centres, perspective-correct interpolation, z-buffer).
+inline void draw_cpu(CpuTarget& target, const PreparedMesh& m, const Features& f, const NormalMap* map, const View& v) {
+    Frame& out = target.frame;
+    std::vector<float>& depth = target.depth;
+    const int width = out.width, height = out.height;
     const glm::mat3 normal_matrix = tspace::normal_matrix(v.model);
     for (std::size_t t = 0; t + 2 < m.indices.size(); t += 3) {
         glm::vec4 clip[3];
@@ -202,7 +119,20 @@ inline Frame render_cpu(const PreparedMesh& m, const Features& f, const NormalMa
                 for (int k = 0; k < 3; ++k) o[k] = std::uint8_t(std::lround(std::min(std::max(c[k], 0.0f), 1.0f) * 255.0f));
             }
     }
-    return out;
+}
+
+inline Frame render_cpu(const PreparedMesh& m, const Features& f, const NormalMap* map, const View& v, int width, int height) {
+    CpuTarget target(width, height);
+    draw_cpu(target, m, f, map, v);
+    return target.frame;
+}
+
+// The whole scene at a time, every object in one z-buffer: what the GL renderer draws.
+inline Frame render_scene_cpu(const PreparedScene& scene, float seconds, int width, int height) {
+    CpuTarget target(width, height);
+    for (const PreparedObject& p : scene.objects)
+        draw_cpu(target, p.mesh, features_of(p.object), scene.map(), object_view(p.object, seconds, width, height));
+    return target.frame;
 }
 
 }  // namespace example

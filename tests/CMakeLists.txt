@@ -44,14 +44,18 @@ foreach(mode subdirectory find_package)
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/check.cmake)
 endforeach()
 
-# The example's shaders against a real OpenGL driver (Mesa llvmpipe via EGL surfaceless; tools/setup.sh
-# installs libepoxy-dev, libegl-dev and Mesa).
-find_package(PkgConfig REQUIRED)
-pkg_check_modules(EPOXY REQUIRED IMPORTED_TARGET epoxy)
-add_executable(tspace_gl_tests test_gl_shaders.cpp)
-target_link_libraries(tspace_gl_tests PRIVATE doctest::doctest PkgConfig::EPOXY)
-target_include_directories(tspace_gl_tests PRIVATE ${PROJECT_SOURCE_DIR}/examples)
-tspace_warnings(tspace_gl_tests)
-add_test(NAME gl_shader_permutations COMMAND tspace_gl_tests)
-# Mesa's own allocations are not ours to leak-check.
-set_tests_properties(gl_shader_permutations PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+# The example against a real OpenGL driver (Mesa llvmpipe via EGL surfaceless; tools/setup.sh installs
+# libepoxy-dev, libegl-dev, libglfw3-dev and Mesa): its shaders, its frames against the CPU reference, and the
+# normal_map_plane executable.
+if(TARGET normal_map_plane)
+  add_executable(tspace_gl_tests test_gl_shaders.cpp test_gl_frames.cpp)
+  target_link_libraries(tspace_gl_tests PRIVATE tspace::obj doctest::doctest PkgConfig::EPOXY PkgConfig::STB)
+  target_include_directories(tspace_gl_tests PRIVATE ${PROJECT_SOURCE_DIR}/examples)
+  target_compile_definitions(tspace_gl_tests PRIVATE
+    TSPACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    NORMAL_MAP_PLANE="$<TARGET_FILE:normal_map_plane>")
+  add_dependencies(tspace_gl_tests normal_map_plane)
+  tspace_warnings(tspace_gl_tests)
+  # Mesa's own allocations are not ours to leak-check.
+  doctest_discover_tests(tspace_gl_tests PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+endif()

@@ -1,30 +1,16 @@
 // The tspace command-line tool, run as a process: output format and order, --time, inspect, and failures
 // that exit non-zero with one line on stderr and leave no output file.
 #include "support.hpp"
-#include "temp_dir.hpp"
+#include "run_process.hpp"
 
-#include <cstdlib>
 #include <filesystem>
-#include <sys/wait.h>
 
 namespace {
 
-struct Run {
-    int exit_code;
-    std::string out, err;
-};
+using test::Run;
+using test::slurp;
 
-std::string slurp(const std::string& path) {
-    std::ifstream f(path);
-    return std::string(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
-}
-
-Run cli(const test::TempDir& dir, const std::string& args) {
-    const std::string out = dir / "stdout.txt", err = dir / "stderr.txt";
-    const std::string cmd = std::string("'") + TSPACE_CLI + "' " + args + " >'" + out + "' 2>'" + err + "'";
-    const int status = std::system(cmd.c_str());
-    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(out), slurp(err)};
-}
+Run cli(const test::TempDir& dir, const std::string& args) { return test::run_process(dir, TSPACE_CLI, args); }
 
 std::size_t count_lines(const std::string& s) { return std::size_t(std::count(s.begin(), s.end(), '\n')); }
 

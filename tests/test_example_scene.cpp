@@ -48,13 +48,49 @@ TEST_CASE("scene files: objects with their material and effects; errors name the
     CHECK(example::parse_scene("# empty\n", "s.txt").error == "s.txt:0: no objects");
 }
 
-TEST_CASE("the bundled scene files parse") {
-    for (const char* name : {"lab_plane.txt", "spot_plain.txt"}) {
-        std::ifstream f(std::string(TSPACE_SOURCE_DIR "/examples/scenes/") + name);
-        const std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-        const example::SceneResult r = example::parse_scene(text, name);
+TEST_CASE("the bundled scene files parse and their meshes load") {
+    for (const char* name : {"lab_plane.txt", "spot_plain.txt", "spot_brick.txt"}) {
+        CAPTURE(name);
+        const std::string path = std::string(TSPACE_SOURCE_DIR "/examples/scenes/") + name;
+        const example::SceneResult r = example::load_scene_file(path);
         CAPTURE(r.error);
-        CHECK(r.ok);
+        REQUIRE(r.ok);
+        example::PreparedScene scene;
+        std::string error;
+        REQUIRE(example::prepare_scene(r.scene, example::folder_of(path), scene, error));
+        const example::PreparedMesh& m = scene.objects.at(0).mesh;
+        const bool mapped = r.scene.objects[0].normal_map;
+        CHECK(scene.stats.tangent_generations == (mapped ? 1u : 0u));
+        CHECK(m.tangents.size() == (mapped ? m.positions.size() : 0u));
+        CHECK(m.uvs.size() == (mapped ? m.positions.size() : 0u));
+        CHECK((scene.map() != nullptr) == mapped);
+        CHECK(m.normals.size() == m.positions.size());
+        float radius = 0;  // OBJ meshes are fitted to the unit sphere around their box centre
+        for (const glm::vec3& p : m.positions) radius = std::max(radius, glm::length(p));
+        CHECK(radius == doctest::Approx(r.scene.objects[0].mesh == "plane" ? std::sqrt(2.0f) : 1.0f).epsilon(1e-5));
+        for (const glm::vec4& t : m.tangents) {
+            CHECK(std::abs(glm::length(glm::vec3(t)) - 1.0f) < 1e-5f);
+            CHECK(std::abs(t.w) == 1.0f);
+        }
+    }
+    CHECK(example::load_scene_file("/no/such/scene.txt").error == "/no/such/scene.txt: cannot open the scene file");
+}
+
+TEST_CASE("prepare_mesh duplicates positions, normals and uvs through tspace's remap where a mirror seam splits") {
+    // Two quads sharing the edge x = 1, the right one mirrored in u: vertices 1 and 4 are split.
+    const std::vector<glm::vec3> positions = {{0, 0, 0}, {1, 0, 0}, {2, 0, 0}, {0, 1, 0}, {1, 1, 0}, {2, 1, 0}};
+    const std::vector<glm::vec2> uvs = {{0, 0}, {1, 0}, {0, 0}, {0, 1}, {1, 1}, {0, 1}};
+    const std::vector<std::uint32_t> indices = {0, 1, 4, 0, 4, 3, 1, 2, 5, 1, 5, 4};
+    example::PrepareStats stats;
+    const Features f{true, true, false, Lighting::world_normal};
+    const example::PreparedMesh m = example::prepare_mesh(positions, std::vector<glm::vec3>(6, glm::vec3(0, 0, 1)), uvs, indices, f, stats);
+    REQUIRE(m.positions.size() == 8);
+    REQUIRE(m.indices.size() == indices.size());
+    for (std::size_t c = 0; c < indices.size(); ++c) {
+        CHECK(m.positions[m.indices[c]] == positions[indices[c]]);
+        CHECK(m.uvs[m.indices[c]] == uvs[indices[c]]);
+        CHECK(m.normals[m.indices[c]] == glm::vec3(0, 0, 1));
+        CHECK(m.tangents[m.indices[c]] == (c < 6 ? glm::vec4(1, 0, 0, 1) : glm::vec4(-1, 0, 0, -1)));
     }
 }
 

@@ -1,33 +1,19 @@
 // tspace normalmap: convert (green flip, formats), from-height (8- and 16-bit), check (report and green
 // guess), and failures that leave no file behind.
 #include "support.hpp"
-#include "temp_dir.hpp"
+#include "run_process.hpp"
 
 #include <tspace/encode.hpp>
 
 #include <stb_image.h>
 
-#include <cstdlib>
 #include <filesystem>
-#include <sys/wait.h>
 
 namespace {
 
-struct Run {
-    int exit_code;
-    std::string out, err;
-};
+using test::Run;
 
-std::string slurp(const std::string& path) {
-    std::ifstream f(path, std::ios::binary);
-    return std::string(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
-}
-
-Run nm(const test::TempDir& dir, const std::string& args) {
-    const std::string out = dir / "stdout.txt", err = dir / "stderr.txt";
-    const int status = std::system((std::string("'") + TSPACE_CLI + "' normalmap " + args + " >'" + out + "' 2>'" + err + "'").c_str());
-    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(out), slurp(err)};
-}
+Run nm(const test::TempDir& dir, const std::string& args) { return test::run_process(dir, TSPACE_CLI, "normalmap " + args); }
 
 struct Png {
     int w = 0, h = 0, c = 0;
