@@ -1,11 +1,13 @@
 // normal_map_plane: the lab's normal-mapped plane rotating over time, lit with Blinn-Phong in tangent space.
 //
-//   normal_map_plane [--scene FILE] [--size WxH]                       a window (GLFW); keys below
+//   normal_map_plane [--scene FILE] [--size WxH] [--time T]             a window (GLFW); keys below
 //   normal_map_plane --headless --time T --screenshot OUT.png [--size WxH] [--scene FILE] [--renderer gl|cpu]
+//   normal_map_plane --frames N [--time T] [--screenshot OUT.png] ...   a window drawing N frames at time T
 //
 // Keys: N normal mapping on/off, M the next lighting method (the lab's 1, 2, 3, then naive), Space pause, Esc.
 // Headless renders one frame through EGL surfaceless (Mesa llvmpipe: no X server, no GPU), or with the CPU
-// reference (--renderer cpu), and writes it as PNG; a failed run leaves no file.
+// reference (--renderer cpu), and writes it as PNG; a failed run leaves no file. --frames N opens the
+// window, draws N frames with time standing at T, writes the last one if asked, and closes (smoke tests).
 #include "gl_renderer.hpp"
 #include "reference_renderer.hpp"
 
@@ -26,11 +28,13 @@ struct Args {
     float time = 0;
     std::string screenshot, scene = TSPACE_EXAMPLE_SCENES "/lab_plane.txt", renderer = "gl";
     int width = 800, height = 600;
+    long frames = 0;  // window: 0 = until Esc, else N frames at --time and close
 };
 
 const char* const kUsage =
     "usage: normal_map_plane [--scene FILE] [--size WxH]\n"
-    "       normal_map_plane --headless --time T --screenshot OUT.png [--size WxH] [--scene FILE] [--renderer gl|cpu]\n";
+    "       normal_map_plane --headless --time T --screenshot OUT.png [--size WxH] [--scene FILE] [--renderer gl|cpu]\n"
+    "       normal_map_plane --frames N [--time T] [--screenshot OUT.png] [--size WxH] [--scene FILE]\n";
 
 // Returns an empty string or what is wrong with the command line.
 std::string parse(int argc, char** argv, Args& a) {
@@ -57,6 +61,11 @@ std::string parse(int argc, char** argv, Args& a) {
                 return "--size: '" + v + "' is not WxH with 1..8192 each";
             a.width = w;
             a.height = h;
+        } else if (arg == "--frames") {
+            if (!value(v)) return "--frames needs a count";
+            char* end = nullptr;
+            a.frames = std::strtol(v.c_str(), &end, 10);
+            if (v.empty() || *end || a.frames < 1 || a.frames > 1000000) return "--frames: '" + v + "' is not a count of 1..1000000";
         } else if (arg == "--screenshot") {
             if (!value(a.screenshot)) return "--screenshot needs a file";
         } else if (arg == "--scene") {
@@ -68,7 +77,8 @@ std::string parse(int argc, char** argv, Args& a) {
         }
     }
     if (a.headless && a.screenshot.empty()) return "--headless needs --screenshot OUT.png";
-    if (!a.headless && !a.screenshot.empty()) return "--screenshot needs --headless";
+    if (!a.headless && !a.screenshot.empty() && !a.frames) return "--screenshot needs --headless or --frames";
+    if (a.headless && a.frames) return "--frames is for the window; --headless draws one frame";
     if (!a.headless && a.renderer != "gl") return "--renderer needs --headless";
     return {};
 }
@@ -166,15 +176,11 @@ int run_window(const Args& a, example::Scene scene) {
     bool rebuild = true;
     example::PreparedScene prepared;
     std::unique_ptr<example::GlScene> gpu;
-    while (!glfwWindowShouldClose(window)) {
-        if (keys.toggle_map || keys.next_method) {
-            for (example::SceneObject& o : scene.objects) {
-                if (keys.toggle_map) o.normal_map = !o.normal_map;
-                if (keys.next_method) o.lighting = example::Lighting((int(o.lighting) + 1) % 4);
-            }
-            keys.toggle_map = keys.next_method = false;
-            rebuild = true;
-        }
+    for (long frame = 1; !glfwWindowShouldClose(window); ++frame) {
+        if (keys.toggle_map) example::apply_key(scene, example::SceneKey::toggle_normal_map);
+        if (keys.next_method) example::apply_key(scene, example::SceneKey::next_lighting);
+        rebuild = rebuild || keys.toggle_map || keys.next_method;
+        keys.toggle_map = keys.next_method = false;
         if (rebuild) {
             gpu.reset();
             if (!prepare(scene, a.scene, prepared)) { status = 1; break; }
@@ -192,11 +198,18 @@ int run_window(const Args& a, example::Scene scene) {
             rebuild = false;
         }
         const double now = glfwGetTime();
-        if (!keys.pause) seconds += now - last;
+        if (!keys.pause && !a.frames) seconds += now - last;  // --frames: time stands at --time
         last = now;
         int width = 0, height = 0;
         glfwGetFramebufferSize(window, &width, &height);
         if (width > 0 && height > 0) gpu->draw(float(seconds), width, height);
+        if (a.frames && frame == a.frames) {
+            if (!a.screenshot.empty()) {
+                glReadBuffer(GL_BACK);
+                if (!write_png(a.screenshot, example::read_frame(width, height))) status = 1;
+            }
+            break;
+        }
         glfwSwapBuffers(window);
         glfwPollEvents();
     }

@@ -101,4 +101,15 @@ inline SceneResult parse_scene(const std::string& text, const std::string& sourc
     return r;
 }
 
+// The window's keys as changes to what the scene declares: N toggles every object's normal map, M moves to
+// the next lighting method (the lab's 1, 2, 3, then naive, then 1 again). The scene is then prepared anew.
+enum class SceneKey { toggle_normal_map, next_lighting };
+
+inline void apply_key(Scene& scene, SceneKey key) {
+    for (SceneObject& o : scene.objects) {
+        if (key == SceneKey::toggle_normal_map) o.normal_map = !o.normal_map;
+        if (key == SceneKey::next_lighting) o.lighting = Lighting((int(o.lighting) + 1) % 4);
+    }
+}
+
 }  // namespace example

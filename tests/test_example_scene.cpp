@@ -94,6 +94,30 @@ TEST_CASE("prepare_mesh duplicates positions, normals and uvs through tspace's r
     }
 }
 
+TEST_CASE("the window's keys change the declared effects: N the normal map, M the lab's methods in turn") {
+    example::Scene scene = example::parse_scene("object plane\nnormal_map brick\nlighting world_normal\n").scene;
+    example::apply_key(scene, example::SceneKey::next_lighting);
+    CHECK(scene.objects[0].lighting == Lighting::tbn_in_fragment);
+    example::apply_key(scene, example::SceneKey::next_lighting);
+    CHECK(scene.objects[0].lighting == Lighting::tangent_vertex);
+    example::apply_key(scene, example::SceneKey::next_lighting);
+    CHECK(scene.objects[0].lighting == Lighting::naive);
+    example::apply_key(scene, example::SceneKey::next_lighting);
+    CHECK(scene.objects[0].lighting == Lighting::world_normal);
+    // Normal map off: preparing the scene again computes no tangents and builds no brick map.
+    example::apply_key(scene, example::SceneKey::toggle_normal_map);
+    CHECK_FALSE(scene.objects[0].normal_map);
+    example::PreparedScene prepared;
+    std::string error;
+    REQUIRE(example::prepare_scene(scene, "", prepared, error));
+    CHECK(prepared.stats.tangent_generations == 0);
+    CHECK(prepared.map() == nullptr);
+    example::apply_key(scene, example::SceneKey::toggle_normal_map);
+    REQUIRE(example::prepare_scene(scene, "", prepared, error));
+    CHECK(prepared.stats.tangent_generations == 1);
+    CHECK(prepared.map() != nullptr);
+}
+
 TEST_CASE("no normal map: no tangents computed, no UV or tangent stream, and the shaders have no tangent input") {
     const Features f{false, true, false, Lighting::world_normal};
     example::PrepareStats stats;

@@ -230,7 +230,9 @@ TEST_CASE("normal_map_plane: bad arguments, scenes and meshes fail with what and
              {"--headless --size 64x --screenshot '" + out + "'", 2, "--size: '64x' is not WxH"},
              {"--headless --time soon --screenshot '" + out + "'", 2, "--time: 'soon' is not a number of seconds"},
              {"--headless", 2, "--headless needs --screenshot OUT.png"},
-             {"--screenshot '" + out + "'", 2, "--screenshot needs --headless"},
+             {"--screenshot '" + out + "'", 2, "--screenshot needs --headless or --frames"},
+             {"--headless --frames 3 --screenshot '" + out + "'", 2, "--frames is for the window"},
+             {"--frames 0", 2, "--frames: '0' is not a count of 1..1000000"},
              {"--headless --renderer vulkan --screenshot '" + out + "'", 2, "--renderer: gl or cpu"},
              {"--headless --glow --screenshot '" + out + "'", 2, "unknown argument '--glow'"},
              {"--headless --scene '" + (dir / "none.txt") + "' --screenshot '" + out + "'", 1, dir / "none.txt" + ": cannot open the scene file"},
@@ -269,4 +271,20 @@ TEST_CASE("the screenshots in docs/images are what the code renders now (tools/m
         const example::Frame now = c.gl ? gl_frame(scene, c.seconds, 480, 360) : example::render_scene_cpu(scene, c.seconds, 480, 360);
         CHECK(psnr(doc, now) >= 50.0);  // another Mesa or compiler may round a few pixels differently
     }
+}
+
+TEST_CASE("normal_map_plane in a real window (GLFW/GLX under Xvfb): --frames draws at --time and matches the headless frame") {
+    test::TempDir dir;
+    const std::string window_png = dir / "window.png", headless_png = dir / "headless.png";
+    const std::string common = " --scene '" + kScenes + "lab_plane.txt' --size 200x150 --time 12 --screenshot ";
+    test::Run r = test::run_process(dir, "xvfb-run", "-a -s '-screen 0 640x480x24' '" NORMAL_MAP_PLANE "' --frames 3" + common + "'" + window_png + "'");
+    CAPTURE(r.err);
+    REQUIRE(r.exit_code == 0);
+    r = test::run_process(dir, NORMAL_MAP_PLANE, "--headless" + common + "'" + headless_png + "'");
+    REQUIRE(r.exit_code == 0);
+    const example::Frame window = read_png(window_png), headless = read_png(headless_png);
+    REQUIRE(window.width == 200);
+    REQUIRE(window.height == 150);
+    CHECK(lit_pixels(window) > 3000);
+    CHECK(psnr(window, headless) >= 50.0);  // the same llvmpipe behind GLX and EGL
 }
