@@ -308,11 +308,11 @@ struct FloatFrameWriter {
     TSPACE_INLINE unsigned operator()(std::size_t slot, const glm::vec3& t, const glm::vec3& normal, float sign) const {
         const float n2 = glm::dot(normal, normal), t2 = glm::dot(t, t);
         if (n2 >= 1e-20f && n2 <= 1e20f && t2 >= 1e-30f && t2 <= 1e30f) {
-            const glm::vec3 n = normal * (1.0f / std::sqrt(n2));
+            const glm::vec3 n = normal * (1.0f / root(n2));
             const glm::vec3 p = t - glm::dot(n, t) * n;
             const float p2 = glm::dot(p, p);
             if (p2 > 0.25f * t2) {
-                const glm::vec3 T = p * (1.0f / std::sqrt(p2));
+                const glm::vec3 T = p * (1.0f / root(p2));
                 out.write_tangent(slot, glm::vec4(T, sign));
                 if (out.bitangents) out.write_bitangent(slot, sign * glm::cross(n, T));
                 return 0;
@@ -371,7 +371,7 @@ std::size_t fast_triangle_loop(const MeshInput m, const Corners corners, const F
         bool mirrored = det < 0.0f;
         // NaN fails every comparison and Inf fails the upper bounds: both take the double path.
         if (float_ok && uvq < det2 && det2 < kHuge && pq < fn2 && fn2 < kHuge && 0.0f < dir2 && dir2 < kHuge) {
-            weight = by_area ? std::sqrt(fn2 / dir2) : 1.0f / std::sqrt(dir2);
+            weight = by_area ? root(fn2 / dir2) : 1.0f / root(dir2);
         } else {
             // The double solve decides: degenerate, non-finite, or a triangle float could not judge.
             const TriangleTangent s = solve_triangle(m.positions[v[0]], m.positions[v[1]], m.positions[v[2]], t0, t1, t2);

@@ -47,16 +47,16 @@ inline OrthonormalFrame orthonormalize(const glm::dvec3& t, const glm::dvec3& n_
         // No plane to project into: keep the tangent's own direction, or +X.
         f.invalid_normal = true;
         f.fallback = !t_ok;
-        const glm::dvec3 d = t_ok ? t / std::sqrt(t2) : glm::dvec3(1.0, 0.0, 0.0);
+        const glm::dvec3 d = t_ok ? t / detail::root(t2) : glm::dvec3(1.0, 0.0, 0.0);
         f.tangent = glm::vec4(glm::vec3(d), w);
         return f;
     }
-    const glm::dvec3 n = n_in / std::sqrt(glm::dot(n_in, n_in));
+    const glm::dvec3 n = n_in / detail::root(glm::dot(n_in, n_in));
     if (t_ok) {
         const glm::dvec3 p = t - glm::dot(n, t) * n;
         const double p2 = glm::dot(p, p);
         if (p2 > kParallelRatio * kParallelRatio * t2) {
-            f.tangent = glm::vec4(glm::vec3(p / std::sqrt(p2)), w);
+            f.tangent = glm::vec4(glm::vec3(p / detail::root(p2)), w);
             return f;
         }
     }

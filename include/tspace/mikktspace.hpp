@@ -62,7 +62,7 @@ inline V3 add(V3 a, V3 b) { TSPACE_MIKK_BEGIN_EXACT return {a.x + b.x, a.y + b.y
 inline V3 sub(V3 a, V3 b) { TSPACE_MIKK_BEGIN_EXACT return {a.x - b.x, a.y - b.y, a.z - b.z}; }
 inline V3 scale(float s, V3 v) { TSPACE_MIKK_BEGIN_EXACT return {s * v.x, s * v.y, s * v.z}; }
 inline float dot(V3 a, V3 b) { TSPACE_MIKK_BEGIN_EXACT return a.x * b.x + a.y * b.y + a.z * b.z; }
-inline float length(V3 v) { return std::sqrt(dot(v, v)); }
+inline float length(V3 v) { return detail::root(dot(v, v)); }
 inline V3 normalize(V3 v) { TSPACE_MIKK_BEGIN_EXACT return scale(1.0f / length(v), v); }
 inline bool not_zero(float f) { return std::fabs(f) > FLT_MIN; }
 inline bool not_zero(V3 v) { return not_zero(v.x) || not_zero(v.y) || not_zero(v.z); }
@@ -118,28 +118,40 @@ struct Mesh {
     glm::vec2 uv(std::size_t t, int k) const { return in.uvs[vertex(t, k)]; }
 };
 
-// Position, normal and UV equal as floats (so +0 == -0 and NaN equals nothing): one class per value.
+// Position, normal and UV equal as floats (so +0 == -0 and NaN equals nothing): one class per value, named
+// by its lowest vertex (whatever the hash, linear probing finds the class's first vertex, so the hash only
+// decides speed). Two passes: the home slot of every vertex is written into weld[] first (a streaming pass),
+// then the probes run with the table line of a vertex 16 ahead prefetched, since each probe is a cache miss.
 inline void weld_vertices(const MeshInput& m, std::vector<std::uint32_t>& weld, std::vector<std::uint32_t>& table) {
     const std::size_t n = m.vertex_count;
     weld.resize(n);
-    const std::size_t size = table_size_for(n);
+    const std::size_t size = table_size_for(n), mask = size - 1;  // n < 2^30: slots fit below UINT32_MAX
     table.assign(size, UINT32_MAX);
-    auto values_equal = [&](std::size_t a, std::size_t b) {
-        return m.positions[a] == m.positions[b] && m.normals[a] == m.normals[b] && m.uvs[a] == m.uvs[b];
-    };
+    constexpr std::uint32_t kHasNan = UINT32_MAX;
     for (std::size_t v = 0; v < n; ++v) {
         const glm::vec3 p = m.positions[v], q = m.normals[v];
         const glm::vec2 t = m.uvs[v];
         const float f[8] = {p.x, p.y, p.z, q.x, q.y, q.z, t.x, t.y};
         bool has_nan = false;
-        std::uint64_t h = 0x9E3779B97F4A7C15ull;
-        for (float x : f) {
-            has_nan |= x != x;
-            h = mix64(h ^ float_bits(x));
-        }
+        for (float x : f) has_nan |= x != x;
+        auto word = [&](int i) { return std::uint64_t(float_bits(f[i])) | std::uint64_t(float_bits(f[i + 1])) << 32; };
+        // Four independent odd multipliers (a bijection each), one splitmix finaliser to spread the bits.
+        const std::uint64_t h = mix64(word(0) * 0x9E3779B97F4A7C15ull + word(2) * 0xC2B2AE3D27D4EB4Full +
+                                      word(4) * 0x165667B19E3779F9ull + word(6) * 0xD6E8FEB86659FD93ull);
+        weld[v] = has_nan ? kHasNan : std::uint32_t(h & mask);
+    }
+    auto values_equal = [&](std::size_t a, std::size_t b) {
+        return m.positions[a] == m.positions[b] && m.normals[a] == m.normals[b] && m.uvs[a] == m.uvs[b];
+    };
+    constexpr std::size_t kAhead = 16;
+    for (std::size_t v = 0; v < n; ++v) {
+#if defined(__GNUC__) || defined(__clang__)
+        if (v + kAhead < n && weld[v + kAhead] != kHasNan) __builtin_prefetch(&table[weld[v + kAhead]], 1);
+#endif
+        const std::uint32_t home = weld[v];
         weld[v] = static_cast<std::uint32_t>(v);
-        if (has_nan) continue;  // never equal to anything, itself included
-        for (std::size_t i = h & (size - 1);; i = (i + 1) & (size - 1)) {
+        if (home == kHasNan) continue;  // never equal to anything, itself included
+        for (std::size_t i = home;; i = (i + 1) & mask) {
             if (table[i] == UINT32_MAX) { table[i] = static_cast<std::uint32_t>(v); break; }
             if (values_equal(table[i], v)) { weld[v] = weld[table[i]]; break; }
         }
@@ -202,6 +214,44 @@ inline TSpace eval_tspace(const Mesh& m, const std::uint8_t* flags, const std::u
         res.os = add(res.os, scale(angle, os));
         res.ot = add(res.ot, scale(angle, ot));
         if (m.has_quads()) {  // magnitudes reach the output only through the quad average's equality test
+            const TriDerivatives d = derivatives(m, f);
+            res.mag_s += angle * d.mag_s;
+            res.mag_t += angle * d.mag_t;
+        }
+        angle_sum += angle;
+    }
+    if (not_zero(res.os)) res.os = normalize(res.os);
+    if (not_zero(res.ot)) res.ot = normalize(res.ot);
+    if (angle_sum > 0) {
+        res.mag_s /= angle_sum;
+        res.mag_t /= angle_sum;
+    }
+    return res;
+}
+
+// eval_tspace for a whole group at once: members[order[i]] ascending, each with its corner k at v and its
+// projected derivatives already computed (with the same normal, so the same bits); the same operations in
+// the same order as eval_tspace, without finding k or projecting again.
+inline TSpace eval_group(const Mesh& m, const std::uint8_t* flags, const std::uint32_t* members, const std::uint8_t* member_k,
+                         const std::uint32_t* order, const V3* proj_os, const V3* proj_ot, std::size_t count) {
+    TSPACE_MIKK_BEGIN_EXACT
+    TSpace res;
+    res.os = res.ot = V3{0, 0, 0};
+    res.mag_s = res.mag_t = 0;
+    float angle_sum = 0;
+    for (std::size_t i = 0; i < count; ++i) {
+        const std::uint32_t a = order[i], f = members[a];
+        if (__atomic_load_n(&flags[f], __ATOMIC_RELAXED) & kGroupWithAny) continue;
+        const int k = member_k[a];
+        const V3 n = m.nrm(f, k);
+        const V3 p0 = m.pos(f, (k + 2) % 3), p1 = m.pos(f, k), p2 = m.pos(f, (k + 1) % 3);
+        const V3 e1 = project(sub(p0, p1), n), e2 = project(sub(p2, p1), n);
+        float c = dot(e1, e2);
+        c = c > 1 ? 1 : (c < -1 ? -1 : c);
+        const float angle = float(std::acos(double(c)));
+        res.os = add(res.os, scale(angle, proj_os[a]));
+        res.ot = add(res.ot, scale(angle, proj_ot[a]));
+        if (m.has_quads()) {
             const TriDerivatives d = derivatives(m, f);
             res.mag_s += angle * d.mag_s;
             res.mag_t += angle * d.mag_t;
@@ -326,7 +376,8 @@ struct LocalFan {
 // Scratch of one group's construction (one per thread).
 struct GroupScratch {
     LocalFan fan;
-    std::vector<std::uint32_t> members, stack, sub, sub_all, sorted_members;
+    std::vector<std::uint32_t> members, stack, sub, sub_all, order;
+    std::vector<std::uint8_t> member_k;  // each member's corner at the group's vertex
     std::vector<V3> proj_os, proj_ot;
     struct Subgroup { std::size_t first, count; TSpace ts; };
     std::vector<Subgroup> subgroups;
@@ -345,8 +396,8 @@ void make_group(const Mesh& m, std::uint8_t* flags, const std::uint32_t* inciden
                 float thres_cos, GroupScratch& gs, Slots& slots, SlotOf slot_of) {
     TSPACE_MIKK_BEGIN_EXACT
     LocalFan& fan = gs.fan;
-    std::vector<std::uint32_t>&members = gs.members, &stack = gs.stack, &sub = gs.sub, &sub_all = gs.sub_all,
-                              &sorted_members = gs.sorted_members;
+    std::vector<std::uint32_t>&members = gs.members, &stack = gs.stack, &sub = gs.sub, &sub_all = gs.sub_all, &order = gs.order;
+    std::vector<std::uint8_t>& member_k = gs.member_k;
     std::vector<V3>&proj_os = gs.proj_os, &proj_ot = gs.proj_ot;
     using Subgroup = GroupScratch::Subgroup;
     std::vector<Subgroup>& subgroups = gs.subgroups;
@@ -354,8 +405,10 @@ void make_group(const Mesh& m, std::uint8_t* flags, const std::uint32_t* inciden
     const bool orient = load(flags[f]) & kOrientPreserving;
     fan.build(m, incident + start[v], start[v + 1] - start[v]);
     members.clear();
+    member_k.clear();
     stack.clear();
     members.push_back(std::uint32_t(f));
+    member_k.push_back(std::uint8_t(i));
     set_bits(flags[f], std::uint8_t(kAssigned0 << i));
     {
         const LocalFan::Entry* e = fan.find(std::uint32_t(f));
@@ -373,6 +426,7 @@ void make_group(const Mesh& m, std::uint8_t* flags, const std::uint32_t* inciden
             flags[t] = std::uint8_t((ft & ~kOrientPreserving) | (orient ? kOrientPreserving : 0));
         if (bool(load(flags[t]) & kOrientPreserving) != orient) continue;
         members.push_back(t);
+        member_k.push_back(std::uint8_t(e->k));
         set_bits(flags[t], bit);
         if (e->nb_in >= 0) stack.push_back(std::uint32_t(e->nb_in));
         if (e->nb_out >= 0) stack.push_back(std::uint32_t(e->nb_out));
@@ -383,15 +437,15 @@ void make_group(const Mesh& m, std::uint8_t* flags, const std::uint32_t* inciden
     const std::size_t g = members.size();
     proj_os.resize(g);
     proj_ot.resize(g);
-    const V3 n = m.nrm(f, i);
+    // Each member's derivatives projected with its own corner's normal (welded corners have equal normals;
+    // this keeps even the signs of zeros what eval_tspace computes).
     for (std::size_t a = 0; a < g; ++a) {
+        const V3 n = m.nrm(members[a], member_k[a]);
         proj_os[a] = project(m.derivative[2 * members[a]], n);
         proj_ot[a] = project(m.derivative[2 * members[a] + 1], n);
     }
     subgroups.clear();
     sub_all.clear();
-    sorted_members.assign(members.begin(), members.end());
-    std::sort(sorted_members.begin(), sorted_members.end());
     // Does any pair fail the threshold test? (With 180 degrees only exactly opposite projected
     // derivatives do.) Usually none: then every member's subgroup is the whole group, evaluated once.
     bool all_pass = true;
@@ -406,14 +460,21 @@ void make_group(const Mesh& m, std::uint8_t* flags, const std::uint32_t* inciden
             }
         }
     if (all_pass) {
-        TSpace ts = eval_tspace(m, flags, sorted_members.data(), g, v);
-        ts.orient = orient;
-        for (std::size_t a = 0; a < g; ++a) {
-            const std::uint32_t fa = members[a];
-            int k = 0;
-            while (m.id(fa, k) != v) ++k;
-            slots.put(slot_of(fa, k), ts);
+        // The reference sums in ascending triangle order: members sorted through an index (small: insertion).
+        order.resize(g);
+        if (g > 32) {
+            for (std::uint32_t a = 0; a < g; ++a) order[a] = a;
+            std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return members[a] < members[b]; });
+        } else {
+            for (std::uint32_t a = 0; a < g; ++a) {
+                std::uint32_t j = a;
+                while (j > 0 && members[order[j - 1]] > members[a]) { order[j] = order[j - 1]; --j; }
+                order[j] = a;
+            }
         }
+        TSpace ts = eval_group(m, flags, members.data(), member_k.data(), order.data(), proj_os.data(), proj_ot.data(), g);
+        ts.orient = orient;
+        for (std::size_t a = 0; a < g; ++a) slots.put(slot_of(members[a], member_k[a]), ts);
         return;
     }
     for (std::size_t a = 0; a < g; ++a) {
@@ -435,11 +496,9 @@ void make_group(const Mesh& m, std::uint8_t* flags, const std::uint32_t* inciden
             sub_all.insert(sub_all.end(), sub.begin(), sub.end());
             found = &subgroups.back();
         }
-        int k = 0;
-        while (m.id(fa, k) != v) ++k;
         TSpace ts = found->ts;
         ts.orient = orient;
-        slots.put(slot_of(fa, k), ts);
+        slots.put(slot_of(fa, member_k[a]), ts);
     }
 }
 
