@@ -385,13 +385,19 @@ struct GroupScratch {
 
 // Flag bytes are shared by the three corners of a triangle, which the parallel path hands to different
 // threads: reads and bit-sets are atomic (relaxed: each bit has one writer).
+// A relaxed load is a plain load; the atomic OR is a locked instruction (~20 cycles, a full fence on x86),
+// so the serial path (kShared = false) sets its bits with a plain OR.
 inline std::uint8_t load(const std::uint8_t& b) { return __atomic_load_n(&b, __ATOMIC_RELAXED); }
-inline void set_bits(std::uint8_t& b, std::uint8_t bits) { __atomic_fetch_or(&b, bits, __ATOMIC_RELAXED); }
+template <bool kShared>
+inline void set_bits(std::uint8_t& b, std::uint8_t bits) {
+    if (kShared) __atomic_fetch_or(&b, bits, __ATOMIC_RELAXED);
+    else b = std::uint8_t(b | bits);
+}
 
 // Creates the group of triangle f's corner i: grows it by a depth-first walk across paired edges at its
 // vertex (the reference's order: left neighbour first, then right), splits it into subgroups and writes every
 // member corner's frame.
-template <class SlotOf>
+template <bool kShared, class SlotOf>
 void make_group(const Mesh& m, std::uint8_t* flags, const std::uint32_t* incident, const std::uint32_t* start, std::size_t f, int i,
                 float thres_cos, GroupScratch& gs, Slots& slots, SlotOf slot_of) {
     TSPACE_MIKK_BEGIN_EXACT
@@ -409,7 +415,7 @@ void make_group(const Mesh& m, std::uint8_t* flags, const std::uint32_t* inciden
     stack.clear();
     members.push_back(std::uint32_t(f));
     member_k.push_back(std::uint8_t(i));
-    set_bits(flags[f], std::uint8_t(kAssigned0 << i));
+    set_bits<kShared>(flags[f], std::uint8_t(kAssigned0 << i));
     {
         const LocalFan::Entry* e = fan.find(std::uint32_t(f));
         if (e->nb_in >= 0) stack.push_back(std::uint32_t(e->nb_in));    // right, visited second
@@ -427,7 +433,7 @@ void make_group(const Mesh& m, std::uint8_t* flags, const std::uint32_t* inciden
         if (bool(load(flags[t]) & kOrientPreserving) != orient) continue;
         members.push_back(t);
         member_k.push_back(std::uint8_t(e->k));
-        set_bits(flags[t], bit);
+        set_bits<kShared>(flags[t], bit);
         if (e->nb_in >= 0) stack.push_back(std::uint32_t(e->nb_in));
         if (e->nb_out >= 0) stack.push_back(std::uint32_t(e->nb_out));
     }
@@ -627,7 +633,7 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
         for (std::size_t f = 0; f < nt; ++f) {
             if (flags[f] & (kDegenerate | kGroupWithAny)) continue;
             for (int i = 0; i < 3; ++i)
-                if (!(flags[f] & (kAssigned0 << i))) make_group(m, flags.data(), incident.data(), start.data(), f, i, thres_cos, gs, slots, slot_of);
+                if (!(flags[f] & (kAssigned0 << i))) make_group<false>(m, flags.data(), incident.data(), start.data(), f, i, thres_cos, gs, slots, slot_of);
         }
     } else {
         // Each vertex's groups in the order the serial loop would meet them: its corners ascending.
@@ -638,7 +644,7 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
                     const std::uint32_t tk = incident[e];
                     const std::size_t f = tk / 3;
                     const int i = int(tk % 3);
-                    if (!(load(flags[f]) & (kAssigned0 << i))) make_group(m, flags.data(), incident.data(), start.data(), f, i, thres_cos, gs, slots, slot_of);
+                    if (!(load(flags[f]) & (kAssigned0 << i))) make_group<true>(m, flags.data(), incident.data(), start.data(), f, i, thres_cos, gs, slots, slot_of);
                 }
         };
         std::vector<std::thread> pool;
