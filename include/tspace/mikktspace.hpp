@@ -317,8 +317,8 @@ struct LocalFan {
     struct Entry {
         std::uint32_t tri;
         int k;                      // the vertex's corner in tri
-        std::int64_t nb_out = -1;   // neighbour across edge k (vertex -> next)
-        std::int64_t nb_in = -1;    // neighbour across edge k-1 (previous -> vertex)
+        std::int32_t nb_out = -1;   // entry of the neighbour across edge k (vertex -> next)
+        std::int32_t nb_in = -1;    // entry of the neighbour across edge k-1 (previous -> vertex)
     };
     std::vector<Entry> entries;     // ascending tri
     struct EdgeRef { std::uint32_t other; std::uint32_t entry; bool out; };
@@ -352,15 +352,15 @@ struct LocalFan {
             while (b < edges.size() && edges[b].other == edges[a].other) ++b;
             for (std::size_t i = a; i < b; ++i) {
                 Entry& ei = entries[edges[i].entry];
-                std::int64_t& nbi = edges[i].out ? ei.nb_out : ei.nb_in;
+                std::int32_t& nbi = edges[i].out ? ei.nb_out : ei.nb_in;
                 if (nbi != -1) continue;
                 for (std::size_t j = i + 1; j < b; ++j) {
                     if (edges[j].out == edges[i].out) continue;
                     Entry& ej = entries[edges[j].entry];
-                    std::int64_t& nbj = edges[j].out ? ej.nb_out : ej.nb_in;
+                    std::int32_t& nbj = edges[j].out ? ej.nb_out : ej.nb_in;
                     if (nbj != -1) continue;
-                    nbi = ej.tri;
-                    nbj = ei.tri;
+                    nbi = std::int32_t(edges[j].entry);
+                    nbj = std::int32_t(edges[i].entry);
                     break;
                 }
             }
@@ -394,6 +394,27 @@ inline void set_bits(std::uint8_t& b, std::uint8_t bits) {
     else b = std::uint8_t(b | bits);
 }
 
+// A linear-time proof that no pair of a group fails the subgroup test (dot > thres_cos for both
+// derivatives): if every vector is unit and lies more than 0.01 |S| along the sum S, any two are at most
+// pi - 0.02 apart, so their float dot exceeds -1 + 1e-4 (its rounding error is ~1e-6), which is above a
+// threshold of cos(180 deg) = -1. False means "test the pairs", not "a pair fails".
+inline bool surely_all_pass(const V3* os, const V3* ot, std::size_t g, float thres_cos) {
+    TSPACE_MIKK_BEGIN_EXACT
+    if (!(thres_cos < -1.0f + 1e-4f)) return false;
+    V3 sum_os{0, 0, 0}, sum_ot{0, 0, 0};
+    for (std::size_t a = 0; a < g; ++a) {
+        sum_os = add(sum_os, os[a]);
+        sum_ot = add(sum_ot, ot[a]);
+    }
+    const float lim_os = 0.01f * length(sum_os), lim_ot = 0.01f * length(sum_ot);
+    for (std::size_t a = 0; a < g; ++a) {
+        const float ls = dot(os[a], os[a]), lt = dot(ot[a], ot[a]);  // unit, or zero when the projection vanished
+        if (!(ls > 0.99f && ls < 1.01f && lt > 0.99f && lt < 1.01f && dot(os[a], sum_os) > lim_os && dot(ot[a], sum_ot) > lim_ot))
+            return false;
+    }
+    return true;
+}
+
 // Creates the group of triangle f's corner i: grows it by a depth-first walk across paired edges at its
 // vertex (the reference's order: left neighbour first, then right), splits it into subgroups and writes every
 // member corner's frame.
@@ -416,15 +437,15 @@ void make_group(const Mesh& m, std::uint8_t* flags, const std::uint32_t* inciden
     members.push_back(std::uint32_t(f));
     member_k.push_back(std::uint8_t(i));
     set_bits<kShared>(flags[f], std::uint8_t(kAssigned0 << i));
-    {
+    {  // the stack holds fan entries: neighbours are entries of the same fan, no search needed
         const LocalFan::Entry* e = fan.find(std::uint32_t(f));
         if (e->nb_in >= 0) stack.push_back(std::uint32_t(e->nb_in));    // right, visited second
         if (e->nb_out >= 0) stack.push_back(std::uint32_t(e->nb_out));  // left, visited first
     }
     while (!stack.empty()) {
-        const std::uint32_t t = stack.back();
+        const LocalFan::Entry* e = &fan.entries[stack.back()];
         stack.pop_back();
-        const LocalFan::Entry* e = fan.find(t);
+        const std::uint32_t t = e->tri;
         const std::uint8_t bit = std::uint8_t(kAssigned0 << e->k);
         const std::uint8_t ft = load(flags[t]);
         if (ft & bit) continue;
@@ -455,16 +476,18 @@ void make_group(const Mesh& m, std::uint8_t* flags, const std::uint32_t* inciden
     // Does any pair fail the threshold test? (With 180 degrees only exactly opposite projected
     // derivatives do.) Usually none: then every member's subgroup is the whole group, evaluated once.
     bool all_pass = true;
-    for (std::size_t a = 0; a < g && all_pass; ++a)
-        for (std::size_t b = a + 1; b < g; ++b) {
-            const std::uint32_t fa = members[a], fb = members[b];
-            if (((load(flags[fa]) | load(flags[fb])) & kGroupWithAny) || m.face(fa) == m.face(fb)) continue;
-            // (float products commute, so the test is symmetric in a and b)
-            if (!(dot(proj_os[a], proj_os[b]) > thres_cos && dot(proj_ot[a], proj_ot[b]) > thres_cos)) {
-                all_pass = false;
-                break;
+    if (!surely_all_pass(proj_os.data(), proj_ot.data(), g, thres_cos)) {
+        for (std::size_t a = 0; a < g && all_pass; ++a)
+            for (std::size_t b = a + 1; b < g; ++b) {
+                const std::uint32_t fa = members[a], fb = members[b];
+                if (((load(flags[fa]) | load(flags[fb])) & kGroupWithAny) || m.face(fa) == m.face(fb)) continue;
+                // (float products commute, so the test is symmetric in a and b)
+                if (!(dot(proj_os[a], proj_os[b]) > thres_cos && dot(proj_ot[a], proj_ot[b]) > thres_cos)) {
+                    all_pass = false;
+                    break;
+                }
             }
-        }
+    }
     if (all_pass) {
         // The reference sums in ascending triangle order: members sorted through an index (small: insertion).
         order.resize(g);
