@@ -328,6 +328,53 @@ struct U32Corners { const std::uint32_t* p; TSPACE_INLINE std::uint32_t operator
 struct U16Corners { const std::uint16_t* p; TSPACE_INLINE std::uint32_t operator()(std::size_t c) const { return p[c]; } };
 struct NoIndexCorners { TSPACE_INLINE std::uint32_t operator()(std::size_t c) const { return std::uint32_t(c); } };
 
+// The float solve of fast and flat, on positions prescaled by a power of two (so neither 1e30 nor tiny
+// meshes overflow or underflow). `ok` when float_ok (the prescale exists) and float can judge the triangle: then dir = dP/du
+// times |det| (the direction without a division) and fn = E1 x E2. Otherwise the caller takes the double
+// solve: degenerate within a 4x margin of kDegenerateSine, NaN (fails every comparison) or Inf (fails the
+// upper bounds).
+struct FloatSolve {
+    glm::vec3 e1, e2, fn, dir;
+    float det, fn2, dir2;
+    bool ok;
+};
+TSPACE_INLINE FloatSolve float_solve(bool float_ok, const glm::vec3& p0, const glm::vec3& p1, const glm::vec3& p2,
+                                     const glm::vec2& t0, const glm::vec2& t1, const glm::vec2& t2) {
+    constexpr float eps2 = float(4.0 * kDegenerateSine * kDegenerateSine);
+    constexpr float kHuge = 3.0e38f;
+    FloatSolve f;
+    f.e1 = p1 - p0;
+    f.e2 = p2 - p0;
+    const glm::vec2 d1 = t1 - t0, d2 = t2 - t0;
+    f.det = d1.x * d2.y - d2.x * d1.y;
+    f.fn = glm::cross(f.e1, f.e2);
+    const float sign = f.det < 0.0f ? -1.0f : 1.0f;
+    f.dir = (f.e1 * d2.y - f.e2 * d1.y) * sign;
+    const float det2 = f.det * f.det;
+    f.fn2 = glm::dot(f.fn, f.fn);
+    f.dir2 = glm::dot(f.dir, f.dir);
+    const float uvq = eps2 * glm::dot(d1, d1) * glm::dot(d2, d2), pq = eps2 * glm::dot(f.e1, f.e1) * glm::dot(f.e2, f.e2);
+    f.ok = float_ok && uvq < det2 && det2 < kHuge && pq < f.fn2 && f.fn2 < kHuge && 0.0f < f.dir2 && f.dir2 < kHuge;
+    return f;
+}
+
+// The prescale 2^-e with max |coordinate| = f 2^e, f in [0.5, 1): scaled coordinates lie within [-1, 1].
+// float_ok is false where 2^-e is no float (then every triangle takes the double path).
+struct Prescale {
+    double area_scale;  // 2^-2e
+    float ps;
+    bool float_ok;
+};
+inline Prescale prescale_of(const MeshInput& m) {
+    Prescale p;
+    p.area_scale = area_weight_scale(m);
+    int e = 0;
+    std::frexp(std::sqrt(1.0 / p.area_scale), &e);
+    p.float_ok = e > -100 && e < 100;
+    p.ps = p.float_ok ? float(std::sqrt(p.area_scale)) : 1.0f;
+    return p;
+}
+
 struct FastLoopArgs {
     float ps;            // power-of-two prescale of the positions
     bool float_ok;       // false: every triangle takes the double path
@@ -344,8 +391,6 @@ template <Weighting W, class Corners>
 std::size_t fast_triangle_loop(const MeshInput m, const Corners corners, const FastLoopArgs a, Report& report) {
     constexpr bool by_area = W == Weighting::area || W == Weighting::angle_area;
     constexpr bool by_angle = W == Weighting::angle || W == Weighting::angle_area;
-    constexpr float eps2 = float(4.0 * kDegenerateSine * kDegenerateSine);  // 4x margin: borderline -> double
-    constexpr float kHuge = 3.0e38f;
     const std::size_t nv = m.vertex_count, nt = m.triangle_count();
     const float ps = a.ps;
     const bool float_ok = a.float_ok;
@@ -358,20 +403,14 @@ std::size_t fast_triangle_loop(const MeshInput m, const Corners corners, const F
         if (v[0] >= nv || v[1] >= nv || v[2] >= nv) return t;
         const glm::vec3 p0 = m.positions[v[0]] * ps, p1 = m.positions[v[1]] * ps, p2 = m.positions[v[2]] * ps;
         const glm::vec2 t0 = m.uvs[v[0]], t1 = m.uvs[v[1]], t2 = m.uvs[v[2]];
-        const glm::vec3 e1 = p1 - p0, e2 = p2 - p0;
-        const glm::vec2 d1 = t1 - t0, d2 = t2 - t0;
-        const float det = d1.x * d2.y - d2.x * d1.y;
-        const glm::vec3 fn = glm::cross(e1, e2);
-        const float sign = det < 0.0f ? -1.0f : 1.0f;
-        glm::vec3 dir = (e1 * d2.y - e2 * d1.y) * sign;  // dP/du times |det|: the direction without a division
-        const float det2 = det * det, fn2 = glm::dot(fn, fn), dir2 = glm::dot(dir, dir);
-        const float uvq = eps2 * glm::dot(d1, d1) * glm::dot(d2, d2), pq = eps2 * glm::dot(e1, e1) * glm::dot(e2, e2);
+        const FloatSolve fs = float_solve(float_ok, p0, p1, p2, t0, t1, t2);
+        const glm::vec3 e1 = fs.e1;
+        glm::vec3 dir = fs.dir;
         float weight;
-        glm::vec3 face = fn;
-        bool mirrored = det < 0.0f;
-        // NaN fails every comparison and Inf fails the upper bounds: both take the double path.
-        if (float_ok && uvq < det2 && det2 < kHuge && pq < fn2 && fn2 < kHuge && 0.0f < dir2 && dir2 < kHuge) {
-            weight = by_area ? root(fn2 / dir2) : 1.0f / root(dir2);
+        glm::vec3 face = fs.fn;
+        bool mirrored = fs.det < 0.0f;
+        if (fs.ok) {
+            weight = by_area ? root(fs.fn2 / fs.dir2) : 1.0f / root(fs.dir2);
         } else {
             // The double solve decides: degenerate, non-finite, or a triangle float could not judge.
             const TriangleTangent s = solve_triangle(m.positions[v[0]], m.positions[v[1]], m.positions[v[2]], t0, t1, t2);
@@ -396,7 +435,7 @@ std::size_t fast_triangle_loop(const MeshInput m, const Corners corners, const F
             tag |= std::uint8_t(group << c);
             float w = weight;
             if (by_angle) {
-                const glm::vec3 ea = (c == 0 ? e1 : c == 1 ? p2 - p1 : p0 - p2), eb = (c == 0 ? e2 : c == 1 ? p0 - p1 : p1 - p2);
+                const glm::vec3 ea = (c == 0 ? e1 : c == 1 ? p2 - p1 : p0 - p2), eb = (c == 0 ? fs.e2 : c == 1 ? p0 - p1 : p1 - p2);
                 w *= std::atan2(glm::length(glm::cross(ea, eb)), glm::dot(ea, eb));
             }
             float* sum = sums + 6 * std::size_t(v[c]) + 3 * group;
@@ -423,17 +462,11 @@ Report fast_frames(const MeshInput& m, const TangentOutput& out, Workspace& ws) 
     const std::size_t nv = m.vertex_count, nt = m.triangle_count();
     r.triangle_count = nt;
 
-    // Scale 2^-e with max |coordinate| = f 2^e, f in [0.5, 1): scaled coordinates lie within [-1, 1].
-    const double area_scale = area_weight_scale(m);  // 2^-2e
-    int e = 0;
-    std::frexp(std::sqrt(1.0 / area_scale), &e);
-    const bool float_ok = e > -100 && e < 100;  // outside, 2^-e is no float: every triangle takes the double path
-    const float ps = float_ok ? float(std::sqrt(area_scale)) : 1.0f;
-
+    const Prescale pre = prescale_of(m);
     VertexSums<float> sums(nv, ws.sums_float, ws.used);
     std::vector<std::uint8_t>& corner_tag = ws.corner_tag;
     corner_tag.resize(nt);  // every entry is written below
-    const FastLoopArgs args{ps, float_ok, area_scale, ws.sums_float.data(), ws.used.data(), corner_tag.data()};
+    const FastLoopArgs args{pre.ps, pre.float_ok, pre.area_scale, ws.sums_float.data(), ws.used.data(), corner_tag.data()};
     std::size_t bad = SIZE_MAX;
     if (m.indices.type == IndexType::u32)
         bad = fast_triangle_loop<W>(m, U32Corners{static_cast<const std::uint32_t*>(m.indices.data)}, args, r);
@@ -467,22 +500,34 @@ inline Report flat_frames(const MeshInput& m, const TangentOutput& out) {
     r.vertex_count = m.indexed() ? nc : m.vertex_count;
     if (out.capacity < r.vertex_count) { Report e = fail(Status::capacity_too_small); e.vertex_count = r.vertex_count; return e; }
     if (m.indexed() && !out.indices) return fail(Status::needs_index_output);
+    // fast's float solve and float Gram-Schmidt where float can judge the triangle, the double ones elsewhere.
+    const Prescale pre = prescale_of(m);
+    const FloatFrameWriter write{out};
     for (std::size_t t = 0; t < nt; ++t) {
         const std::uint32_t v[3] = {m.corner_vertex(3 * t), m.corner_vertex(3 * t + 1), m.corner_vertex(3 * t + 2)};
-        const TriangleTangent s = solve_triangle(m.positions[v[0]], m.positions[v[1]], m.positions[v[2]],
-                                                 m.uvs[v[0]], m.uvs[v[1]], m.uvs[v[2]]);
-        r.non_finite_triangles += !s.finite;
-        r.uv_degenerate += s.finite && s.uv_degenerate;
-        r.position_degenerate += s.finite && s.position_degenerate;
-        const bool usable = s.finite && !s.degenerate();
-        r.mirrored += usable && s.uv_determinant < 0.0;
+        const glm::vec3 q0 = m.positions[v[0]], q1 = m.positions[v[1]], q2 = m.positions[v[2]];
+        const glm::vec2 t0 = m.uvs[v[0]], t1 = m.uvs[v[1]], t2 = m.uvs[v[2]];
+        const FloatSolve fs = float_solve(pre.float_ok, q0 * pre.ps, q1 * pre.ps, q2 * pre.ps, t0, t1, t2);
+        glm::vec3 dir = fs.dir, face = fs.fn;
+        bool usable = true, mirrored = fs.det < 0.0f;
+        if (!fs.ok) {
+            const TriangleTangent s = solve_triangle(q0, q1, q2, t0, t1, t2);
+            r.non_finite_triangles += !s.finite;
+            r.uv_degenerate += s.finite && s.uv_degenerate;
+            r.position_degenerate += s.finite && s.position_degenerate;
+            usable = s.finite && !s.degenerate();
+            dir = usable ? glm::vec3(glm::normalize(s.dpdu)) : glm::vec3(0.0f);
+            face = usable ? glm::vec3(s.face_normal / glm::length(s.face_normal)) : glm::vec3(0.0f);
+            mirrored = s.uv_determinant < 0.0;
+        }
+        r.mirrored += usable && mirrored;
         for (int c = 0; c < 3; ++c) {
-            const std::size_t k = 3 * t + c;
+            const std::size_t k = 3 * t + std::size_t(c);
             const glm::vec3 normal = m.normals[v[c]];
-            const bool negative = usable && ((s.uv_determinant < 0.0) != (glm::dot(glm::dvec3(normal), s.face_normal) < 0.0));
-            const OrthonormalFrame f = write_frame(out, k, usable ? s.dpdu : glm::dvec3(0.0), normal, negative ? -1.0 : 1.0);
-            r.fallback_frames += f.fallback;
-            r.invalid_normals += f.invalid_normal;
+            const bool negative = usable && (mirrored != (glm::dot(normal, face) < 0.0f));
+            const unsigned f = write(k, dir, normal, negative ? -1.0f : 1.0f);  // a zero dir: N's fallback frame
+            r.fallback_frames += f & 1;
+            r.invalid_normals += f >> 1;
             if (out.remap) out.remap[k] = v[c];
             if (out.indices) out.indices[k] = static_cast<std::uint32_t>(k);
         }
