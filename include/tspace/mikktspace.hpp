@@ -190,22 +190,19 @@ inline float uv_area_abs(const Mesh& m, std::size_t t) {
     return a < 0 ? -a : a;
 }
 
-// The frame of one subgroup at vertex class v: projected derivatives weighted by the projected corner angle,
-// summed over the members in ascending triangle order (the reference's order; float sums are not associative).
-inline TSpace eval_tspace(const Mesh& m, const std::uint8_t* flags, const std::uint32_t* members,
-                          std::size_t count, std::uint32_t v) {
-    TSPACE_MIKK_BEGIN_EXACT
+// The angle-weighted sum of a subgroup's frame, member by member: the corner angle between the projected
+// edges weights the projected derivatives (and the magnitudes, which reach the output only through the quad
+// average's equality test).
+struct FrameSum {
     TSpace res;
-    res.os = res.ot = V3{0, 0, 0};
-    res.mag_s = res.mag_t = 0;
     float angle_sum = 0;
-    for (std::size_t i = 0; i < count; ++i) {
-        const std::uint32_t f = members[i];
-        if (__atomic_load_n(&flags[f], __ATOMIC_RELAXED) & kGroupWithAny) continue;
-        int k = 0;
-        while (m.id(f, k) != v) ++k;
+    FrameSum() {
+        res.os = res.ot = V3{0, 0, 0};
+        res.mag_s = res.mag_t = 0;
+    }
+    void member(const Mesh& m, std::uint32_t f, int k, V3 os, V3 ot) {
+        TSPACE_MIKK_BEGIN_EXACT
         const V3 n = m.nrm(f, k);
-        const V3 os = project(m.derivative[2 * f], n), ot = project(m.derivative[2 * f + 1], n);
         const V3 p0 = m.pos(f, (k + 2) % 3), p1 = m.pos(f, k), p2 = m.pos(f, (k + 1) % 3);
         const V3 e1 = project(sub(p0, p1), n), e2 = project(sub(p2, p1), n);
         float c = dot(e1, e2);
@@ -213,44 +210,6 @@ inline TSpace eval_tspace(const Mesh& m, const std::uint8_t* flags, const std::u
         const float angle = float(std::acos(double(c)));
         res.os = add(res.os, scale(angle, os));
         res.ot = add(res.ot, scale(angle, ot));
-        if (m.has_quads()) {  // magnitudes reach the output only through the quad average's equality test
-            const TriDerivatives d = derivatives(m, f);
-            res.mag_s += angle * d.mag_s;
-            res.mag_t += angle * d.mag_t;
-        }
-        angle_sum += angle;
-    }
-    if (not_zero(res.os)) res.os = normalize(res.os);
-    if (not_zero(res.ot)) res.ot = normalize(res.ot);
-    if (angle_sum > 0) {
-        res.mag_s /= angle_sum;
-        res.mag_t /= angle_sum;
-    }
-    return res;
-}
-
-// eval_tspace for a whole group at once: members[order[i]] ascending, each with its corner k at v and its
-// projected derivatives already computed (with the same normal, so the same bits); the same operations in
-// the same order as eval_tspace, without finding k or projecting again.
-inline TSpace eval_group(const Mesh& m, const std::uint8_t* flags, const std::uint32_t* members, const std::uint8_t* member_k,
-                         const std::uint32_t* order, const V3* proj_os, const V3* proj_ot, std::size_t count) {
-    TSPACE_MIKK_BEGIN_EXACT
-    TSpace res;
-    res.os = res.ot = V3{0, 0, 0};
-    res.mag_s = res.mag_t = 0;
-    float angle_sum = 0;
-    for (std::size_t i = 0; i < count; ++i) {
-        const std::uint32_t a = order[i], f = members[a];
-        if (__atomic_load_n(&flags[f], __ATOMIC_RELAXED) & kGroupWithAny) continue;
-        const int k = member_k[a];
-        const V3 n = m.nrm(f, k);
-        const V3 p0 = m.pos(f, (k + 2) % 3), p1 = m.pos(f, k), p2 = m.pos(f, (k + 1) % 3);
-        const V3 e1 = project(sub(p0, p1), n), e2 = project(sub(p2, p1), n);
-        float c = dot(e1, e2);
-        c = c > 1 ? 1 : (c < -1 ? -1 : c);
-        const float angle = float(std::acos(double(c)));
-        res.os = add(res.os, scale(angle, proj_os[a]));
-        res.ot = add(res.ot, scale(angle, proj_ot[a]));
         if (m.has_quads()) {
             const TriDerivatives d = derivatives(m, f);
             res.mag_s += angle * d.mag_s;
@@ -258,13 +217,46 @@ inline TSpace eval_group(const Mesh& m, const std::uint8_t* flags, const std::ui
         }
         angle_sum += angle;
     }
-    if (not_zero(res.os)) res.os = normalize(res.os);
-    if (not_zero(res.ot)) res.ot = normalize(res.ot);
-    if (angle_sum > 0) {
-        res.mag_s /= angle_sum;
-        res.mag_t /= angle_sum;
+    TSpace finish() {
+        TSPACE_MIKK_BEGIN_EXACT
+        if (not_zero(res.os)) res.os = normalize(res.os);
+        if (not_zero(res.ot)) res.ot = normalize(res.ot);
+        if (angle_sum > 0) {
+            res.mag_s /= angle_sum;
+            res.mag_t /= angle_sum;
+        }
+        return res;
     }
-    return res;
+};
+
+// The frame of one subgroup at vertex class v, summed over the members in ascending triangle order (the
+// reference's order; float sums are not associative).
+inline TSpace eval_tspace(const Mesh& m, const std::uint8_t* flags, const std::uint32_t* members,
+                          std::size_t count, std::uint32_t v) {
+    TSPACE_MIKK_BEGIN_EXACT
+    FrameSum sum;
+    for (std::size_t i = 0; i < count; ++i) {
+        const std::uint32_t f = members[i];
+        if (__atomic_load_n(&flags[f], __ATOMIC_RELAXED) & kGroupWithAny) continue;
+        int k = 0;
+        while (m.id(f, k) != v) ++k;
+        const V3 n = m.nrm(f, k);
+        sum.member(m, f, k, project(m.derivative[2 * f], n), project(m.derivative[2 * f + 1], n));
+    }
+    return sum.finish();
+}
+
+// eval_tspace for a whole group at once: members[order[i]] ascending, each with its corner k at v and its
+// projected derivatives already computed (with the same normal, so the same bits).
+inline TSpace eval_group(const Mesh& m, const std::uint8_t* flags, const std::uint32_t* members, const std::uint8_t* member_k,
+                         const std::uint32_t* order, const V3* proj_os, const V3* proj_ot, std::size_t count) {
+    FrameSum sum;
+    for (std::size_t i = 0; i < count; ++i) {
+        const std::uint32_t a = order[i], f = members[a];
+        if (__atomic_load_n(&flags[f], __ATOMIC_RELAXED) & kGroupWithAny) continue;
+        sum.member(m, f, member_k[a], proj_os[a], proj_ot[a]);
+    }
+    return sum.finish();
 }
 
 // Two halves of a quad meeting at one corner: the reference's average (unchanged when both are equal).
