@@ -12,44 +12,47 @@
 
 namespace example {
 
-// The fragment shader of shaders.hpp, term by term.
+// The fragment shader of shaders.hpp, term by term; the view vector only for the specular term.
 inline glm::vec3 shade(const Features& f, const NormalMap* map, const View& v, const glm::vec3& frag, const glm::vec3& normal,
                        const glm::vec2& uv, const glm::vec3& T, const glm::vec3& B) {
-    glm::vec3 n, l, e;
+    glm::vec3 n, l;
+    glm::mat3 to_tangent(1.0f);  // transpose(TBN), for the methods that light in tangent space
     const glm::vec3 N = glm::normalize(normal);
     if (!f.normal_map) {
         n = N;
         l = glm::normalize(v.light_pos - frag);
-        e = glm::normalize(v.view_pos - frag);
     } else {
         const glm::vec3 texel = map->sample(uv);
         const glm::mat3 tbn(glm::normalize(T), glm::normalize(B), N);
+        to_tangent = glm::transpose(tbn);
         switch (f.lighting) {
             case Lighting::naive:
                 n = texel;
                 l = glm::normalize(v.light_pos - frag);
-                e = glm::normalize(v.view_pos - frag);
                 break;
             case Lighting::world_normal:
                 n = glm::normalize(tbn * texel);
                 l = glm::normalize(v.light_pos - frag);
-                e = glm::normalize(v.view_pos - frag);
                 break;
             case Lighting::tbn_in_fragment:
+                n = texel;
+                l = to_tangent * glm::normalize(v.light_pos - frag);
+                break;
             case Lighting::tangent_vertex:  // per vertex then interpolated; on a flat frame the same values
                 n = texel;
-                l = glm::transpose(tbn) * glm::normalize(v.light_pos - frag);
-                e = glm::transpose(tbn) * glm::normalize(v.view_pos - frag);
-                if (f.lighting == Lighting::tangent_vertex) {
-                    const glm::mat3 t = glm::transpose(tbn);
-                    l = glm::normalize(t * v.light_pos - t * frag);
-                    e = glm::normalize(t * v.view_pos - t * frag);
-                }
+                l = glm::normalize(to_tangent * v.light_pos - to_tangent * frag);
                 break;
         }
     }
     glm::vec3 color = 0.1f * v.albedo + std::max(glm::dot(n, l), 0.0f) * 0.8f * v.albedo;
-    if (f.specular) color += std::pow(std::max(glm::dot(n, glm::normalize(l + e)), 0.0f), 32.0f) * glm::vec3(0.5f);
+    if (f.specular) {
+        const bool tangent_space = f.normal_map && (f.lighting == Lighting::tbn_in_fragment || f.lighting == Lighting::tangent_vertex);
+        glm::vec3 e = glm::normalize(v.view_pos - frag);
+        if (tangent_space) {
+            e = f.lighting == Lighting::tbn_in_fragment ? to_tangent * e : glm::normalize(to_tangent * v.view_pos - to_tangent * frag);
+        }
+        color += std::pow(std::max(glm::dot(n, glm::normalize(l + e)), 0.0f), 32.0f) * glm::vec3(0.5f);
+    }
     return color;
 }
 

@@ -29,14 +29,16 @@ inline std::string shader_defines(const Features& f) {
 // The permutation is resolved here (not by the driver's preprocessor) so that a test can read exactly what
 // the GPU compiles: a feature that is off leaves no trace in the source.
 inline std::string vertex_shader(const Features& f) {
+    const bool tangent_vertex = f.needs_tangents() && f.lighting == Lighting::tangent_vertex;
     std::string s = shader_defines(f);
     s += "layout(location = 0) in vec3 aPos;\nlayout(location = 1) in vec3 aNormal;\n";
     if (f.normal_map) s += "layout(location = 2) in vec2 aUV;\nout vec2 vUV;\n";
     if (f.needs_tangents()) s += "layout(location = 3) in vec4 aTangent;\n";
-    s += "uniform mat4 uModel, uViewProj;\nuniform mat3 uNormalMatrix;\nuniform vec3 uLightPos, uViewPos;\n";
+    s += "uniform mat4 uModel, uViewProj;\nuniform mat3 uNormalMatrix;\nuniform vec3 uLightPos;\n";
+    if (f.specular && tangent_vertex) s += "uniform vec3 uViewPos;\n";  // the eye only serves the highlight
     s += "out vec3 vFragPos;\nout vec3 vNormal;\n";
     if (f.needs_tangents() && f.lighting != Lighting::tangent_vertex) s += "out vec3 vTangent;\nout vec3 vBitangent;\n";
-    if (f.needs_tangents() && f.lighting == Lighting::tangent_vertex) s += "out vec3 vTangentLightPos, vTangentViewPos, vTangentFragPos;\n";
+    if (tangent_vertex) s += std::string("out vec3 vTangentLightPos, vTangentFragPos;\n") + (f.specular ? "out vec3 vTangentViewPos;\n" : "");
     s += "void main() {\n  vFragPos = vec3(uModel * vec4(aPos, 1.0));\n  vNormal = normalize(uNormalMatrix * aNormal);\n";
     if (f.normal_map) s += "  vUV = aUV;\n";
     if (f.needs_tangents()) {
@@ -45,7 +47,8 @@ inline std::string vertex_shader(const Features& f) {
         s += "  vec3 B = aTangent.w * cross(vNormal, T);\n";
         if (f.lighting == Lighting::tangent_vertex) {
             s += "  mat3 TBNt = transpose(mat3(T, B, vNormal));\n";
-            s += "  vTangentLightPos = TBNt * uLightPos;\n  vTangentViewPos = TBNt * uViewPos;\n  vTangentFragPos = TBNt * vFragPos;\n";
+            s += "  vTangentLightPos = TBNt * uLightPos;\n  vTangentFragPos = TBNt * vFragPos;\n";
+            if (f.specular) s += "  vTangentViewPos = TBNt * uViewPos;\n";
         } else {
             s += "  vTangent = T;\n  vBitangent = B;\n";
         }
@@ -55,31 +58,38 @@ inline std::string vertex_shader(const Features& f) {
 }
 
 inline std::string fragment_shader(const Features& f) {
+    const bool tangent_vertex = f.needs_tangents() && f.lighting == Lighting::tangent_vertex;
     std::string s = shader_defines(f);
     s += "in vec3 vFragPos;\nin vec3 vNormal;\n";
     if (f.normal_map) s += "in vec2 vUV;\nuniform sampler2D uNormalMap;\n";
     if (f.needs_tangents() && f.lighting != Lighting::tangent_vertex) s += "in vec3 vTangent;\nin vec3 vBitangent;\n";
-    if (f.needs_tangents() && f.lighting == Lighting::tangent_vertex) s += "in vec3 vTangentLightPos, vTangentViewPos, vTangentFragPos;\n";
-    s += "uniform vec3 uLightPos, uViewPos, uAlbedo;\nout vec4 FragColor;\n";
-    s += "void main() {\n  vec3 n, l, v;\n";
+    if (tangent_vertex) s += std::string("in vec3 vTangentLightPos, vTangentFragPos;\n") + (f.specular ? "in vec3 vTangentViewPos;\n" : "");
+    s += "uniform vec3 uLightPos, uAlbedo;\n";
+    if (f.specular && !tangent_vertex) s += "uniform vec3 uViewPos;\n";
+    s += "out vec4 FragColor;\n";
+    // The view vector v exists only for the specular term.
+    const std::string view = f.specular ? "  vec3 v = normalize(uViewPos - vFragPos);\n" : "";
+    s += std::string("void main() {\n  vec3 n, l;\n");
     if (!f.normal_map) {
-        s += "  n = normalize(vNormal);\n  l = normalize(uLightPos - vFragPos);\n  v = normalize(uViewPos - vFragPos);\n";
+        s += "  n = normalize(vNormal);\n  l = normalize(uLightPos - vFragPos);\n" + view;
     } else {
         s += "  vec3 texel = normalize(texture(uNormalMap, vUV).rgb * 2.0 - 1.0);\n";
         switch (f.lighting) {
             case Lighting::naive:  // the texel used as a world normal: wrong as soon as the plane turns
-                s += "  n = texel;\n  l = normalize(uLightPos - vFragPos);\n  v = normalize(uViewPos - vFragPos);\n";
+                s += "  n = texel;\n  l = normalize(uLightPos - vFragPos);\n" + view;
                 break;
             case Lighting::world_normal:
                 s += "  mat3 TBN = mat3(normalize(vTangent), normalize(vBitangent), normalize(vNormal));\n";
-                s += "  n = normalize(TBN * texel);\n  l = normalize(uLightPos - vFragPos);\n  v = normalize(uViewPos - vFragPos);\n";
+                s += "  n = normalize(TBN * texel);\n  l = normalize(uLightPos - vFragPos);\n" + view;
                 break;
             case Lighting::tbn_in_fragment:
                 s += "  mat3 TBNt = transpose(mat3(normalize(vTangent), normalize(vBitangent), normalize(vNormal)));\n";
-                s += "  n = texel;\n  l = TBNt * normalize(uLightPos - vFragPos);\n  v = TBNt * normalize(uViewPos - vFragPos);\n";
+                s += "  n = texel;\n  l = TBNt * normalize(uLightPos - vFragPos);\n";
+                if (f.specular) s += "  vec3 v = TBNt * normalize(uViewPos - vFragPos);\n";
                 break;
             case Lighting::tangent_vertex:
-                s += "  n = texel;\n  l = normalize(vTangentLightPos - vTangentFragPos);\n  v = normalize(vTangentViewPos - vTangentFragPos);\n";
+                s += "  n = texel;\n  l = normalize(vTangentLightPos - vTangentFragPos);\n";
+                if (f.specular) s += "  vec3 v = normalize(vTangentViewPos - vTangentFragPos);\n";
                 break;
         }
     }

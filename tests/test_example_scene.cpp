@@ -49,7 +49,7 @@ TEST_CASE("scene files: objects with their material and effects; errors name the
 }
 
 TEST_CASE("the bundled scene files parse and their meshes load") {
-    for (const char* name : {"lab_plane.txt", "spot_plain.txt", "spot_brick.txt"}) {
+    for (const char* name : {"lab_plane.txt", "lab_plane_matte.txt", "spot_plain.txt", "spot_brick.txt"}) {
         CAPTURE(name);
         const std::string path = std::string(TSPACE_SOURCE_DIR "/examples/scenes/") + name;
         const example::SceneResult r = example::load_scene_file(path);
@@ -152,6 +152,12 @@ TEST_CASE("specular off removes the term from the shader and from the CPU refere
         CHECK(example::fragment_shader(on).find("pow(") != std::string::npos);
         CHECK(example::fragment_shader(off).find("pow(") == std::string::npos);
         CHECK(example::fragment_shader(off).find("SPECULAR") == std::string::npos);
+        // The eye position serves only the highlight: without specular no shader declares or computes it.
+        for (const std::string& src : {example::vertex_shader(off), example::fragment_shader(off)}) {
+            CHECK(src.find("ViewPos") == std::string::npos);
+            CHECK(src.find("vec3 v =") == std::string::npos);
+        }
+        CHECK(example::fragment_shader(on).find("vec3 v =") != std::string::npos);
         example::PrepareStats stats;
         const example::PreparedMesh m = example::prepare_plane(on, stats);
         example::View view;

@@ -109,7 +109,7 @@ TEST_CASE("GL frame and CPU frame of the same scene at the same time agree (PSNR
         float seconds;
     };
     for (const Case c : {Case{"lab_plane.txt", 0.0f}, Case{"lab_plane.txt", 7.5f}, Case{"lab_plane.txt", 31.0f},
-                         Case{"spot_brick.txt", 4.0f}, Case{"spot_plain.txt", 4.0f}}) {
+                         Case{"lab_plane_matte.txt", 7.5f}, Case{"spot_brick.txt", 4.0f}, Case{"spot_plain.txt", 4.0f}}) {
         CAPTURE(c.scene);
         CAPTURE(c.seconds);
         const example::PreparedScene scene = load(c.scene);
