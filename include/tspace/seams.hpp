@@ -93,8 +93,22 @@ inline std::size_t wrap_seam_classes(const MeshInput& m, std::vector<std::uint32
         tri_sign[t] = s.degenerate() ? 0 : (s.uv_determinant < 0 ? -1 : 1);
     }
 
+    // Only an edge with an endpoint whose position other vertices share can be half of a seam: between two
+    // unshared positions every other edge uses the same two vertices (an ordinary or a flipped edge, neither
+    // joins anything). Whether an edge qualifies depends on its key alone, so dropping the others drops
+    // whole keys and leaves every kept key's first edge as it was; the table shrinks from all 3 nt edges
+    // (96 MB for a million triangles, cleared on every call) to the seam's.
+    std::vector<std::uint8_t> shared(nv, 0);
+    for (std::size_t v = 0; v < nv; ++v)
+        if (rep[v] != v) shared[rep[v]] = 1;
+    std::size_t candidates = 0;
+    for (std::size_t corner = 0; corner < 3 * nt; ++corner) {
+        const std::size_t t = corner / 3, next = 3 * t + (corner % 3 + 1) % 3;
+        candidates += tri_sign[t] != 0 && (shared[rep[m.corner_vertex(corner)]] | shared[rep[m.corner_vertex(next)]]);
+    }
+
     UnionFind uf(nv);
-    const std::size_t size = table_size_for(3 * nt);
+    const std::size_t size = table_size_for(candidates);
     std::vector<std::uint64_t> keys(size, UINT64_MAX);
     std::vector<std::uint32_t> first_corner(size);
     std::size_t merged = 0;
@@ -110,7 +124,7 @@ inline std::size_t wrap_seam_classes(const MeshInput& m, std::vector<std::uint32
         const std::size_t next = 3 * t + (corner % 3 + 1) % 3;
         const std::uint32_t a = m.corner_vertex(corner), b = m.corner_vertex(next);
         const std::uint32_t ga = rep[a], gb = rep[b];
-        if (ga == gb) continue;
+        if (ga == gb || !(shared[ga] | shared[gb])) continue;
         const std::uint64_t key = std::uint64_t(std::min(ga, gb)) << 32 | std::max(ga, gb);
         std::size_t h = mix64(key) & (size - 1);
         while (keys[h] != UINT64_MAX && keys[h] != key) h = (h + 1) & (size - 1);
