@@ -274,10 +274,13 @@ int main(int argc, char** argv) {
                 out.tangents = &t[0].x;
                 out.capacity = t.size();
                 out.indices = idx.data();
+                auto run = [&] {
+                    return options.method == tspace::Method::mikktspace ? tspace::generate_mikktspace_corners(in, corners.data(), {}, &w)
+                                                                        : tspace::generate_tangents(in, out, options, &w);
+                };
+                run();  // warm: the workspace has its size and the pages are mapped, as in bench_tangents.cpp
                 for (auto _ : state) {
-                    const tspace::Report r = options.method == tspace::Method::mikktspace
-                                                 ? tspace::generate_mikktspace_corners(in, corners.data(), {}, &w)
-                                                 : tspace::generate_tangents(in, out, options, &w);
+                    const tspace::Report r = run();
                     benchmark::DoNotOptimize(r);
                 }
             })->Unit(benchmark::kMillisecond)->Repetitions(reps)->ReportAggregatesOnly(false);
