@@ -36,10 +36,13 @@ inline std::string vertex_shader(const Features& f) {
     if (f.needs_tangents()) s += "layout(location = 3) in vec4 aTangent;\n";
     s += "uniform mat4 uModel, uViewProj;\nuniform mat3 uNormalMatrix;\nuniform vec3 uLightPos;\n";
     if (f.specular && tangent_vertex) s += "uniform vec3 uViewPos;\n";  // the eye only serves the highlight
-    s += "out vec3 vFragPos;\nout vec3 vNormal;\n";
+    // Method 3 hands the fragment shader tangent-space positions only: position and normal stay local here.
+    if (!tangent_vertex) s += "out vec3 vFragPos;\nout vec3 vNormal;\n";
     if (f.needs_tangents() && f.lighting != Lighting::tangent_vertex) s += "out vec3 vTangent;\nout vec3 vBitangent;\n";
     if (tangent_vertex) s += std::string("out vec3 vTangentLightPos, vTangentFragPos;\n") + (f.specular ? "out vec3 vTangentViewPos;\n" : "");
-    s += "void main() {\n  vFragPos = vec3(uModel * vec4(aPos, 1.0));\n  vNormal = normalize(uNormalMatrix * aNormal);\n";
+    const char* local = tangent_vertex ? "vec3 " : "";
+    s += std::string("void main() {\n  ") + local + "vFragPos = vec3(uModel * vec4(aPos, 1.0));\n  " + local +
+         "vNormal = normalize(uNormalMatrix * aNormal);\n";
     if (f.normal_map) s += "  vUV = aUV;\n";
     if (f.needs_tangents()) {
         // The lab's "better result": T by the model matrix, re-orthogonalised against N, B = w cross(N, T).
@@ -60,7 +63,7 @@ inline std::string vertex_shader(const Features& f) {
 inline std::string fragment_shader(const Features& f) {
     const bool tangent_vertex = f.needs_tangents() && f.lighting == Lighting::tangent_vertex;
     std::string s = shader_defines(f);
-    s += "in vec3 vFragPos;\nin vec3 vNormal;\n";
+    if (!tangent_vertex) s += "in vec3 vFragPos;\nin vec3 vNormal;\n";
     if (f.normal_map) s += "in vec2 vUV;\nuniform sampler2D uNormalMap;\n";
     if (f.needs_tangents() && f.lighting != Lighting::tangent_vertex) s += "in vec3 vTangent;\nin vec3 vBitangent;\n";
     if (tangent_vertex) s += std::string("in vec3 vTangentLightPos, vTangentFragPos;\n") + (f.specular ? "in vec3 vTangentViewPos;\n" : "");

@@ -158,6 +158,9 @@ TEST_CASE("specular off removes the term from the shader and from the CPU refere
             CHECK(src.find("vec3 v =") == std::string::npos);
         }
         CHECK(example::fragment_shader(on).find("vec3 v =") != std::string::npos);
+        // Method 3 lights with tangent-space positions only: no world position or normal reaches its fragments.
+        CHECK((example::fragment_shader(on).find("in vec3 vNormal") == std::string::npos) == (lighting == Lighting::tangent_vertex));
+        CHECK((example::vertex_shader(on).find("out vec3 vFragPos") == std::string::npos) == (lighting == Lighting::tangent_vertex));
         example::PrepareStats stats;
         const example::PreparedMesh m = example::prepare_plane(on, stats);
         example::View view;
