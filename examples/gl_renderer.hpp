@@ -68,18 +68,21 @@ private:
 
 // Compiles and links one permutation; on failure error holds the driver's log.
 inline GLuint build_program(const Features& f, std::string& error) {
+    // Appends "what: <the driver's log>" when the status query says the step failed.
+    auto check = [&](GLuint object, GLenum status, auto get_iv, auto get_log, const char* what) {
+        GLint ok = 0;
+        get_iv(object, status, &ok);
+        if (ok) return;
+        char log[4096] = {};
+        get_log(object, GLsizei(sizeof log), nullptr, log);
+        error += std::string(what) + ": " + log;
+    };
     auto stage = [&](GLenum kind, const std::string& source) {
         const GLuint s = glCreateShader(kind);
         const char* text = source.c_str();
         glShaderSource(s, 1, &text, nullptr);
         glCompileShader(s);
-        GLint ok = 0;
-        glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
-        if (!ok) {
-            char log[4096] = {};
-            glGetShaderInfoLog(s, sizeof log, nullptr, log);
-            error += std::string(kind == GL_VERTEX_SHADER ? "vertex" : "fragment") + " shader: " + log;
-        }
+        check(s, GL_COMPILE_STATUS, glGetShaderiv, glGetShaderInfoLog, kind == GL_VERTEX_SHADER ? "vertex shader" : "fragment shader");
         return s;
     };
     const GLuint vs = stage(GL_VERTEX_SHADER, vertex_shader(f)), fs = stage(GL_FRAGMENT_SHADER, fragment_shader(f));
@@ -89,13 +92,7 @@ inline GLuint build_program(const Features& f, std::string& error) {
     glLinkProgram(program);
     glDeleteShader(vs);
     glDeleteShader(fs);
-    GLint linked = 0;
-    glGetProgramiv(program, GL_LINK_STATUS, &linked);
-    if (!linked) {
-        char log[4096] = {};
-        glGetProgramInfoLog(program, sizeof log, nullptr, log);
-        error += std::string("link: ") + log;
-    }
+    check(program, GL_LINK_STATUS, glGetProgramiv, glGetProgramInfoLog, "link");
     if (!error.empty()) {
         glDeleteProgram(program);
         return 0;
