@@ -57,11 +57,7 @@ Picture load_png(const std::string& path) {
 // RGB8 PNG written to path.tmp and renamed: nothing half-written survives a failure.
 void save_png(const std::string& path, int width, int height, const std::vector<std::uint8_t>& rgb) {
     const std::string tmp = path + ".tmp";
-    if (!stbi_write_png(tmp.c_str(), width, height, 3, rgb.data(), width * 3)) {
-        std::remove(tmp.c_str());
-        throw Fail{1, path + ": cannot write PNG"};
-    }
-    if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    if (!stbi_write_png(tmp.c_str(), width, height, 3, rgb.data(), width * 3) || std::rename(tmp.c_str(), path.c_str()) != 0) {
         std::remove(tmp.c_str());
         throw Fail{1, path + ": cannot write PNG"};
     }
@@ -97,6 +93,14 @@ void write_normal(std::uint8_t* out, const glm::vec3& n, Format to) {
     }
 }
 
+// What an argument that is no known option means to convert and from-height: IN, then OUT, else an error.
+void take_in_out(const std::string& arg, std::string& in, std::string& out) {
+    if (arg.rfind("--", 0) == 0) throw Fail{2, "unknown option '" + arg + "'"};
+    if (in.empty()) in = arg;
+    else if (out.empty()) out = arg;
+    else throw Fail{2, "unexpected argument '" + arg + "'"};
+}
+
 int convert(const std::vector<std::string>& args) {
     std::string in, out;
     Format from = Format::rgb, to = Format::rgb;
@@ -107,10 +111,7 @@ int convert(const std::vector<std::string>& args) {
             if (i + 1 >= args.size()) throw Fail{2, args[i] + " needs a value"};
             (args[i] == "--from" ? from : to) = parse_format(args[i + 1]);
             ++i;
-        } else if (args[i].rfind("--", 0) == 0) throw Fail{2, "unknown option '" + args[i] + "'"};
-        else if (in.empty()) in = args[i];
-        else if (out.empty()) out = args[i];
-        else throw Fail{2, "unexpected argument '" + args[i] + "'"};
+        } else take_in_out(args[i], in, out);
     }
     if (in.empty() || out.empty()) throw Fail{2, "normalmap convert: needs IN.png OUT.png"};
     const Picture p = load_png(in);
@@ -151,10 +152,7 @@ int from_height(const std::vector<std::string>& args) {
             strength = std::strtof(args[i + 1].c_str(), &end);
             if (end == args[i + 1].c_str() || *end || !std::isfinite(strength)) throw Fail{2, "--strength: not a number '" + args[i + 1] + "'"};
             ++i;
-        } else if (args[i].rfind("--", 0) == 0) throw Fail{2, "unknown option '" + args[i] + "'"};
-        else if (in.empty()) in = args[i];
-        else if (out.empty()) out = args[i];
-        else throw Fail{2, "unexpected argument '" + args[i] + "'"};
+        } else take_in_out(args[i], in, out);
     }
     if (in.empty() || out.empty()) throw Fail{2, "normalmap from-height: needs IN.png OUT.png"};
     const Picture p = load_png(in);

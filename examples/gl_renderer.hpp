@@ -100,6 +100,14 @@ inline GLuint build_program(const Features& f, std::string& error) {
     return program;
 }
 
+// A new frame in the bound framebuffer's (0, 0, width, height): black, depth cleared and tested.
+inline void begin_frame(int width, int height) {
+    glViewport(0, 0, width, height);
+    glEnable(GL_DEPTH_TEST);
+    glClearColor(0, 0, 0, 1);
+    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+}
+
 // One object on the GPU: its program, and a buffer per stream the program reads.
 class GlObject {
 public:
@@ -201,10 +209,7 @@ public:
 
     // Draws the scene at a time into the bound framebuffer's (0, 0, width, height).
     void draw(float seconds, int width, int height) const {
-        glViewport(0, 0, width, height);
-        glEnable(GL_DEPTH_TEST);
-        glClearColor(0, 0, 0, 1);
-        glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+        begin_frame(width, height);
         for (std::size_t i = 0; i < objects_.size(); ++i)
             objects_[i]->draw(object_view(scene_.objects[i].object, seconds, width, height), texture_);
     }

@@ -86,17 +86,11 @@ std::string parse(int argc, char** argv, Args& a) {
 // PNG to path.tmp, then renamed: nothing half-written survives a failure.
 bool write_png(const std::string& path, const example::Frame& f) {
     const std::string tmp = path + ".tmp";
-    if (!stbi_write_png(tmp.c_str(), f.width, f.height, 3, f.rgb.data(), f.width * 3)) {
-        std::remove(tmp.c_str());
-        std::cerr << "normal_map_plane: " << path << ": cannot write the PNG\n";
-        return false;
-    }
-    if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-        std::remove(tmp.c_str());
-        std::cerr << "normal_map_plane: " << path << ": cannot write the PNG\n";
-        return false;
-    }
-    return true;
+    if (stbi_write_png(tmp.c_str(), f.width, f.height, 3, f.rgb.data(), f.width * 3) && std::rename(tmp.c_str(), path.c_str()) == 0)
+        return true;
+    std::remove(tmp.c_str());
+    std::cerr << "normal_map_plane: " << path << ": cannot write the PNG\n";
+    return false;
 }
 
 bool prepare(const example::Scene& scene, const std::string& scene_path, example::PreparedScene& out) {

@@ -54,6 +54,16 @@ inline double grid_jitter(int i, int j, int axis) {
     return double(h & 0xffffu) / 65535.0 * 2.0 - 1.0;
 }
 
+// Two triangles per cell of a (su + 1) x (sv + 1) vertex grid, row by row (vertex j (su + 1) + i).
+inline void append_grid_indices(int su, int sv, std::vector<std::uint32_t>& indices) {
+    auto id = [su](int i, int j) { return std::uint32_t(j * (su + 1) + i); };
+    for (int j = 0; j < sv; ++j)
+        for (int i = 0; i < su; ++i) {
+            indices.insert(indices.end(), {id(i, j), id(i + 1, j), id(i + 1, j + 1)});
+            indices.insert(indices.end(), {id(i, j), id(i + 1, j + 1), id(i, j + 1)});
+        }
+}
+
 template <class Surface>
 Mesh parametric_grid(int su, int sv, bool wrap_v, Surface&& surface, double jitter = 0.0) {
     Mesh m;
@@ -73,12 +83,7 @@ Mesh parametric_grid(int su, int sv, bool wrap_v, Surface&& surface, double jitt
             m.analytic_tangents.push_back(glm::vec3(t));
             m.has_analytic.push_back(analytic);
         }
-    auto id = [su](int i, int j) { return std::uint32_t(j * (su + 1) + i); };
-    for (int j = 0; j < sv; ++j)
-        for (int i = 0; i < su; ++i) {
-            m.indices.insert(m.indices.end(), {id(i, j), id(i + 1, j), id(i + 1, j + 1)});
-            m.indices.insert(m.indices.end(), {id(i, j), id(i + 1, j + 1), id(i, j + 1)});
-        }
+    append_grid_indices(su, sv, m.indices);
     return m;
 }
 

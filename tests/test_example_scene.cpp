@@ -3,6 +3,7 @@
 // lighting methods give the same CPU image; naive mapping on the rotated plane is visibly wrong.
 #include "support.hpp"
 
+#include "frames.hpp"
 #include "reference_renderer.hpp"
 #include "scene.hpp"
 #include "shaders.hpp"
@@ -12,21 +13,8 @@
 using example::Features;
 using example::Lighting;
 
-namespace {
-
-int max_channel_difference(const example::Frame& a, const example::Frame& b) {
-    int d = 0;
-    for (std::size_t i = 0; i < a.rgb.size(); ++i) d = std::max(d, std::abs(int(a.rgb[i]) - int(b.rgb[i])));
-    return d;
-}
-
-std::size_t lit_pixels(const example::Frame& f) {
-    std::size_t n = 0;
-    for (std::size_t i = 0; i < f.rgb.size(); i += 3) n += f.rgb[i] | f.rgb[i + 1] | f.rgb[i + 2];
-    return n;
-}
-
-}  // namespace
+using test::lit_pixels;
+using test::max_channel_difference;
 
 TEST_CASE("scene files: objects with their material and effects; errors name the line") {
     const example::SceneResult r = example::parse_scene(

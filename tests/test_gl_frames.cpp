@@ -4,6 +4,7 @@
 // uploads only the streams it reads; the normal_map_plane executable's headless screenshots and errors.
 #include <doctest/doctest.h>
 
+#include "frames.hpp"
 #include "gl_renderer.hpp"
 #include "reference_renderer.hpp"
 #include "run_process.hpp"
@@ -15,36 +16,14 @@
 
 using example::Features;
 using example::Lighting;
+using test::lit_pixels;
+using test::max_channel_difference;
+using test::mean_channel_difference;
+using test::psnr;
 
 namespace {
 
 const std::string kScenes = TSPACE_SOURCE_DIR "/examples/scenes/";
-
-double psnr(const example::Frame& a, const example::Frame& b) {
-    REQUIRE(a.rgb.size() == b.rgb.size());
-    double sum = 0;
-    for (std::size_t i = 0; i < a.rgb.size(); ++i) sum += (double(a.rgb[i]) - b.rgb[i]) * (double(a.rgb[i]) - b.rgb[i]);
-    const double mse = sum / double(a.rgb.size());
-    return mse == 0 ? INFINITY : 10.0 * std::log10(255.0 * 255.0 / mse);
-}
-
-int max_channel_difference(const example::Frame& a, const example::Frame& b) {
-    int d = 0;
-    for (std::size_t i = 0; i < a.rgb.size(); ++i) d = std::max(d, std::abs(int(a.rgb[i]) - int(b.rgb[i])));
-    return d;
-}
-
-double mean_channel_difference(const example::Frame& a, const example::Frame& b) {
-    double d = 0;
-    for (std::size_t i = 0; i < a.rgb.size(); ++i) d += std::abs(int(a.rgb[i]) - int(b.rgb[i]));
-    return d / double(a.rgb.size());
-}
-
-std::size_t lit_pixels(const example::Frame& f) {
-    std::size_t n = 0;
-    for (std::size_t i = 0; i < f.rgb.size(); i += 3) n += (f.rgb[i] | f.rgb[i + 1] | f.rgb[i + 2]) != 0;
-    return n;
-}
 
 example::PreparedScene load(const std::string& scene_file) {
     const example::SceneResult parsed = example::load_scene_file(kScenes + scene_file);
@@ -79,9 +58,7 @@ example::Frame gl_plane(const Features& f, const example::View& view, int width,
     std::string error;
     const example::GlScene gpu(scene, error);
     REQUIRE_MESSAGE(error.empty(), error);
-    glViewport(0, 0, width, height);
-    glEnable(GL_DEPTH_TEST);
-    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    example::begin_frame(width, height);
     gpu.object(0).draw(view, gpu.texture());
     return example::read_frame(width, height);
 }

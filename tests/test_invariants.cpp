@@ -40,12 +40,7 @@ test::Mesh random_patch(std::uint32_t seed) {
             if (mirror && i * 2 > n) uu = 2.0 * (std::cos(uvrot) * 0.5) - uu;  // reflected across a column
             mesh.uvs.push_back(glm::vec2(float(uu * uvscale), float(vv * uvscale)));
         }
-    auto id = [n](int i, int j) { return std::uint32_t(j * (n + 1) + i); };
-    for (int j = 0; j < m; ++j)
-        for (int i = 0; i < n; ++i) {
-            mesh.indices.insert(mesh.indices.end(), {id(i, j), id(i + 1, j), id(i + 1, j + 1)});
-            mesh.indices.insert(mesh.indices.end(), {id(i, j), id(i + 1, j + 1), id(i, j + 1)});
-        }
+    test::append_grid_indices(n, m, mesh.indices);
     return mesh;
 }
 

@@ -404,7 +404,6 @@ std::size_t fast_triangle_loop(const MeshInput m, const Corners corners, const F
         const glm::vec3 p0 = m.positions[v[0]] * ps, p1 = m.positions[v[1]] * ps, p2 = m.positions[v[2]] * ps;
         const glm::vec2 t0 = m.uvs[v[0]], t1 = m.uvs[v[1]], t2 = m.uvs[v[2]];
         const FloatSolve fs = float_solve(float_ok, p0, p1, p2, t0, t1, t2);
-        const glm::vec3 e1 = fs.e1;
         glm::vec3 dir = fs.dir;
         float weight;
         glm::vec3 face = fs.fn;
@@ -435,7 +434,7 @@ std::size_t fast_triangle_loop(const MeshInput m, const Corners corners, const F
             tag |= std::uint8_t(group << c);
             float w = weight;
             if (by_angle) {
-                const glm::vec3 ea = (c == 0 ? e1 : c == 1 ? p2 - p1 : p0 - p2), eb = (c == 0 ? fs.e2 : c == 1 ? p0 - p1 : p1 - p2);
+                const glm::vec3 ea = (c == 0 ? fs.e1 : c == 1 ? p2 - p1 : p0 - p2), eb = (c == 0 ? fs.e2 : c == 1 ? p0 - p1 : p1 - p2);
                 w *= std::atan2(glm::length(glm::cross(ea, eb)), glm::dot(ea, eb));
             }
             float* sum = sums + 6 * std::size_t(v[c]) + 3 * group;
