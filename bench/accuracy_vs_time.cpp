@@ -134,20 +134,24 @@ struct Method {
     tspace::Options options;
 };
 
+// One call of a tspace method, what the benchmarks time: mikktspace per corner, the others per vertex.
+tspace::Report generate(const tspace::MeshInput& in, const tspace::Options& o, const tspace::TangentOutput& out, glm::vec4* corners,
+                        tspace::Workspace& ws) {
+    return o.method == tspace::Method::mikktspace ? tspace::generate_mikktspace_corners(in, corners, {}, &ws)
+                                                  : tspace::generate_tangents(in, out, o, &ws);
+}
+
 std::vector<glm::vec4> run_tspace(const test::Mesh& m, const tspace::Options& o, tspace::Workspace& ws, std::vector<glm::vec4>& tangents,
                                   std::vector<std::uint32_t>& indices) {
     const tspace::MeshInput in = m.view();
     std::vector<glm::vec4> corners(in.corner_count());
-    if (o.method == tspace::Method::mikktspace) {
-        tspace::generate_mikktspace_corners(in, corners.data(), {}, &ws);
-        return corners;
-    }
     tspace::TangentOutput out;
     out.tangents = &tangents[0].x;
     out.capacity = tangents.size();
     out.indices = indices.data();
-    tspace::generate_tangents(in, out, o, &ws);
-    for (std::size_t c = 0; c < corners.size(); ++c) corners[c] = tangents[indices[c]];
+    generate(in, o, out, corners.data(), ws);
+    if (o.method != tspace::Method::mikktspace)
+        for (std::size_t c = 0; c < corners.size(); ++c) corners[c] = tangents[indices[c]];
     return corners;
 }
 
@@ -274,13 +278,9 @@ int main(int argc, char** argv) {
                 out.tangents = &t[0].x;
                 out.capacity = t.size();
                 out.indices = idx.data();
-                auto run = [&] {
-                    return options.method == tspace::Method::mikktspace ? tspace::generate_mikktspace_corners(in, corners.data(), {}, &w)
-                                                                        : tspace::generate_tangents(in, out, options, &w);
-                };
-                run();  // warm: the workspace has its size and the pages are mapped, as in bench_tangents.cpp
+                generate(in, options, out, corners.data(), w);  // warm: the workspace has its size, its pages are mapped
                 for (auto _ : state) {
-                    const tspace::Report r = run();
+                    const tspace::Report r = generate(in, options, out, corners.data(), w);
                     benchmark::DoNotOptimize(r);
                 }
             })->Unit(benchmark::kMillisecond)->Repetitions(reps)->ReportAggregatesOnly(false);

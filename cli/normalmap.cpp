@@ -5,6 +5,8 @@
 // Same discipline as the rest of the CLI: one line on stderr, non-zero exit, no partial output file.
 #include "normalmap.hpp"
 
+#include "args.hpp"
+
 #include <tspace/encode.hpp>
 
 #include <stb_image.h>
@@ -19,10 +21,7 @@
 
 namespace {
 
-struct Fail {
-    int code;
-    std::string message;
-};
+using tspace_cli::CliError;  // the CLI's one error type: exit code and the line for stderr
 
 // A PNG as floats in [0, 1], channels as stored (1-4), 8- or 16-bit.
 struct Picture {
@@ -34,20 +33,20 @@ struct Picture {
 Picture load_png(const std::string& path) {
     Picture p;
     std::FILE* f = std::fopen(path.c_str(), "rb");
-    if (!f) throw Fail{1, path + ": cannot open file"};
+    if (!f) throw CliError{1, path + ": cannot open file"};
     const bool sixteen = stbi_is_16_bit_from_file(f);
     std::fseek(f, 0, SEEK_SET);
     if (sixteen) {
         std::unique_ptr<stbi_us, void (*)(void*)> data(stbi_load_from_file_16(f, &p.width, &p.height, &p.channels, 0), stbi_image_free);
         std::fclose(f);
-        if (!data) throw Fail{1, path + ": not a readable image (" + stbi_failure_reason() + ")"};
+        if (!data) throw CliError{1, path + ": not a readable image (" + stbi_failure_reason() + ")"};
         p.bits = 16;
         p.v.resize(std::size_t(p.width) * std::size_t(p.height) * std::size_t(p.channels));
         for (std::size_t i = 0; i < p.v.size(); ++i) p.v[i] = float(data.get()[i]) / 65535.0f;
     } else {
         std::unique_ptr<stbi_uc, void (*)(void*)> data(stbi_load_from_file(f, &p.width, &p.height, &p.channels, 0), stbi_image_free);
         std::fclose(f);
-        if (!data) throw Fail{1, path + ": not a readable image (" + stbi_failure_reason() + ")"};
+        if (!data) throw CliError{1, path + ": not a readable image (" + stbi_failure_reason() + ")"};
         p.v.resize(std::size_t(p.width) * std::size_t(p.height) * std::size_t(p.channels));
         for (std::size_t i = 0; i < p.v.size(); ++i) p.v[i] = float(data.get()[i]) / 255.0f;
     }
@@ -59,7 +58,7 @@ void save_png(const std::string& path, int width, int height, const std::vector<
     const std::string tmp = path + ".tmp";
     if (!stbi_write_png(tmp.c_str(), width, height, 3, rgb.data(), width * 3) || std::rename(tmp.c_str(), path.c_str()) != 0) {
         std::remove(tmp.c_str());
-        throw Fail{1, path + ": cannot write PNG"};
+        throw CliError{1, path + ": cannot write PNG"};
     }
 }
 
@@ -69,7 +68,7 @@ Format parse_format(const std::string& s) {
     if (s == "rgb") return Format::rgb;
     if (s == "rg") return Format::rg;
     if (s == "oct") return Format::oct;
-    throw Fail{2, "unknown format '" + s + "' (rgb, rg, oct)"};
+    throw CliError{2, "unknown format '" + s + "' (rgb, rg, oct)"};
 }
 
 // One texel's normal, read as `from` (channel values in [0, 1]).
@@ -95,10 +94,10 @@ void write_normal(std::uint8_t* out, const glm::vec3& n, Format to) {
 
 // What an argument that is no known option means to convert and from-height: IN, then OUT, else an error.
 void take_in_out(const std::string& arg, std::string& in, std::string& out) {
-    if (arg.rfind("--", 0) == 0) throw Fail{2, "unknown option '" + arg + "'"};
+    if (arg.rfind("--", 0) == 0) throw CliError{2, "unknown option '" + arg + "'"};
     if (in.empty()) in = arg;
     else if (out.empty()) out = arg;
-    else throw Fail{2, "unexpected argument '" + arg + "'"};
+    else throw CliError{2, "unexpected argument '" + arg + "'"};
 }
 
 int convert(const std::vector<std::string>& args) {
@@ -108,14 +107,14 @@ int convert(const std::vector<std::string>& args) {
     for (std::size_t i = 0; i < args.size(); ++i) {
         if (args[i] == "--flip-green") flip = true;
         else if (args[i] == "--from" || args[i] == "--to") {
-            if (i + 1 >= args.size()) throw Fail{2, args[i] + " needs a value"};
+            if (i + 1 >= args.size()) throw CliError{2, args[i] + " needs a value"};
             (args[i] == "--from" ? from : to) = parse_format(args[i + 1]);
             ++i;
         } else take_in_out(args[i], in, out);
     }
-    if (in.empty() || out.empty()) throw Fail{2, "normalmap convert: needs IN.png OUT.png"};
+    if (in.empty() || out.empty()) throw CliError{2, "normalmap convert: needs IN.png OUT.png"};
     const Picture p = load_png(in);
-    if (p.channels < 2) throw Fail{1, in + ": a normal map needs at least 2 channels (this one has " + std::to_string(p.channels) + ")"};
+    if (p.channels < 2) throw CliError{1, in + ": a normal map needs at least 2 channels (this one has " + std::to_string(p.channels) + ")"};
     std::vector<std::uint8_t> rgb(std::size_t(p.width) * std::size_t(p.height) * 3);
     if (from == Format::rgb && to == Format::rgb && p.bits == 8 && p.channels >= 3) {
         // Same format: work on the codes (g' = 255 - g), lossless, instead of decoding and re-quantising.
@@ -147,16 +146,16 @@ int from_height(const std::vector<std::string>& args) {
         if (args[i] == "--wrap") edge = tspace::Edge::wrap;
         else if (args[i] == "--sobel") slope = tspace::Slope::sobel;
         else if (args[i] == "--strength") {
-            if (i + 1 >= args.size()) throw Fail{2, "--strength needs a value"};
+            if (i + 1 >= args.size()) throw CliError{2, "--strength needs a value"};
             char* end = nullptr;
             strength = std::strtof(args[i + 1].c_str(), &end);
-            if (end == args[i + 1].c_str() || *end || !std::isfinite(strength)) throw Fail{2, "--strength: not a number '" + args[i + 1] + "'"};
+            if (end == args[i + 1].c_str() || *end || !std::isfinite(strength)) throw CliError{2, "--strength: not a number '" + args[i + 1] + "'"};
             ++i;
         } else take_in_out(args[i], in, out);
     }
-    if (in.empty() || out.empty()) throw Fail{2, "normalmap from-height: needs IN.png OUT.png"};
+    if (in.empty() || out.empty()) throw CliError{2, "normalmap from-height: needs IN.png OUT.png"};
     const Picture p = load_png(in);
-    if (p.channels > 2) throw Fail{1, in + ": a height map must be grey (8- or 16-bit), this one has " + std::to_string(p.channels) + " channels"};
+    if (p.channels > 2) throw CliError{1, in + ": a height map must be grey (8- or 16-bit), this one has " + std::to_string(p.channels) + " channels"};
     // Heights in texels: a full-range step is 255 (8-bit) or 65535 (16-bit) levels; strength scales it,
     // 1 meaning one height unit of 1 = one texel.
     std::vector<glm::vec3> normals(std::size_t(p.width) * std::size_t(p.height));
@@ -168,10 +167,10 @@ int from_height(const std::vector<std::string>& args) {
 }
 
 int check(const std::vector<std::string>& args) {
-    if (args.size() != 1 || args[0].rfind("--", 0) == 0) throw Fail{2, "normalmap check: needs IN.png"};
+    if (args.size() != 1 || args[0].rfind("--", 0) == 0) throw CliError{2, "normalmap check: needs IN.png"};
     const std::string& in = args[0];
     const Picture p = load_png(in);
-    if (p.channels < 3) throw Fail{1, in + ": check reads RGB normal maps (this one has " + std::to_string(p.channels) + " channels)"};
+    if (p.channels < 3) throw CliError{1, in + ": check reads RGB normal maps (this one has " + std::to_string(p.channels) + " channels)"};
     const std::size_t texels = std::size_t(p.width) * std::size_t(p.height);
     glm::dvec3 mean(0.0);
     std::size_t off_length = 0, below = 0;
@@ -219,14 +218,14 @@ int check(const std::vector<std::string>& args) {
 
 int run_normalmap(int argc, char** argv) {
     try {
-        if (argc < 3) throw Fail{2, "normalmap: missing subcommand (convert, from-height, check)"};
+        if (argc < 3) throw CliError{2, "normalmap: missing subcommand (convert, from-height, check)"};
         const std::string sub = argv[2];
         const std::vector<std::string> args(argv + 3, argv + argc);
         if (sub == "convert") return convert(args);
         if (sub == "from-height") return from_height(args);
         if (sub == "check") return check(args);
-        throw Fail{2, "normalmap: unknown subcommand '" + sub + "' (convert, from-height, check)"};
-    } catch (const Fail& f) {
+        throw CliError{2, "normalmap: unknown subcommand '" + sub + "' (convert, from-height, check)"};
+    } catch (const CliError& f) {
         std::fprintf(stderr, "tspace: %s\n", f.message.c_str());
         return f.code;
     }
