@@ -94,6 +94,10 @@ TEST_CASE("OBJ: bad input is refused with the file and the line") {
     CHECK(load_error(dir, "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/x 3/1\n") == "5: face: bad index");
     // Found by fuzzing (fuzz/regressions/obj_cli): a corner "2/ 1" that tinyobjloader reads differently.
     CHECK(load_error(dir, "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/ 1 3/1\n") == "5: face: bad index");
+    // Found by fuzzing (fuzz/regressions/obj_cli/lone_cr_face.obj): a lone CR ends a line for tinyobjloader,
+    // so the face after it must be checked too; CRLF files keep their line numbers.
+    CHECK(load_error(dir, "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/1 3/1\rf 1/1 2/1 9/1\n") == "6: face: vertex index 9 out of range (3 vertices)");
+    CHECK(load_error(dir, "v 0 0 0\r\nv 1 0 0\r\nv 0 1 0\r\nvt 0 0\r\nf 1/1 2/1 4/1\r\n") == "5: face: vertex index 4 out of range (3 vertices)");
     // A non-planar pentagon tinyobjloader cannot triangulate (it would drop it silently).
     const std::string pent = load_error(dir, "v 1 1 202\nv 1 2 530\nv 2 0 0\nv 1 1 2\nv 5 0 0\nf 1 2 3 4 5\n", false);
     CHECK(pent.rfind("6: tinyobjloader triangulated 0 of 3 triangles", 0) == 0);

@@ -92,7 +92,22 @@ inline ObjScan scan_obj(const std::string& path, std::istream& in, bool require_
     auto fail = [&](std::uint32_t ln, const std::string& what) {
         if (r.error.empty()) r.error = path + ":" + std::to_string(ln) + ": " + what;
     };
-    while (std::getline(in, line) && r.error.empty()) {
+    // tinyobjloader ends a line at "\n", "\r\n" and a lone "\r": the scan must see the same lines, or a face
+    // after a lone "\r" would reach the loader unchecked.
+    std::string raw;
+    std::size_t start = std::string::npos;
+    auto next_line = [&]() -> bool {
+        if (start == std::string::npos) {
+            if (!std::getline(in, raw)) return false;
+            if (!raw.empty() && raw.back() == '\r') raw.pop_back();
+            start = 0;
+        }
+        const std::size_t cr = raw.find('\r', start);
+        line = raw.substr(start, cr == std::string::npos ? std::string::npos : cr - start);
+        start = cr == std::string::npos ? std::string::npos : cr + 1;
+        return true;
+    };
+    while (r.error.empty() && next_line()) {
         ++line_no;
         const char* s = line.c_str();
         while (*s == ' ' || *s == '\t') ++s;
