@@ -6,6 +6,7 @@ set(TSPACE_TEST_SOURCES
   test_triangle.cpp
   test_basis.cpp
   test_accumulate.cpp
+  test_simd.cpp
   test_lab.cpp
   test_analytic.cpp
   test_real_meshes.cpp

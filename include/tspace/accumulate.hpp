@@ -132,6 +132,7 @@ struct VertexSums {
         const Real* s = &sum[6 * v + 3 * group];
         return glm::vec<3, Real>(s[0], s[1], s[2]);
     }
+    TSPACE_INLINE std::uint8_t groups(std::size_t v) const { return used[v]; }
 };
 
 // Writes one frame (and the bitangent when asked); returns it for the report.
@@ -169,34 +170,44 @@ inline void copy_indices(const MeshInput& m, std::uint32_t* dst) {
 // The second half shared by fast and quality: every input vertex gets the frame of its handedness group(s);
 // a vertex both groups reached is split (the w = -1 copy appended); the index buffer is rewritten.
 // `sum_slot(v)` names the sum a vertex reads (its seam class in quality), `used[v]` the groups of its own
-// corners, `corner_tag[t]` bit c = corner c has w = -1 (bit 3: the triangle added nothing).
-template <class Real, class SumSlot, class WriteFrame>
-Report emit_vertices(const MeshInput& m, const TangentOutput& out, Report r, const VertexSums<Real>& sums,
-                     const std::vector<std::uint8_t>& used, const std::vector<std::uint8_t>& corner_tag,
-                     std::vector<std::uint32_t>& split_slot, SumSlot sum_slot, WriteFrame write) {
+// corners, `corner_tag[t]` bit c = corner c has w = -1 (bit 3: the triangle added nothing). `block(i)` may
+// write vertices i .. i + 3 at once when none of them splits or falls back (true), or leave them (false).
+struct NoBlock {
+    bool operator()(std::size_t) const { return false; }
+};
+template <class Sums, class OwnGroups, class SumSlot, class WriteFrame, class Block = NoBlock>
+Report emit_vertices(const MeshInput& m, const TangentOutput& out, Report r, const Sums& sums, OwnGroups used,
+                     const std::vector<std::uint8_t>& corner_tag, std::vector<std::uint32_t>& split_slot,
+                     SumSlot sum_slot, WriteFrame write, Block block) {
     const std::size_t nv = m.vertex_count, nt = m.triangle_count();
-    std::size_t splits = 0;
-    for (std::size_t i = 0; i < nv; ++i) splits += used[i] == 3;
-    r.split_vertices = splits;
-    r.vertex_count = nv + splits;
-    if (out.capacity < r.vertex_count) { Report e = fail(Status::capacity_too_small); e.vertex_count = r.vertex_count; return e; }
-    if (splits && !out.indices) return fail(Status::needs_index_output);
+    // Only indexed vertices can split (an unindexed vertex has one corner). Where the output has room for
+    // every vertex to split and an index buffer, nothing can fail, so the splits are counted while writing;
+    // otherwise they are counted first, so that a failing call writes nothing.
+    const bool cannot_fail = !m.indexed() ? out.capacity >= nv : (out.indices && out.capacity >= 2 * nv);
+    if (!cannot_fail) {
+        std::size_t splits = 0;
+        for (std::size_t i = 0; i < nv; ++i) splits += used(i) == 3;
+        if (out.capacity < nv + splits) { Report e = fail(Status::capacity_too_small); e.vertex_count = nv + splits; return e; }
+        if (splits && !out.indices) return fail(Status::needs_index_output);
+    }
 
-    if (splits) split_slot.assign(nv, 0);
     std::size_t next_slot = nv;
-    for (std::size_t i = 0; i < nv; ++i) {
+    const auto emit_one = [&](std::size_t i) {
         const std::uint32_t vi = static_cast<std::uint32_t>(i);
         const glm::vec3 normal = m.normals[i];
         const std::size_t slot = sum_slot(vi);
-        std::uint8_t groups = used[i];
-        if (groups == 0) groups = (sums.used[slot] & 1) ? 1 : (sums.used[slot] & 2);  // only degenerate corners
+        std::uint8_t groups = used(i);
+        if (groups == 0) {  // only degenerate corners: the class's frame
+            const std::uint8_t class_groups = sums.groups(slot);
+            groups = (class_groups & 1) ? 1 : (class_groups & 2);
+        }
         if (out.remap) out.remap[i] = vi;
         // Slot i is written exactly once per input vertex: count its normal there.
         if (groups == 0) {
             const unsigned f = write(i, sums.get(slot, 0), normal, 1.0f);
             r.fallback_frames += f & 1;
             r.invalid_normals += f >> 1;
-            continue;
+            return;
         }
         if (groups & 1) {
             const unsigned f = write(i, sums.get(slot, 0), normal, 1.0f);
@@ -206,6 +217,7 @@ Report emit_vertices(const MeshInput& m, const TangentOutput& out, Report r, con
         if (groups & 2) {
             std::size_t target = i;
             if (groups == 3) {
+                if (split_slot.size() < nv) split_slot.resize(nv);  // read only for split vertices
                 target = next_slot++;
                 split_slot[i] = static_cast<std::uint32_t>(target);
                 if (out.remap) out.remap[target] = vi;
@@ -214,7 +226,15 @@ Report emit_vertices(const MeshInput& m, const TangentOutput& out, Report r, con
             r.fallback_frames += f & 1;
             if (groups == 2) r.invalid_normals += f >> 1;
         }
-    }
+    };
+    std::size_t i = 0;
+    for (; i + 4 <= nv; i += 4)
+        if (!block(i))
+            for (std::size_t k = i; k < i + 4; ++k) emit_one(k);
+    for (; i < nv; ++i) emit_one(i);
+    const std::size_t splits = next_slot - nv;
+    r.split_vertices = splits;
+    r.vertex_count = nv + splits;
 
     if (out.indices) {
         if (!splits) {
@@ -224,7 +244,7 @@ Report emit_vertices(const MeshInput& m, const TangentOutput& out, Report r, con
                 const std::uint8_t tag = corner_tag[t];
                 for (int c = 0; c < 3; ++c) {
                     const std::uint32_t vi = m.corner_vertex(3 * t + c);
-                    const bool to_split = !(tag & 8) && (tag >> c & 1) && used[vi] == 3;
+                    const bool to_split = !(tag & 8) && (tag >> c & 1) && used(vi) == 3;
                     out.indices[3 * t + c] = to_split ? split_slot[vi] : vi;
                 }
             }
@@ -294,8 +314,8 @@ inline Report quality_frames(const MeshInput& m, const TangentOutput& out, Weigh
         }
         corner_tag[t] = tag;
     }
-    return emit_vertices(m, out, r, sums, own_used, corner_tag, ws.split_slot, [&](std::uint32_t v) { return std::size_t(class_of[v]); },
-                         double_frame_writer(out));
+    return emit_vertices(m, out, r, sums, [&](std::size_t v) { return own_used[v]; }, corner_tag, ws.split_slot,
+                         [&](std::uint32_t v) { return std::size_t(class_of[v]); }, double_frame_writer(out), NoBlock{});
 }
 
 // fast: float sums, one pass over the triangles in float with a power-of-two prescale of the positions (so
@@ -375,84 +395,281 @@ inline Prescale prescale_of(const MeshInput& m) {
     return p;
 }
 
+// fast's sums: [vertex][group +, -][x y z count], 8 floats per vertex. The count lane says which groups a
+// vertex's corners reached (no separate byte array to read-modify-write), and a corner's whole update is one
+// 4-float add, which the 4-wide triangle block below does as one vector load, add and store.
+struct FastSums {
+    float* sum;
+    TSPACE_INLINE glm::vec3 get(std::size_t v, int group) const {
+        const float* s = sum + 8 * v + 4 * group;
+        return glm::vec3(s[0], s[1], s[2]);
+    }
+    TSPACE_INLINE std::uint8_t groups(std::size_t v) const {
+        return std::uint8_t((sum[8 * v + 3] != 0.0f ? 1u : 0u) | (sum[8 * v + 7] != 0.0f ? 2u : 0u));
+    }
+    TSPACE_INLINE void add(std::uint32_t v, int group, const glm::vec3& d) const {
+        float* s = sum + 8 * std::size_t(v) + 4 * group;
+        s[0] += d.x; s[1] += d.y; s[2] += d.z; s[3] += 1.0f;
+    }
+};
+
 struct FastLoopArgs {
     float ps;            // power-of-two prescale of the positions
     bool float_ok;       // false: every triangle takes the double path
     double area_scale;   // ps^2, for areas computed in double
-    float* sums;         // [vertex][+, -][xyz]
-    std::uint8_t* used;  // [vertex] groups reached
+    FastSums sums;
     std::uint8_t* tags;  // [triangle] corner groups, 8 = added nothing
 };
 
-// The fast method's triangle pass. The mesh comes by value and the outputs as raw pointers in locals: byte
-// stores (used, tags) may alias anything, so with references the compiler would reload every stream's
-// pointer and stride after each one. Returns the first triangle with an out-of-range index, or SIZE_MAX.
-template <Weighting W, class Corners>
-std::size_t fast_triangle_loop(const MeshInput m, const Corners corners, const FastLoopArgs a, Report& report) {
+struct FastCounts {
+    std::size_t mirrored = 0, uv_degenerate = 0, position_degenerate = 0, non_finite = 0;
+};
+
+// One triangle of the fast pass, vertices already range-checked: the float solve, the double solve where
+// float cannot judge, then each corner's weighted unit tangent into the sum of its handedness group.
+template <Weighting W>
+TSPACE_INLINE void fast_triangle(const MeshInput& m, const std::uint32_t v[3], std::size_t t, const FastLoopArgs& a,
+                                 FastCounts& n) {
     constexpr bool by_area = W == Weighting::area || W == Weighting::angle_area;
     constexpr bool by_angle = W == Weighting::angle || W == Weighting::angle_area;
-    const std::size_t nv = m.vertex_count, nt = m.triangle_count();
     const float ps = a.ps;
-    const bool float_ok = a.float_ok;
-    float* const sums = a.sums;
-    std::uint8_t* const used = a.used;
-    std::uint8_t* const tags = a.tags;
-    std::size_t mirrored_count = 0, uv_degenerate = 0, position_degenerate = 0, non_finite = 0;
-    for (std::size_t t = 0; t < nt; ++t) {
-        const std::uint32_t v[3] = {corners(3 * t), corners(3 * t + 1), corners(3 * t + 2)};
-        if (v[0] >= nv || v[1] >= nv || v[2] >= nv) return t;
-        const glm::vec3 p0 = m.positions[v[0]] * ps, p1 = m.positions[v[1]] * ps, p2 = m.positions[v[2]] * ps;
-        const glm::vec2 t0 = m.uvs[v[0]], t1 = m.uvs[v[1]], t2 = m.uvs[v[2]];
-        const FloatSolve fs = float_solve(float_ok, p0, p1, p2, t0, t1, t2);
-        glm::vec3 dir = fs.dir;
-        float weight;
-        glm::vec3 face = fs.fn;
-        bool mirrored = fs.det < 0.0f;
-        if (fs.ok) {
-            weight = by_area ? root(fs.fn2 / fs.dir2) : 1.0f / root(fs.dir2);
-        } else {
-            // The double solve decides: degenerate, non-finite, or a triangle float could not judge.
-            const TriangleTangent s = solve_triangle(m.positions[v[0]], m.positions[v[1]], m.positions[v[2]], t0, t1, t2);
-            if (!s.finite || s.degenerate()) {
-                non_finite += !s.finite;
-                uv_degenerate += s.finite && s.uv_degenerate;
-                position_degenerate += s.finite && s.position_degenerate;
-                tags[t] = 8;
-                continue;
-            }
-            const double area = glm::length(s.face_normal) * a.area_scale;
-            dir = glm::vec3(glm::normalize(s.dpdu));
-            weight = by_area ? float(std::min(area, 1e30)) : 1.0f;
-            face = glm::vec3(s.face_normal / glm::length(s.face_normal));
-            mirrored = s.uv_determinant < 0.0;
+    const glm::vec3 p0 = m.positions[v[0]] * ps, p1 = m.positions[v[1]] * ps, p2 = m.positions[v[2]] * ps;
+    const glm::vec2 t0 = m.uvs[v[0]], t1 = m.uvs[v[1]], t2 = m.uvs[v[2]];
+    const FloatSolve fs = float_solve(a.float_ok, p0, p1, p2, t0, t1, t2);
+    glm::vec3 dir = fs.dir;
+    float weight;
+    glm::vec3 face = fs.fn;
+    bool mirrored = fs.det < 0.0f;
+    if (fs.ok) {
+        weight = by_area ? root(fs.fn2 / fs.dir2) : 1.0f / root(fs.dir2);
+    } else {
+        // The double solve decides: degenerate, non-finite, or a triangle float could not judge.
+        const TriangleTangent s = solve_triangle(m.positions[v[0]], m.positions[v[1]], m.positions[v[2]], t0, t1, t2);
+        if (!s.finite || s.degenerate()) {
+            n.non_finite += !s.finite;
+            n.uv_degenerate += s.finite && s.uv_degenerate;
+            n.position_degenerate += s.finite && s.position_degenerate;
+            a.tags[t] = 8;
+            return;
         }
-        mirrored_count += mirrored;
+        const double area = glm::length(s.face_normal) * a.area_scale;
+        dir = glm::vec3(glm::normalize(s.dpdu));
+        weight = by_area ? float(std::min(area, 1e30)) : 1.0f;
+        face = glm::vec3(s.face_normal / glm::length(s.face_normal));
+        mirrored = s.uv_determinant < 0.0;
+    }
+    n.mirrored += mirrored;
+    std::uint8_t tag = 0;
+    for (int c = 0; c < 3; ++c) {
+        // Corner handedness against the vertex normal: w = sign(N . (T x B)) = sign(det) sign(N . E1xE2).
+        const int group = mirrored != (glm::dot(m.normals[v[c]], face) < 0.0f) ? 1 : 0;
+        tag |= std::uint8_t(group << c);
+        float w = weight;
+        if (by_angle) {
+            const glm::vec3 ea = (c == 0 ? fs.e1 : c == 1 ? p2 - p1 : p0 - p2), eb = (c == 0 ? fs.e2 : c == 1 ? p0 - p1 : p1 - p2);
+            w *= std::atan2(glm::length(glm::cross(ea, eb)), glm::dot(ea, eb));
+        }
+        a.sums.add(v[c], group, dir * w);
+    }
+    a.tags[t] = tag;
+}
+
+#if TSPACE_HAVE_SSE2
+// Four triangles of the fast pass at once (weightings none and area), SSE2 on every x86-64. The same IEEE
+// operations in the same order as fast_triangle (lane-wise mul, sub, add, div, sqrt), so every sum is
+// bit-identical to the scalar pass; a lane that float cannot judge goes through fast_triangle in its turn.
+struct Sse3 {
+    __m128 x, y, z;
+};
+
+// The 3 floats at p as x y z (and a don't-care lane). 16 bytes are read where the stream goes on past them
+// (any element but the last); the last element is read as 8 + 4 bytes, nothing beyond it.
+TSPACE_INLINE __m128 load_float3(const char* p, bool not_last) {
+    if (not_last) return _mm_loadu_ps(reinterpret_cast<const float*>(p));
+    double xy;
+    float z;
+    std::memcpy(&xy, p, 8);
+    std::memcpy(&z, p + 8, 4);
+    return _mm_movelh_ps(_mm_castpd_ps(_mm_set_sd(xy)), _mm_set_ss(z));
+}
+
+TSPACE_INLINE Sse3 gather_float3(const char* base, std::size_t step, std::size_t nv, const std::uint32_t v[4]) {
+    __m128 r0 = load_float3(base + v[0] * step, v[0] + 1 < nv), r1 = load_float3(base + v[1] * step, v[1] + 1 < nv);
+    __m128 r2 = load_float3(base + v[2] * step, v[2] + 1 < nv), r3 = load_float3(base + v[3] * step, v[3] + 1 < nv);
+    _MM_TRANSPOSE4_PS(r0, r1, r2, r3);
+    return {r0, r1, r2};
+}
+
+TSPACE_INLINE void gather_float2(const char* base, std::size_t step, const std::uint32_t v[4], __m128& u, __m128& w) {
+    // movq loads straight into registers: 8-byte stores to a stack array read back as 16 bytes would stall
+    // on store forwarding.
+    const auto load2 = [&](int k) { return _mm_loadl_epi64(reinterpret_cast<const __m128i*>(base + v[k] * step)); };
+    const __m128 lo = _mm_castsi128_ps(_mm_unpacklo_epi64(load2(0), load2(1)));
+    const __m128 hi = _mm_castsi128_ps(_mm_unpacklo_epi64(load2(2), load2(3)));
+    u = _mm_shuffle_ps(lo, hi, _MM_SHUFFLE(2, 0, 2, 0));
+    w = _mm_shuffle_ps(lo, hi, _MM_SHUFFLE(3, 1, 3, 1));
+}
+
+TSPACE_INLINE __m128 dot3(const Sse3& a, const Sse3& b) {
+    return _mm_add_ps(_mm_add_ps(_mm_mul_ps(a.x, b.x), _mm_mul_ps(a.y, b.y)), _mm_mul_ps(a.z, b.z));
+}
+TSPACE_INLINE Sse3 sub3(const Sse3& a, const Sse3& b) {
+    return {_mm_sub_ps(a.x, b.x), _mm_sub_ps(a.y, b.y), _mm_sub_ps(a.z, b.z)};
+}
+TSPACE_INLINE Sse3 scale3(const Sse3& a, __m128 s) { return {_mm_mul_ps(a.x, s), _mm_mul_ps(a.y, s), _mm_mul_ps(a.z, s)}; }
+
+// Triangles t .. t + 3 with vertices v[k][c]; returns false (nothing done) when an index is out of range.
+template <Weighting W>
+TSPACE_INLINE bool fast_block4(const MeshInput& m, const std::uint32_t (&v)[4][3], std::size_t t, const FastLoopArgs& a,
+                               FastCounts& n) {
+    static_assert(W == Weighting::none || W == Weighting::area, "angle weights take the scalar pass");
+    const std::size_t nv = m.vertex_count;
+    const char* const pos = static_cast<const char*>(m.positions.data);
+    const char* const nrm = static_cast<const char*>(m.normals.data);
+    const char* const uvs = static_cast<const char*>(m.uvs.data);
+    const std::size_t pstep = m.positions.step(), nstep = m.normals.step(), ustep = m.uvs.step();
+    // One corner of the four triangles, in registers (no arrays: GCC keeps those on the stack).
+    struct Corner {
+        Sse3 p, n;
+        __m128 u, w;
+    };
+    bool in_range = true;
+    const auto corner = [&](int c) {
+        const std::uint32_t vc[4] = {v[0][c], v[1][c], v[2][c], v[3][c]};
+        in_range = in_range && vc[0] < nv && vc[1] < nv && vc[2] < nv && vc[3] < nv;
+        Corner k{};
+        if (!in_range) return k;
+        k.p = scale3(gather_float3(pos, pstep, nv, vc), _mm_set1_ps(a.ps));
+        k.n = gather_float3(nrm, nstep, nv, vc);
+        gather_float2(uvs, ustep, vc, k.u, k.w);
+        return k;
+    };
+    const Corner c0 = corner(0), c1 = corner(1), c2 = corner(2);
+    if (!in_range) return false;
+    const Sse3 p[3] = {c0.p, c1.p, c2.p}, nor[3] = {c0.n, c1.n, c2.n};
+    const __m128 u[3] = {c0.u, c1.u, c2.u}, w[3] = {c0.w, c1.w, c2.w};
+    // float_solve, lane-wise.
+    const Sse3 e1 = sub3(p[1], p[0]), e2 = sub3(p[2], p[0]);
+    const __m128 d1u = _mm_sub_ps(u[1], u[0]), d1v = _mm_sub_ps(w[1], w[0]);
+    const __m128 d2u = _mm_sub_ps(u[2], u[0]), d2v = _mm_sub_ps(w[2], w[0]);
+    const __m128 det = _mm_sub_ps(_mm_mul_ps(d1u, d2v), _mm_mul_ps(d2u, d1v));
+    const Sse3 fn = {_mm_sub_ps(_mm_mul_ps(e1.y, e2.z), _mm_mul_ps(e2.y, e1.z)),
+                     _mm_sub_ps(_mm_mul_ps(e1.z, e2.x), _mm_mul_ps(e2.z, e1.x)),
+                     _mm_sub_ps(_mm_mul_ps(e1.x, e2.y), _mm_mul_ps(e2.x, e1.y))};
+    const __m128 zero = _mm_setzero_ps();
+    const __m128 mirrored = _mm_cmplt_ps(det, zero);
+    const __m128 flip = _mm_and_ps(mirrored, _mm_set1_ps(-0.0f));  // x * -1 is x with its sign bit flipped
+    const Sse3 dir = {_mm_xor_ps(_mm_sub_ps(_mm_mul_ps(e1.x, d2v), _mm_mul_ps(e2.x, d1v)), flip),
+                      _mm_xor_ps(_mm_sub_ps(_mm_mul_ps(e1.y, d2v), _mm_mul_ps(e2.y, d1v)), flip),
+                      _mm_xor_ps(_mm_sub_ps(_mm_mul_ps(e1.z, d2v), _mm_mul_ps(e2.z, d1v)), flip)};
+    const __m128 det2 = _mm_mul_ps(det, det), fn2 = dot3(fn, fn), dir2 = dot3(dir, dir);
+    const __m128 eps2 = _mm_set1_ps(float(4.0 * kDegenerateSine * kDegenerateSine)), huge = _mm_set1_ps(3.0e38f);
+    const __m128 duv1 = _mm_add_ps(_mm_mul_ps(d1u, d1u), _mm_mul_ps(d1v, d1v));
+    const __m128 duv2 = _mm_add_ps(_mm_mul_ps(d2u, d2u), _mm_mul_ps(d2v, d2v));
+    const __m128 uvq = _mm_mul_ps(_mm_mul_ps(eps2, duv1), duv2);
+    const __m128 pq = _mm_mul_ps(_mm_mul_ps(eps2, dot3(e1, e1)), dot3(e2, e2));
+    const __m128 ok = _mm_and_ps(
+        _mm_and_ps(_mm_and_ps(_mm_cmplt_ps(uvq, det2), _mm_cmplt_ps(det2, huge)), _mm_and_ps(_mm_cmplt_ps(pq, fn2), _mm_cmplt_ps(fn2, huge))),
+        _mm_and_ps(_mm_cmplt_ps(zero, dir2), _mm_cmplt_ps(dir2, huge)));
+    const int ok_bits = a.float_ok ? _mm_movemask_ps(ok) : 0;
+    const __m128 weight = W == Weighting::area ? _mm_sqrt_ps(_mm_div_ps(fn2, dir2)) : _mm_div_ps(_mm_set1_ps(1.0f), _mm_sqrt_ps(dir2));
+    // Corner groups: mirrored != (N . (E1 x E2) < 0), 4 lanes per corner.
+    int group_bits[3];
+    for (int c = 0; c < 3; ++c) group_bits[c] = _mm_movemask_ps(_mm_xor_ps(mirrored, _mm_cmplt_ps(dot3(nor[c], fn), zero)));
+    // Each lane's update x y z 1, as one register per triangle.
+    __m128 d0 = _mm_mul_ps(dir.x, weight), d1 = _mm_mul_ps(dir.y, weight), d2 = _mm_mul_ps(dir.z, weight), d3 = _mm_set1_ps(1.0f);
+    _MM_TRANSPOSE4_PS(d0, d1, d2, d3);
+    const __m128 update[4] = {d0, d1, d2, d3};
+    const int mirrored_bits = _mm_movemask_ps(mirrored);
+    for (int k = 0; k < 4; ++k) {
+        if (!(ok_bits >> k & 1)) {
+            fast_triangle<W>(m, v[k], t + std::size_t(k), a, n);
+            continue;
+        }
+        n.mirrored += std::size_t(mirrored_bits >> k & 1);
         std::uint8_t tag = 0;
         for (int c = 0; c < 3; ++c) {
-            // Corner handedness against the vertex normal: w = sign(N . (T x B)) = sign(det) sign(N . E1xE2).
-            const int group = mirrored != (glm::dot(m.normals[v[c]], face) < 0.0f) ? 1 : 0;
+            const int group = group_bits[c] >> k & 1;
             tag |= std::uint8_t(group << c);
-            float w = weight;
-            if (by_angle) {
-                const glm::vec3 ea = (c == 0 ? fs.e1 : c == 1 ? p2 - p1 : p0 - p2), eb = (c == 0 ? fs.e2 : c == 1 ? p0 - p1 : p1 - p2);
-                w *= std::atan2(glm::length(glm::cross(ea, eb)), glm::dot(ea, eb));
-            }
-            float* sum = sums + 6 * std::size_t(v[c]) + 3 * group;
-            sum[0] += dir.x * w;
-            sum[1] += dir.y * w;
-            sum[2] += dir.z * w;
-            used[v[c]] |= std::uint8_t(1u << group);
+            float* s = a.sums.sum + 8 * std::size_t(v[k][c]) + 4 * group;
+            _mm_storeu_ps(s, _mm_add_ps(_mm_loadu_ps(s), update[k]));
         }
-        tags[t] = tag;
+        a.tags[t + std::size_t(k)] = tag;
     }
-    report.mirrored += mirrored_count;
-    report.uv_degenerate += uv_degenerate;
-    report.position_degenerate += position_degenerate;
-    report.non_finite_triangles += non_finite;
+    return true;
+}
+// Vertices i .. i + 3 of fast's emit at once, when each has w = +1 corners only and FloatFrameWriter's float
+// Gram-Schmidt holds for all four (then with its operations, lane-wise, so the frames are bit-identical).
+// Returns false, writing nothing, otherwise.
+TSPACE_INLINE bool fast_emit_block4(const MeshInput& m, const TangentOutput& out, const FastSums& sums, std::size_t i) {
+    const float* s = sums.sum + 8 * i;
+    if (s[7] != 0.0f || s[15] != 0.0f || s[23] != 0.0f || s[31] != 0.0f) return false;  // a w = -1 group
+    __m128 tx = _mm_loadu_ps(s), ty = _mm_loadu_ps(s + 8), tz = _mm_loadu_ps(s + 16), count = _mm_loadu_ps(s + 24);
+    _MM_TRANSPOSE4_PS(tx, ty, tz, count);
+    const Sse3 t{tx, ty, tz};
+    const std::uint32_t v[4] = {std::uint32_t(i), std::uint32_t(i + 1), std::uint32_t(i + 2), std::uint32_t(i + 3)};
+    const Sse3 normal = gather_float3(static_cast<const char*>(m.normals.data), m.normals.step(), m.vertex_count, v);
+    const __m128 n2 = dot3(normal, normal), t2 = dot3(t, t);
+    const __m128 in_range =
+        _mm_and_ps(_mm_and_ps(_mm_cmpge_ps(n2, _mm_set1_ps(1e-20f)), _mm_cmple_ps(n2, _mm_set1_ps(1e20f))),
+                   _mm_and_ps(_mm_cmpge_ps(t2, _mm_set1_ps(1e-30f)), _mm_cmple_ps(t2, _mm_set1_ps(1e30f))));
+    const __m128 one = _mm_set1_ps(1.0f);
+    const Sse3 n = scale3(normal, _mm_div_ps(one, _mm_sqrt_ps(n2)));
+    const __m128 d = dot3(n, t);
+    const Sse3 p = sub3(t, scale3(n, d));
+    const __m128 p2 = dot3(p, p);
+    const __m128 good = _mm_and_ps(_mm_and_ps(in_range, _mm_cmpneq_ps(count, _mm_setzero_ps())),
+                                   _mm_cmpgt_ps(p2, _mm_mul_ps(_mm_set1_ps(0.25f), t2)));
+    if (_mm_movemask_ps(good) != 15) return false;
+    const Sse3 T = scale3(p, _mm_div_ps(one, _mm_sqrt_ps(p2)));
+    __m128 f0 = T.x, f1 = T.y, f2 = T.z, f3 = one;  // w = +1
+    _MM_TRANSPOSE4_PS(f0, f1, f2, f3);
+    const std::size_t step = out.tangent_stride ? out.tangent_stride : 16;
+    char* dst = reinterpret_cast<char*>(out.tangents) + i * step;
+    _mm_storeu_ps(reinterpret_cast<float*>(dst), f0);
+    _mm_storeu_ps(reinterpret_cast<float*>(dst + step), f1);
+    _mm_storeu_ps(reinterpret_cast<float*>(dst + 2 * step), f2);
+    _mm_storeu_ps(reinterpret_cast<float*>(dst + 3 * step), f3);
+    if (out.remap)
+        for (int k = 0; k < 4; ++k) out.remap[i + std::size_t(k)] = v[k];
+    return true;
+}
+#endif
+
+// The fast method's triangle pass. The mesh comes by value and the outputs as raw pointers: byte stores
+// (tags) may alias anything, so with references the compiler would reload every stream's pointer and stride
+// after each one. Returns the first triangle with an out-of-range index, or SIZE_MAX. kSimd false: the
+// scalar pass alone (the tests hold the 4-wide blocks to it, bit for bit).
+template <Weighting W, bool kSimd, class Corners>
+std::size_t fast_triangle_loop(const MeshInput m, const Corners corners, const FastLoopArgs a, Report& report) {
+    const std::size_t nv = m.vertex_count, nt = m.triangle_count();
+    FastCounts n;
+    std::size_t t = 0;
+#if TSPACE_HAVE_SSE2
+    // 16-byte loads of a vec3 read into the next element: only where elements are at least 12 bytes apart.
+    if constexpr (kSimd && (W == Weighting::none || W == Weighting::area)) {
+        if (m.positions.step() >= 12 && m.normals.step() >= 12)
+            for (; t + 4 <= nt; t += 4) {
+                std::uint32_t v[4][3];
+                for (int k = 0; k < 4; ++k)
+                    for (int c = 0; c < 3; ++c) v[k][c] = corners(3 * (t + std::size_t(k)) + std::size_t(c));
+                if (!fast_block4<W>(m, v, t, a, n)) break;  // the scalar pass below finds the bad triangle
+            }
+    }
+#endif
+    for (; t < nt; ++t) {
+        const std::uint32_t v[3] = {corners(3 * t), corners(3 * t + 1), corners(3 * t + 2)};
+        if (v[0] >= nv || v[1] >= nv || v[2] >= nv) return t;
+        fast_triangle<W>(m, v, t, a, n);
+    }
+    report.mirrored += n.mirrored;
+    report.uv_degenerate += n.uv_degenerate;
+    report.position_degenerate += n.position_degenerate;
+    report.non_finite_triangles += n.non_finite;
     return SIZE_MAX;
 }
 
-template <Weighting W>
+template <Weighting W, bool kSimd = true>
 Report fast_frames(const MeshInput& m, const TangentOutput& out, Workspace& ws) {
     Report r;
     if (empty_mesh(m)) return r;
@@ -462,21 +679,29 @@ Report fast_frames(const MeshInput& m, const TangentOutput& out, Workspace& ws) 
     r.triangle_count = nt;
 
     const Prescale pre = prescale_of(m);
-    VertexSums<float> sums(nv, ws.sums_float, ws.used);
+    ws.sums_float.assign(8 * nv, 0.0f);
+    const FastSums sums{ws.sums_float.data()};
     std::vector<std::uint8_t>& corner_tag = ws.corner_tag;
     corner_tag.resize(nt);  // every entry is written below
-    const FastLoopArgs args{pre.ps, pre.float_ok, pre.area_scale, ws.sums_float.data(), ws.used.data(), corner_tag.data()};
+    const FastLoopArgs args{pre.ps, pre.float_ok, pre.area_scale, sums, corner_tag.data()};
     std::size_t bad = SIZE_MAX;
     if (m.indices.type == IndexType::u32)
-        bad = fast_triangle_loop<W>(m, U32Corners{static_cast<const std::uint32_t*>(m.indices.data)}, args, r);
+        bad = fast_triangle_loop<W, kSimd>(m, U32Corners{static_cast<const std::uint32_t*>(m.indices.data)}, args, r);
     else if (m.indices.type == IndexType::u16)
-        bad = fast_triangle_loop<W>(m, U16Corners{static_cast<const std::uint16_t*>(m.indices.data)}, args, r);
+        bad = fast_triangle_loop<W, kSimd>(m, U16Corners{static_cast<const std::uint16_t*>(m.indices.data)}, args, r);
     else
-        bad = fast_triangle_loop<W>(m, NoIndexCorners{}, args, r);
+        bad = fast_triangle_loop<W, kSimd>(m, NoIndexCorners{}, args, r);
     if (bad != SIZE_MAX) return fail(Status::index_out_of_range, bad);
 
     const FloatFrameWriter write{out};
-    return emit_vertices(m, out, r, sums, sums.used, corner_tag, ws.split_slot, [](std::uint32_t v) { return std::size_t(v); }, write);
+    const auto own_groups = [&sums](std::size_t v) { return sums.groups(v); };
+    const auto same_slot = [](std::uint32_t v) { return std::size_t(v); };
+#if TSPACE_HAVE_SSE2
+    if (kSimd && !out.bitangents && m.normals.step() >= 12)
+        return emit_vertices(m, out, r, sums, own_groups, corner_tag, ws.split_slot, same_slot, write,
+                             [&](std::size_t i) { return fast_emit_block4(m, out, sums, i); });
+#endif
+    return emit_vertices(m, out, r, sums, own_groups, corner_tag, ws.split_slot, same_slot, write, NoBlock{});
 }
 
 inline Report fast_frames(const MeshInput& m, const TangentOutput& out, Weighting weighting, Workspace& ws) {

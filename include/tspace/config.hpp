@@ -26,12 +26,14 @@
 // every vector register is spilled around the call (the fast loop spent a quarter of its time there).
 // sqrtss/sqrtsd give the same correctly rounded IEEE root (and NaN for a negative or NaN argument).
 #if defined(__SSE2__) || defined(_M_X64) || (defined(_M_IX86_FP) && _M_IX86_FP >= 2)
+#define TSPACE_HAVE_SSE2 1
 #include <emmintrin.h>
 namespace tspace::detail {
 TSPACE_INLINE float root(float x) { return _mm_cvtss_f32(_mm_sqrt_ss(_mm_set_ss(x))); }
 TSPACE_INLINE double root(double x) { return _mm_cvtsd_f64(_mm_sqrt_sd(_mm_set_sd(x), _mm_set_sd(x))); }
 }  // namespace tspace::detail
 #else
+#define TSPACE_HAVE_SSE2 0
 #include <cmath>
 namespace tspace::detail {
 TSPACE_INLINE float root(float x) { return std::sqrt(x); }

@@ -1,0 +1,182 @@
+// The 4-wide SSE2 passes (fast's triangle blocks and vertex blocks) against the scalar passes they replace:
+// the same IEEE operations in the same order, so every output byte and every report count must be equal, on
+// meshes that take the vector path throughout (smooth tori) and on meshes that keep leaving it (NaN, huge
+// and tiny scales, zero normals, mirrored halves, out-of-range indices, layouts and strides).
+#include "hard_cases.hpp"
+#include "support.hpp"
+
+#include <cstring>
+#include <random>
+
+using tspace::Method;
+using tspace::Weighting;
+
+namespace {
+
+struct Output {
+    tspace::Report report;
+    std::vector<float> tangents, bitangents;
+    std::vector<std::uint32_t> remap, indices;
+};
+
+// Runs fast with the vector blocks (kSimd) or without, into strided outputs pre-filled with a marker.
+template <Weighting W, bool kSimd>
+Output run_fast(const tspace::MeshInput& in, bool bitangents, std::size_t tangent_stride) {
+    Output o;
+    const std::size_t cap = tspace::output_capacity(Method::fast, in);
+    const std::size_t floats_per = tangent_stride / 4;
+    o.tangents.assign(cap * floats_per + 4, -7.0f);
+    if (bitangents) o.bitangents.assign(cap * 3, -7.0f);
+    o.remap.assign(cap, 0xdeadbeef);
+    o.indices.assign(in.corner_count(), 0xdeadbeef);
+    tspace::TangentOutput out;
+    out.tangents = o.tangents.data();
+    out.tangent_stride = tangent_stride;
+    out.bitangents = bitangents ? o.bitangents.data() : nullptr;
+    out.capacity = cap;
+    out.remap = o.remap.data();
+    out.indices = o.indices.data();
+    tspace::Workspace ws;
+    o.report = tspace::detail::fast_frames<W, kSimd>(in, out, ws);
+    return o;
+}
+
+// Byte comparison: the outputs are NaN-free, but -0.0 against 0.0 or a last-bit difference must fail too.
+bool same_bytes(const std::vector<float>& a, const std::vector<float>& b) {
+    return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0);
+}
+
+void check_same_report(const tspace::Report& a, const tspace::Report& b) {
+    CHECK(a.status == b.status);
+    CHECK(a.bad_triangle == b.bad_triangle);
+    CHECK(a.vertex_count == b.vertex_count);
+    CHECK(a.triangle_count == b.triangle_count);
+    CHECK(a.uv_degenerate == b.uv_degenerate);
+    CHECK(a.position_degenerate == b.position_degenerate);
+    CHECK(a.non_finite_triangles == b.non_finite_triangles);
+    CHECK(a.mirrored == b.mirrored);
+    CHECK(a.split_vertices == b.split_vertices);
+    CHECK(a.fallback_frames == b.fallback_frames);
+    CHECK(a.invalid_normals == b.invalid_normals);
+}
+
+template <Weighting W>
+void check_simd_matches_scalar(const tspace::MeshInput& in, const std::string& label) {
+    CAPTURE(label);
+    for (const bool bitangents : {false, true})
+        for (const std::size_t stride : {std::size_t(16), std::size_t(20)}) {
+            CAPTURE(bitangents);
+            CAPTURE(stride);
+            const Output vec = run_fast<W, true>(in, bitangents, stride);
+            const Output ref = run_fast<W, false>(in, bitangents, stride);
+            check_same_report(vec.report, ref.report);
+            CHECK(same_bytes(vec.tangents, ref.tangents));
+            CHECK(same_bytes(vec.bitangents, ref.bitangents));
+            CHECK(vec.remap == ref.remap);
+            CHECK(vec.indices == ref.indices);
+        }
+}
+
+void check_both_weightings(const tspace::MeshInput& in, const std::string& label) {
+    check_simd_matches_scalar<Weighting::area>(in, label + " area");
+    check_simd_matches_scalar<Weighting::none>(in, label + " none");
+}
+
+// Random soup: shared positions and UVs (degenerate triangles), random normals (both handedness groups
+// everywhere), a random power-of-two scale from 2^-100 to 2^100, and NaN or Inf in some.
+test::Mesh random_mesh(std::uint32_t seed) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<float> U(-1, 1);
+    test::Mesh m;
+    const int nv = 3 + int(rng() % 200);
+    const float scale = std::ldexp(1.0f, int(rng() % 200) - 100);
+    for (int i = 0; i < nv; ++i) {
+        glm::vec3 p(U(rng), U(rng), U(rng));
+        if (rng() % 7 == 0 && i) p = m.positions[rng() % std::uint32_t(i)];
+        m.positions.push_back(p * scale);
+        glm::vec2 uv(U(rng), U(rng));
+        if (rng() % 9 == 0 && i) uv = m.uvs[rng() % std::uint32_t(i)];
+        m.uvs.push_back(uv);
+        m.normals.push_back(rng() % 13 == 0 ? glm::vec3(0) : glm::vec3(U(rng), U(rng), U(rng)));
+    }
+    if (seed % 5 == 0) m.positions[rng() % std::uint32_t(nv)].y = NAN;
+    if (seed % 7 == 0) m.uvs[rng() % std::uint32_t(nv)].x = INFINITY;
+    const int nt = 1 + int(rng() % 300);
+    for (int i = 0; i < 3 * nt; ++i) m.indices.push_back(std::uint32_t(rng() % std::uint32_t(nv)));
+    return m;
+}
+
+}  // namespace
+
+TEST_CASE("fast's 4-wide blocks give the scalar pass's bits") {
+#if defined(__x86_64__) || defined(_M_X64)
+    REQUIRE(TSPACE_HAVE_SSE2 == 1);  // the comparison below is between two different code paths here
+#endif
+    SUBCASE("smooth meshes: every block on the vector path") {
+        for (const auto& [name, m] : {std::pair<std::string, test::Mesh>{"torus", test::torus(40, 30)},
+                                      {"jittered torus", test::torus(41, 29, 0.3)},
+                                      {"sphere", test::sphere(33, 17, 0.1)},
+                                      {"lab quad", test::lab_quad()}})
+            check_both_weightings(m.view(), name);
+    }
+    SUBCASE("scales the float path cannot take: 2^120 and 2^-120") {
+        for (const int e : {120, -120}) {
+            test::Mesh m = test::torus(20, 10, 0.2);
+            for (glm::vec3& p : m.positions) p *= std::ldexp(1.0f, e);
+            check_both_weightings(m.view(), "scaled 2^" + std::to_string(e));
+        }
+    }
+    SUBCASE("mirrored halves: split vertices, w = -1 groups in the vertex blocks") {
+        test::Mesh m = test::torus(24, 12);
+        for (std::size_t v = 0; v < m.uvs.size(); ++v)
+            if (m.positions[v].x < 0.0f) m.uvs[v].x = -m.uvs[v].x;
+        check_both_weightings(m.view(), "mirrored torus");
+    }
+    SUBCASE("hard cases and 300 random soups, 32- and 16-bit indices") {
+        for (const auto& [name, m] : test::hard_cases()) check_both_weightings(m.view(), name);
+        for (std::uint32_t seed = 0; seed < 300; ++seed) {
+            const test::Mesh m = random_mesh(seed);
+            tspace::MeshInput in = m.view();
+            std::vector<std::uint16_t> i16(m.indices.begin(), m.indices.end());
+            if (seed % 3 == 0) in.indices = {i16.data(), tspace::IndexType::u16, i16.size()};
+            check_both_weightings(in, "random " + std::to_string(seed));
+        }
+    }
+    SUBCASE("an index out of range inside a block names the same triangle") {
+        test::Mesh m = test::torus(10, 6);
+        for (const std::size_t corner : {std::size_t(0), std::size_t(13), std::size_t(3 * 41 + 2), m.indices.size() - 1}) {
+            test::Mesh bad = m;
+            bad.indices[corner] = std::uint32_t(bad.positions.size());
+            const Output vec = run_fast<Weighting::area, true>(bad.view(), false, 16);
+            CHECK(vec.report.status == tspace::Status::index_out_of_range);
+            CHECK(vec.report.bad_triangle == corner / 3);
+            check_same_report(vec.report, run_fast<Weighting::area, false>(bad.view(), false, 16).report);
+        }
+    }
+    SUBCASE("interleaved streams, the last vertex at the very end of its buffer") {
+        // 32-byte vertices with the position last: a 16-byte read of the last position would leave the
+        // buffer (ASan fails the suite if it does).
+        const test::Mesh m = test::torus(16, 8, 0.2);
+        struct Vertex { glm::vec2 uv; glm::vec3 n; glm::vec3 p; };
+        std::vector<Vertex> inter;
+        for (std::size_t v = 0; v < m.positions.size(); ++v) inter.push_back({m.uvs[v], m.normals[v], m.positions[v]});
+        tspace::MeshInput in = m.view();
+        in.positions = {&inter[0].p, sizeof(Vertex)};
+        in.normals = {&inter[0].n, sizeof(Vertex)};
+        in.uvs = {&inter[0].uv, sizeof(Vertex)};
+        check_both_weightings(in, "interleaved");
+        // And packed separate arrays copied to exact-size heap blocks.
+        std::vector<glm::vec3> p(m.positions), n(m.normals);
+        p.shrink_to_fit();
+        n.shrink_to_fit();
+        in = m.view();
+        in.positions = {p.data(), 12};
+        in.normals = {n.data(), 12};
+        check_both_weightings(in, "packed");
+        // The default fast output equals the vector one.
+        const test::Result r = test::run(m, {Method::fast});
+        const Output vec = run_fast<Weighting::area, true>(m.view(), false, 16);
+        REQUIRE(r.tangents.size() * 4 <= vec.tangents.size());
+        CHECK(std::memcmp(r.tangents.data(), vec.tangents.data(), r.tangents.size() * 16) == 0);
+    }
+}
