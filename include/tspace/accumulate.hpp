@@ -493,9 +493,20 @@ TSPACE_INLINE __m128 load_float3(const char* p, bool not_last) {
     return _mm_movelh_ps(_mm_castpd_ps(_mm_set_sd(xy)), _mm_set_ss(z));
 }
 
-TSPACE_INLINE Sse3 gather_float3(const char* base, std::size_t step, std::size_t nv, const std::uint32_t v[4]) {
-    __m128 r0 = load_float3(base + v[0] * step, v[0] + 1 < nv), r1 = load_float3(base + v[1] * step, v[1] + 1 < nv);
-    __m128 r2 = load_float3(base + v[2] * step, v[2] + 1 < nv), r3 = load_float3(base + v[3] * step, v[3] + 1 < nv);
+// Four elements; `overread`: none of them is the stream's last, so each is one 16-byte load.
+TSPACE_INLINE Sse3 gather_float3(const char* base, std::size_t step, std::size_t nv, const std::uint32_t v[4], bool overread) {
+    __m128 r0, r1, r2, r3;
+    if (overread) {
+        r0 = _mm_loadu_ps(reinterpret_cast<const float*>(base + v[0] * step));
+        r1 = _mm_loadu_ps(reinterpret_cast<const float*>(base + v[1] * step));
+        r2 = _mm_loadu_ps(reinterpret_cast<const float*>(base + v[2] * step));
+        r3 = _mm_loadu_ps(reinterpret_cast<const float*>(base + v[3] * step));
+    } else {
+        r0 = load_float3(base + v[0] * step, v[0] + 1 < nv);
+        r1 = load_float3(base + v[1] * step, v[1] + 1 < nv);
+        r2 = load_float3(base + v[2] * step, v[2] + 1 < nv);
+        r3 = load_float3(base + v[3] * step, v[3] + 1 < nv);
+    }
     _MM_TRANSPOSE4_PS(r0, r1, r2, r3);
     return {r0, r1, r2};
 }
@@ -518,40 +529,59 @@ TSPACE_INLINE Sse3 sub3(const Sse3& a, const Sse3& b) {
 }
 TSPACE_INLINE Sse3 scale3(const Sse3& a, __m128 s) { return {_mm_mul_ps(a.x, s), _mm_mul_ps(a.y, s), _mm_mul_ps(a.z, s)}; }
 
-// Triangles t .. t + 3 with vertices v[k][c]; returns false (nothing done) when an index is out of range.
+// The streams the triangle blocks read. Byte steps are compile-time for separate packed arrays (the common
+// layout: index scaling folds into address arithmetic instead of three multiplies per vertex).
+struct PackedSteps {
+    static constexpr std::size_t pos = 12, nrm = 12, uv = 8;
+};
+struct RuntimeSteps {
+    std::size_t pos, nrm, uv;
+};
+template <class Steps>
+struct BlockStreams {
+    const char *pos, *nrm, *uv;
+    Steps step;
+    std::size_t nv;
+};
+
+// Corner c of four triangles (vertices v[c], v[3 + c], v[6 + c], v[9 + c]), transposed to lanes.
+template <class Steps>
+TSPACE_INLINE void gather_corner(const BlockStreams<Steps>& s, const std::uint32_t* v, int c, bool overread, __m128 ps,
+                                 Sse3& p, Sse3& n, __m128& u, __m128& w) {
+    const std::uint32_t vc[4] = {v[c], v[3 + c], v[6 + c], v[9 + c]};
+    p = scale3(gather_float3(s.pos, s.step.pos, s.nv, vc, overread), ps);
+    n = gather_float3(s.nrm, s.step.nrm, s.nv, vc, overread);
+    gather_float2(s.uv, s.step.uv, vc, u, w);
+}
+
+// Bit k of a 4-bit lane mask moved to bit 0 of byte k: four corner tags assembled in one word.
+inline constexpr std::uint32_t kSpreadLanes[16] = {
+    0x00000000, 0x00000001, 0x00000100, 0x00000101, 0x00010000, 0x00010001, 0x00010100, 0x00010101,
+    0x01000000, 0x01000001, 0x01000100, 0x01000101, 0x01010000, 0x01010001, 0x01010100, 0x01010101};
+
+// A lane float cannot judge: the scalar triangle, kept out of line (it is rare and large).
 template <Weighting W>
-TSPACE_INLINE bool fast_block4(const MeshInput& m, const std::uint32_t (&v)[4][3], std::size_t t, const FastLoopArgs& a,
-                               FastCounts& n) {
+TSPACE_NOINLINE void fast_triangle_out_of_line(const MeshInput& m, const std::uint32_t v[3], std::size_t t,
+                                               const FastLoopArgs& a, FastCounts& n) {
+    fast_triangle<W>(m, v, t, a, n);
+}
+
+// Triangles t .. t + 3 with vertices v[3k + c] (all in range; `overread`: none is the last vertex); each
+// corner's update x y z 1 added to its sum.
+template <Weighting W, class Steps>
+TSPACE_INLINE void fast_block4(const MeshInput& m, const BlockStreams<Steps>& streams, const std::uint32_t (&v)[12],
+                               bool overread, std::size_t t, const FastLoopArgs& a, FastCounts& n) {
     static_assert(W == Weighting::none || W == Weighting::area, "angle weights take the scalar pass");
-    const std::size_t nv = m.vertex_count;
-    const char* const pos = static_cast<const char*>(m.positions.data);
-    const char* const nrm = static_cast<const char*>(m.normals.data);
-    const char* const uvs = static_cast<const char*>(m.uvs.data);
-    const std::size_t pstep = m.positions.step(), nstep = m.normals.step(), ustep = m.uvs.step();
-    // One corner of the four triangles, in registers (no arrays: GCC keeps those on the stack).
-    struct Corner {
-        Sse3 p, n;
-        __m128 u, w;
-    };
-    bool in_range = true;
-    const auto corner = [&](int c) {
-        const std::uint32_t vc[4] = {v[0][c], v[1][c], v[2][c], v[3][c]};
-        in_range = in_range && vc[0] < nv && vc[1] < nv && vc[2] < nv && vc[3] < nv;
-        Corner k{};
-        if (!in_range) return k;
-        k.p = scale3(gather_float3(pos, pstep, nv, vc), _mm_set1_ps(a.ps));
-        k.n = gather_float3(nrm, nstep, nv, vc);
-        gather_float2(uvs, ustep, vc, k.u, k.w);
-        return k;
-    };
-    const Corner c0 = corner(0), c1 = corner(1), c2 = corner(2);
-    if (!in_range) return false;
-    const Sse3 p[3] = {c0.p, c1.p, c2.p}, nor[3] = {c0.n, c1.n, c2.n};
-    const __m128 u[3] = {c0.u, c1.u, c2.u}, w[3] = {c0.w, c1.w, c2.w};
+    const __m128 ps = _mm_set1_ps(a.ps);
+    Sse3 p0, p1, p2, n0, n1, n2;
+    __m128 u0, u1, u2, w0, w1, w2;
+    gather_corner(streams, v, 0, overread, ps, p0, n0, u0, w0);
+    gather_corner(streams, v, 1, overread, ps, p1, n1, u1, w1);
+    gather_corner(streams, v, 2, overread, ps, p2, n2, u2, w2);
     // float_solve, lane-wise.
-    const Sse3 e1 = sub3(p[1], p[0]), e2 = sub3(p[2], p[0]);
-    const __m128 d1u = _mm_sub_ps(u[1], u[0]), d1v = _mm_sub_ps(w[1], w[0]);
-    const __m128 d2u = _mm_sub_ps(u[2], u[0]), d2v = _mm_sub_ps(w[2], w[0]);
+    const Sse3 e1 = sub3(p1, p0), e2 = sub3(p2, p0);
+    const __m128 d1u = _mm_sub_ps(u1, u0), d1v = _mm_sub_ps(w1, w0);
+    const __m128 d2u = _mm_sub_ps(u2, u0), d2v = _mm_sub_ps(w2, w0);
     const __m128 det = _mm_sub_ps(_mm_mul_ps(d1u, d2v), _mm_mul_ps(d2u, d1v));
     const Sse3 fn = {_mm_sub_ps(_mm_mul_ps(e1.y, e2.z), _mm_mul_ps(e2.y, e1.z)),
                      _mm_sub_ps(_mm_mul_ps(e1.z, e2.x), _mm_mul_ps(e2.z, e1.x)),
@@ -573,30 +603,36 @@ TSPACE_INLINE bool fast_block4(const MeshInput& m, const std::uint32_t (&v)[4][3
         _mm_and_ps(_mm_cmplt_ps(zero, dir2), _mm_cmplt_ps(dir2, huge)));
     const int ok_bits = a.float_ok ? _mm_movemask_ps(ok) : 0;
     const __m128 weight = W == Weighting::area ? _mm_sqrt_ps(_mm_div_ps(fn2, dir2)) : _mm_div_ps(_mm_set1_ps(1.0f), _mm_sqrt_ps(dir2));
-    // Corner groups: mirrored != (N . (E1 x E2) < 0), 4 lanes per corner.
-    int group_bits[3];
-    for (int c = 0; c < 3; ++c) group_bits[c] = _mm_movemask_ps(_mm_xor_ps(mirrored, _mm_cmplt_ps(dot3(nor[c], fn), zero)));
+    // Corner groups: mirrored != (N . (E1 x E2) < 0), one 4-lane mask per corner; the four tags as one word
+    // (a lane the scalar triangle takes overwrites its own).
+    const int g0 = _mm_movemask_ps(_mm_xor_ps(mirrored, _mm_cmplt_ps(dot3(n0, fn), zero)));
+    const int g1 = _mm_movemask_ps(_mm_xor_ps(mirrored, _mm_cmplt_ps(dot3(n1, fn), zero)));
+    const int g2 = _mm_movemask_ps(_mm_xor_ps(mirrored, _mm_cmplt_ps(dot3(n2, fn), zero)));
+    const std::uint32_t tags = kSpreadLanes[g0] | kSpreadLanes[g1] << 1 | kSpreadLanes[g2] << 2;
+    std::memcpy(a.tags + t, &tags, 4);
+    const unsigned mirrored_ok = unsigned(_mm_movemask_ps(mirrored) & ok_bits);
+    n.mirrored += (mirrored_ok & 1) + (mirrored_ok >> 1 & 1) + (mirrored_ok >> 2 & 1) + (mirrored_ok >> 3);
     // Each lane's update x y z 1, as one register per triangle.
     __m128 d0 = _mm_mul_ps(dir.x, weight), d1 = _mm_mul_ps(dir.y, weight), d2 = _mm_mul_ps(dir.z, weight), d3 = _mm_set1_ps(1.0f);
     _MM_TRANSPOSE4_PS(d0, d1, d2, d3);
-    const __m128 update[4] = {d0, d1, d2, d3};
-    const int mirrored_bits = _mm_movemask_ps(mirrored);
-    for (int k = 0; k < 4; ++k) {
+    float* const sums = a.sums.sum;
+    // Lane k: its three corners' sums (group g at float offset 4g), in triangle order.
+    const auto lane = [&](int k, __m128 update) TSPACE_LAMBDA_INLINE {
         if (!(ok_bits >> k & 1)) {
-            fast_triangle<W>(m, v[k], t + std::size_t(k), a, n);
-            continue;
+            fast_triangle_out_of_line<W>(m, v + 3 * k, t + std::size_t(k), a, n);
+            return;
         }
-        n.mirrored += std::size_t(mirrored_bits >> k & 1);
-        std::uint8_t tag = 0;
-        for (int c = 0; c < 3; ++c) {
-            const int group = group_bits[c] >> k & 1;
-            tag |= std::uint8_t(group << c);
-            float* s = a.sums.sum + 8 * std::size_t(v[k][c]) + 4 * group;
-            _mm_storeu_ps(s, _mm_add_ps(_mm_loadu_ps(s), update[k]));
-        }
-        a.tags[t + std::size_t(k)] = tag;
-    }
-    return true;
+        float* const s0 = sums + 8 * std::size_t(v[3 * k]) + 4 * (g0 >> k & 1);
+        _mm_storeu_ps(s0, _mm_add_ps(_mm_loadu_ps(s0), update));
+        float* const s1 = sums + 8 * std::size_t(v[3 * k + 1]) + 4 * (g1 >> k & 1);
+        _mm_storeu_ps(s1, _mm_add_ps(_mm_loadu_ps(s1), update));
+        float* const s2 = sums + 8 * std::size_t(v[3 * k + 2]) + 4 * (g2 >> k & 1);
+        _mm_storeu_ps(s2, _mm_add_ps(_mm_loadu_ps(s2), update));
+    };
+    lane(0, d0);
+    lane(1, d1);
+    lane(2, d2);
+    lane(3, d3);
 }
 // Vertices i .. i + 3 of fast's emit at once, when each has w = +1 corners only and FloatFrameWriter's float
 // Gram-Schmidt holds for all four (then with its operations, lane-wise, so the frames are bit-identical).
@@ -608,7 +644,8 @@ TSPACE_INLINE bool fast_emit_block4(const MeshInput& m, const TangentOutput& out
     _MM_TRANSPOSE4_PS(tx, ty, tz, count);
     const Sse3 t{tx, ty, tz};
     const std::uint32_t v[4] = {std::uint32_t(i), std::uint32_t(i + 1), std::uint32_t(i + 2), std::uint32_t(i + 3)};
-    const Sse3 normal = gather_float3(static_cast<const char*>(m.normals.data), m.normals.step(), m.vertex_count, v);
+    const Sse3 normal = gather_float3(static_cast<const char*>(m.normals.data), m.normals.step(), m.vertex_count, v,
+                                      i + 4 < m.vertex_count);
     const __m128 n2 = dot3(normal, normal), t2 = dot3(t, t);
     const __m128 in_range =
         _mm_and_ps(_mm_and_ps(_mm_cmpge_ps(n2, _mm_set1_ps(1e-20f)), _mm_cmple_ps(n2, _mm_set1_ps(1e20f))),
@@ -636,6 +673,26 @@ TSPACE_INLINE bool fast_emit_block4(const MeshInput& m, const TangentOutput& out
 }
 #endif
 
+#if TSPACE_HAVE_SSE2
+// The triangle blocks over all whole groups of four from t on; stops (returning where) at a group with an
+// index out of range, which the scalar pass then names.
+template <Weighting W, class Corners, class Steps>
+std::size_t fast_blocks(const MeshInput& m, const Corners corners, const BlockStreams<Steps> streams, std::size_t t,
+                        const FastLoopArgs& a, FastCounts& n) {
+    const std::size_t nt = m.triangle_count();
+    const std::uint32_t nv = std::uint32_t(m.vertex_count);  // validated to fit
+    for (; t + 4 <= nt; t += 4) {
+        std::uint32_t v[12];
+        for (int c = 0; c < 12; ++c) v[c] = corners(3 * t + std::size_t(c));
+        std::uint32_t max_index = v[0];
+        for (int c = 1; c < 12; ++c) max_index = std::max(max_index, v[c]);
+        if (max_index >= nv) break;
+        fast_block4<W>(m, streams, v, max_index + 1 < nv, t, a, n);
+    }
+    return t;
+}
+#endif
+
 // The fast method's triangle pass. The mesh comes by value and the outputs as raw pointers: byte stores
 // (tags) may alias anything, so with references the compiler would reload every stream's pointer and stride
 // after each one. Returns the first triangle with an out-of-range index, or SIZE_MAX. kSimd false: the
@@ -648,13 +705,14 @@ std::size_t fast_triangle_loop(const MeshInput m, const Corners corners, const F
 #if TSPACE_HAVE_SSE2
     // 16-byte loads of a vec3 read into the next element: only where elements are at least 12 bytes apart.
     if constexpr (kSimd && (W == Weighting::none || W == Weighting::area)) {
-        if (m.positions.step() >= 12 && m.normals.step() >= 12)
-            for (; t + 4 <= nt; t += 4) {
-                std::uint32_t v[4][3];
-                for (int k = 0; k < 4; ++k)
-                    for (int c = 0; c < 3; ++c) v[k][c] = corners(3 * (t + std::size_t(k)) + std::size_t(c));
-                if (!fast_block4<W>(m, v, t, a, n)) break;  // the scalar pass below finds the bad triangle
-            }
+        const std::size_t ps = m.positions.step(), ns = m.normals.step(), us = m.uvs.step();
+        const char* pos = static_cast<const char*>(m.positions.data);
+        const char* nrm = static_cast<const char*>(m.normals.data);
+        const char* uv = static_cast<const char*>(m.uvs.data);
+        if (ps == 12 && ns == 12 && us == 8)
+            t = fast_blocks<W>(m, corners, BlockStreams<PackedSteps>{pos, nrm, uv, {}, nv}, t, a, n);
+        else if (ps >= 12 && ns >= 12)
+            t = fast_blocks<W>(m, corners, BlockStreams<RuntimeSteps>{pos, nrm, uv, {ps, ns, us}, nv}, t, a, n);
     }
 #endif
     for (; t < nt; ++t) {
@@ -679,7 +737,8 @@ Report fast_frames(const MeshInput& m, const TangentOutput& out, Workspace& ws) 
     r.triangle_count = nt;
 
     const Prescale pre = prescale_of(m);
-    ws.sums_float.assign(8 * nv, 0.0f);
+    ws.sums_float.resize(8 * nv);
+    std::memset(ws.sums_float.data(), 0, 8 * nv * sizeof(float));  // vector::assign fills float by float
     const FastSums sums{ws.sums_float.data()};
     std::vector<std::uint8_t>& corner_tag = ws.corner_tag;
     corner_tag.resize(nt);  // every entry is written below

@@ -15,10 +15,15 @@
 #endif
 
 // Small accessors in the hot loops must inline at -O2 too (GCC's -O2 inliner leaves some out of line).
+// TSPACE_LAMBDA_INLINE goes after a lambda's parameter list; TSPACE_NOINLINE keeps rare paths out of loops.
 #if defined(__GNUC__) || defined(__clang__)
 #define TSPACE_INLINE inline __attribute__((always_inline))
+#define TSPACE_LAMBDA_INLINE __attribute__((always_inline))
+#define TSPACE_NOINLINE __attribute__((noinline))
 #else
 #define TSPACE_INLINE inline
+#define TSPACE_LAMBDA_INLINE
+#define TSPACE_NOINLINE
 #endif
 
 // Square roots in the hot loops. std::sqrt must set errno for a negative argument, so unless the caller
