@@ -19,8 +19,8 @@ struct Output {
     std::vector<std::uint32_t> remap, indices;
 };
 
-// Runs fast with the vector blocks (kSimd) or without, into strided outputs pre-filled with a marker.
-template <Weighting W, bool kSimd>
+// Runs fast with kLanes-wide blocks (1: the scalar pass), into strided outputs pre-filled with a marker.
+template <Weighting W, int kLanes>
 Output run_fast(const tspace::MeshInput& in, bool bitangents, std::size_t tangent_stride) {
     Output o;
     const std::size_t cap = tspace::output_capacity(Method::fast, in);
@@ -37,7 +37,7 @@ Output run_fast(const tspace::MeshInput& in, bool bitangents, std::size_t tangen
     out.remap = o.remap.data();
     out.indices = o.indices.data();
     tspace::Workspace ws;
-    o.report = tspace::detail::fast_frames<W, kSimd>(in, out, ws);
+    o.report = tspace::detail::fast_frames<W, kLanes>(in, out, ws);
     return o;
 }
 
@@ -67,13 +67,14 @@ void check_simd_matches_scalar(const tspace::MeshInput& in, const std::string& l
         for (const std::size_t stride : {std::size_t(16), std::size_t(20)}) {
             CAPTURE(bitangents);
             CAPTURE(stride);
-            const Output vec = run_fast<W, true>(in, bitangents, stride);
-            const Output ref = run_fast<W, false>(in, bitangents, stride);
-            check_same_report(vec.report, ref.report);
-            CHECK(same_bytes(vec.tangents, ref.tangents));
-            CHECK(same_bytes(vec.bitangents, ref.bitangents));
-            CHECK(vec.remap == ref.remap);
-            CHECK(vec.indices == ref.indices);
+            const Output ref = run_fast<W, 1>(in, bitangents, stride);
+            for (const Output& vec : {run_fast<W, 4>(in, bitangents, stride), run_fast<W, 8>(in, bitangents, stride)}) {
+                check_same_report(vec.report, ref.report);
+                CHECK(same_bytes(vec.tangents, ref.tangents));
+                CHECK(same_bytes(vec.bitangents, ref.bitangents));
+                CHECK(vec.remap == ref.remap);
+                CHECK(vec.indices == ref.indices);
+            }
         }
 }
 
@@ -147,10 +148,10 @@ TEST_CASE("fast's 4-wide blocks give the scalar pass's bits") {
         for (const std::size_t corner : {std::size_t(0), std::size_t(13), std::size_t(3 * 41 + 2), m.indices.size() - 1}) {
             test::Mesh bad = m;
             bad.indices[corner] = std::uint32_t(bad.positions.size());
-            const Output vec = run_fast<Weighting::area, true>(bad.view(), false, 16);
+            const Output vec = run_fast<Weighting::area, 8>(bad.view(), false, 16);
             CHECK(vec.report.status == tspace::Status::index_out_of_range);
             CHECK(vec.report.bad_triangle == corner / 3);
-            check_same_report(vec.report, run_fast<Weighting::area, false>(bad.view(), false, 16).report);
+            check_same_report(vec.report, run_fast<Weighting::area, 1>(bad.view(), false, 16).report);
         }
     }
     SUBCASE("interleaved streams, the last vertex at the very end of its buffer") {
@@ -175,7 +176,7 @@ TEST_CASE("fast's 4-wide blocks give the scalar pass's bits") {
         check_both_weightings(in, "packed");
         // The default fast output equals the vector one.
         const test::Result r = test::run(m, {Method::fast});
-        const Output vec = run_fast<Weighting::area, true>(m.view(), false, 16);
+        const Output vec = run_fast<Weighting::area, 8>(m.view(), false, 16);
         REQUIRE(r.tangents.size() * 4 <= vec.tangents.size());
         CHECK(std::memcmp(r.tangents.data(), vec.tangents.data(), r.tangents.size() * 16) == 0);
     }

@@ -6,7 +6,8 @@
 // triangles are never averaged; a vertex reached by both is split, the w = -1 copy appended after the input
 // vertices. Degenerate triangles add nothing and join whichever frame their vertex ends up with.
 //
-// fast:    float sums, weighting by area (default), one pass over the triangles, one over the vertices.
+// fast:    float sums, weighting by area (default), one pass over the triangles, one over the vertices
+//          (fast.hpp).
 // quality: double sums, each triangle's tangent first projected into the corner normal's plane and
 //          weighted by the corner angle (Thürmer & Wüthrich 1998 style, as MikkTSpace), and wrap-around seam
 //          copies sharing one sum (seams.hpp), so the frame no longer jumps where the UV chart was cut.
@@ -100,7 +101,23 @@ inline double corner_angle(const glm::dvec3 p[3], int c) {
 // 2^-2e where maxabs = f 2^e: a power of two, so area weights are exactly scale invariant and lie in [0, 4].
 inline double area_weight_scale(const MeshInput& m) {
     float maxabs = 0.0f;
-    for (std::size_t v = 0; v < m.vertex_count; ++v) {
+    std::size_t v = 0;
+#if TSPACE_HAVE_SSE2
+    if (m.positions.step() == 12) {  // packed: 3 n floats in a row, four at a time (16 per step of 4 vertices)
+        const float* f = static_cast<const float*>(m.positions.data);
+        const __m128 sign = _mm_set1_ps(-0.0f), largest = _mm_set1_ps(3.4028235e38f);
+        __m128 best = _mm_setzero_ps();
+        for (; v + 4 <= m.vertex_count; v += 4)
+            for (int q = 0; q < 3; ++q) {
+                const __m128 a = _mm_andnot_ps(sign, _mm_loadu_ps(f + 3 * v + 4 * q));
+                best = _mm_max_ps(best, _mm_and_ps(a, _mm_cmple_ps(a, largest)));  // NaN and Inf count as 0
+            }
+        float lanes[4];
+        _mm_storeu_ps(lanes, best);
+        maxabs = std::max(std::max(lanes[0], lanes[1]), std::max(lanes[2], lanes[3]));
+    }
+#endif
+    for (; v < m.vertex_count; ++v) {
         const glm::vec3 p = m.positions[v];
         for (int k = 0; k < 3; ++k) {
             const float a = std::fabs(p[k]);
@@ -171,8 +188,10 @@ inline void copy_indices(const MeshInput& m, std::uint32_t* dst) {
 // a vertex both groups reached is split (the w = -1 copy appended); the index buffer is rewritten.
 // `sum_slot(v)` names the sum a vertex reads (its seam class in quality), `used[v]` the groups of its own
 // corners, `corner_tag[t]` bit c = corner c has w = -1 (bit 3: the triangle added nothing). `block(i)` may
-// write vertices i .. i + 3 at once when none of them splits or falls back (true), or leave them (false).
+// write vertices i .. i + Block::width - 1 at once when none of them splits or falls back (true), or leave
+// them (false).
 struct NoBlock {
+    static constexpr std::size_t width = 4;
     bool operator()(std::size_t) const { return false; }
 };
 template <class Sums, class OwnGroups, class SumSlot, class WriteFrame, class Block = NoBlock>
@@ -228,9 +247,9 @@ Report emit_vertices(const MeshInput& m, const TangentOutput& out, Report r, con
         }
     };
     std::size_t i = 0;
-    for (; i + 4 <= nv; i += 4)
+    for (; i + Block::width <= nv; i += Block::width)
         if (!block(i))
-            for (std::size_t k = i; k < i + 4; ++k) emit_one(k);
+            for (std::size_t k = i; k < i + Block::width; ++k) emit_one(k);
     for (; i < nv; ++i) emit_one(i);
     const std::size_t splits = next_slot - nv;
     r.split_vertices = splits;
@@ -393,385 +412,6 @@ inline Prescale prescale_of(const MeshInput& m) {
     p.float_ok = e > -100 && e < 100;
     p.ps = p.float_ok ? float(std::sqrt(p.area_scale)) : 1.0f;
     return p;
-}
-
-// fast's sums: [vertex][group +, -][x y z count], 8 floats per vertex. The count lane says which groups a
-// vertex's corners reached (no separate byte array to read-modify-write), and a corner's whole update is one
-// 4-float add, which the 4-wide triangle block below does as one vector load, add and store.
-struct FastSums {
-    float* sum;
-    TSPACE_INLINE glm::vec3 get(std::size_t v, int group) const {
-        const float* s = sum + 8 * v + 4 * group;
-        return glm::vec3(s[0], s[1], s[2]);
-    }
-    TSPACE_INLINE std::uint8_t groups(std::size_t v) const {
-        return std::uint8_t((sum[8 * v + 3] != 0.0f ? 1u : 0u) | (sum[8 * v + 7] != 0.0f ? 2u : 0u));
-    }
-    TSPACE_INLINE void add(std::uint32_t v, int group, const glm::vec3& d) const {
-        float* s = sum + 8 * std::size_t(v) + 4 * group;
-        s[0] += d.x; s[1] += d.y; s[2] += d.z; s[3] += 1.0f;
-    }
-};
-
-struct FastLoopArgs {
-    float ps;            // power-of-two prescale of the positions
-    bool float_ok;       // false: every triangle takes the double path
-    double area_scale;   // ps^2, for areas computed in double
-    FastSums sums;
-    std::uint8_t* tags;  // [triangle] corner groups, 8 = added nothing
-};
-
-struct FastCounts {
-    std::size_t mirrored = 0, uv_degenerate = 0, position_degenerate = 0, non_finite = 0;
-};
-
-// One triangle of the fast pass, vertices already range-checked: the float solve, the double solve where
-// float cannot judge, then each corner's weighted unit tangent into the sum of its handedness group.
-template <Weighting W>
-TSPACE_INLINE void fast_triangle(const MeshInput& m, const std::uint32_t v[3], std::size_t t, const FastLoopArgs& a,
-                                 FastCounts& n) {
-    constexpr bool by_area = W == Weighting::area || W == Weighting::angle_area;
-    constexpr bool by_angle = W == Weighting::angle || W == Weighting::angle_area;
-    const float ps = a.ps;
-    const glm::vec3 p0 = m.positions[v[0]] * ps, p1 = m.positions[v[1]] * ps, p2 = m.positions[v[2]] * ps;
-    const glm::vec2 t0 = m.uvs[v[0]], t1 = m.uvs[v[1]], t2 = m.uvs[v[2]];
-    const FloatSolve fs = float_solve(a.float_ok, p0, p1, p2, t0, t1, t2);
-    glm::vec3 dir = fs.dir;
-    float weight;
-    glm::vec3 face = fs.fn;
-    bool mirrored = fs.det < 0.0f;
-    if (fs.ok) {
-        weight = by_area ? root(fs.fn2 / fs.dir2) : 1.0f / root(fs.dir2);
-    } else {
-        // The double solve decides: degenerate, non-finite, or a triangle float could not judge.
-        const TriangleTangent s = solve_triangle(m.positions[v[0]], m.positions[v[1]], m.positions[v[2]], t0, t1, t2);
-        if (!s.finite || s.degenerate()) {
-            n.non_finite += !s.finite;
-            n.uv_degenerate += s.finite && s.uv_degenerate;
-            n.position_degenerate += s.finite && s.position_degenerate;
-            a.tags[t] = 8;
-            return;
-        }
-        const double area = glm::length(s.face_normal) * a.area_scale;
-        dir = glm::vec3(glm::normalize(s.dpdu));
-        weight = by_area ? float(std::min(area, 1e30)) : 1.0f;
-        face = glm::vec3(s.face_normal / glm::length(s.face_normal));
-        mirrored = s.uv_determinant < 0.0;
-    }
-    n.mirrored += mirrored;
-    std::uint8_t tag = 0;
-    for (int c = 0; c < 3; ++c) {
-        // Corner handedness against the vertex normal: w = sign(N . (T x B)) = sign(det) sign(N . E1xE2).
-        const int group = mirrored != (glm::dot(m.normals[v[c]], face) < 0.0f) ? 1 : 0;
-        tag |= std::uint8_t(group << c);
-        float w = weight;
-        if (by_angle) {
-            const glm::vec3 ea = (c == 0 ? fs.e1 : c == 1 ? p2 - p1 : p0 - p2), eb = (c == 0 ? fs.e2 : c == 1 ? p0 - p1 : p1 - p2);
-            w *= std::atan2(glm::length(glm::cross(ea, eb)), glm::dot(ea, eb));
-        }
-        a.sums.add(v[c], group, dir * w);
-    }
-    a.tags[t] = tag;
-}
-
-#if TSPACE_HAVE_SSE2
-// Four triangles of the fast pass at once (weightings none and area), SSE2 on every x86-64. The same IEEE
-// operations in the same order as fast_triangle (lane-wise mul, sub, add, div, sqrt), so every sum is
-// bit-identical to the scalar pass; a lane that float cannot judge goes through fast_triangle in its turn.
-struct Sse3 {
-    __m128 x, y, z;
-};
-
-// The 3 floats at p as x y z (and a don't-care lane). 16 bytes are read where the stream goes on past them
-// (any element but the last); the last element is read as 8 + 4 bytes, nothing beyond it.
-TSPACE_INLINE __m128 load_float3(const char* p, bool not_last) {
-    if (not_last) return _mm_loadu_ps(reinterpret_cast<const float*>(p));
-    double xy;
-    float z;
-    std::memcpy(&xy, p, 8);
-    std::memcpy(&z, p + 8, 4);
-    return _mm_movelh_ps(_mm_castpd_ps(_mm_set_sd(xy)), _mm_set_ss(z));
-}
-
-// Four elements; `overread`: none of them is the stream's last, so each is one 16-byte load.
-TSPACE_INLINE Sse3 gather_float3(const char* base, std::size_t step, std::size_t nv, const std::uint32_t v[4], bool overread) {
-    __m128 r0, r1, r2, r3;
-    if (overread) {
-        r0 = _mm_loadu_ps(reinterpret_cast<const float*>(base + v[0] * step));
-        r1 = _mm_loadu_ps(reinterpret_cast<const float*>(base + v[1] * step));
-        r2 = _mm_loadu_ps(reinterpret_cast<const float*>(base + v[2] * step));
-        r3 = _mm_loadu_ps(reinterpret_cast<const float*>(base + v[3] * step));
-    } else {
-        r0 = load_float3(base + v[0] * step, v[0] + 1 < nv);
-        r1 = load_float3(base + v[1] * step, v[1] + 1 < nv);
-        r2 = load_float3(base + v[2] * step, v[2] + 1 < nv);
-        r3 = load_float3(base + v[3] * step, v[3] + 1 < nv);
-    }
-    _MM_TRANSPOSE4_PS(r0, r1, r2, r3);
-    return {r0, r1, r2};
-}
-
-TSPACE_INLINE void gather_float2(const char* base, std::size_t step, const std::uint32_t v[4], __m128& u, __m128& w) {
-    // movq loads straight into registers: 8-byte stores to a stack array read back as 16 bytes would stall
-    // on store forwarding.
-    const auto load2 = [&](int k) { return _mm_loadl_epi64(reinterpret_cast<const __m128i*>(base + v[k] * step)); };
-    const __m128 lo = _mm_castsi128_ps(_mm_unpacklo_epi64(load2(0), load2(1)));
-    const __m128 hi = _mm_castsi128_ps(_mm_unpacklo_epi64(load2(2), load2(3)));
-    u = _mm_shuffle_ps(lo, hi, _MM_SHUFFLE(2, 0, 2, 0));
-    w = _mm_shuffle_ps(lo, hi, _MM_SHUFFLE(3, 1, 3, 1));
-}
-
-TSPACE_INLINE __m128 dot3(const Sse3& a, const Sse3& b) {
-    return _mm_add_ps(_mm_add_ps(_mm_mul_ps(a.x, b.x), _mm_mul_ps(a.y, b.y)), _mm_mul_ps(a.z, b.z));
-}
-TSPACE_INLINE Sse3 sub3(const Sse3& a, const Sse3& b) {
-    return {_mm_sub_ps(a.x, b.x), _mm_sub_ps(a.y, b.y), _mm_sub_ps(a.z, b.z)};
-}
-TSPACE_INLINE Sse3 scale3(const Sse3& a, __m128 s) { return {_mm_mul_ps(a.x, s), _mm_mul_ps(a.y, s), _mm_mul_ps(a.z, s)}; }
-
-// The streams the triangle blocks read. Byte steps are compile-time for separate packed arrays (the common
-// layout: index scaling folds into address arithmetic instead of three multiplies per vertex).
-struct PackedSteps {
-    static constexpr std::size_t pos = 12, nrm = 12, uv = 8;
-};
-struct RuntimeSteps {
-    std::size_t pos, nrm, uv;
-};
-template <class Steps>
-struct BlockStreams {
-    const char *pos, *nrm, *uv;
-    Steps step;
-    std::size_t nv;
-};
-
-// Corner c of four triangles (vertices v[c], v[3 + c], v[6 + c], v[9 + c]), transposed to lanes.
-template <class Steps>
-TSPACE_INLINE void gather_corner(const BlockStreams<Steps>& s, const std::uint32_t* v, int c, bool overread, __m128 ps,
-                                 Sse3& p, Sse3& n, __m128& u, __m128& w) {
-    const std::uint32_t vc[4] = {v[c], v[3 + c], v[6 + c], v[9 + c]};
-    p = scale3(gather_float3(s.pos, s.step.pos, s.nv, vc, overread), ps);
-    n = gather_float3(s.nrm, s.step.nrm, s.nv, vc, overread);
-    gather_float2(s.uv, s.step.uv, vc, u, w);
-}
-
-// Bit k of a 4-bit lane mask moved to bit 0 of byte k: four corner tags assembled in one word.
-inline constexpr std::uint32_t kSpreadLanes[16] = {
-    0x00000000, 0x00000001, 0x00000100, 0x00000101, 0x00010000, 0x00010001, 0x00010100, 0x00010101,
-    0x01000000, 0x01000001, 0x01000100, 0x01000101, 0x01010000, 0x01010001, 0x01010100, 0x01010101};
-
-// A lane float cannot judge: the scalar triangle, kept out of line (it is rare and large).
-template <Weighting W>
-TSPACE_NOINLINE void fast_triangle_out_of_line(const MeshInput& m, const std::uint32_t v[3], std::size_t t,
-                                               const FastLoopArgs& a, FastCounts& n) {
-    fast_triangle<W>(m, v, t, a, n);
-}
-
-// Triangles t .. t + 3 with vertices v[3k + c] (all in range; `overread`: none is the last vertex); each
-// corner's update x y z 1 added to its sum.
-template <Weighting W, class Steps>
-TSPACE_INLINE void fast_block4(const MeshInput& m, const BlockStreams<Steps>& streams, const std::uint32_t (&v)[12],
-                               bool overread, std::size_t t, const FastLoopArgs& a, FastCounts& n) {
-    static_assert(W == Weighting::none || W == Weighting::area, "angle weights take the scalar pass");
-    const __m128 ps = _mm_set1_ps(a.ps);
-    Sse3 p0, p1, p2, n0, n1, n2;
-    __m128 u0, u1, u2, w0, w1, w2;
-    gather_corner(streams, v, 0, overread, ps, p0, n0, u0, w0);
-    gather_corner(streams, v, 1, overread, ps, p1, n1, u1, w1);
-    gather_corner(streams, v, 2, overread, ps, p2, n2, u2, w2);
-    // float_solve, lane-wise.
-    const Sse3 e1 = sub3(p1, p0), e2 = sub3(p2, p0);
-    const __m128 d1u = _mm_sub_ps(u1, u0), d1v = _mm_sub_ps(w1, w0);
-    const __m128 d2u = _mm_sub_ps(u2, u0), d2v = _mm_sub_ps(w2, w0);
-    const __m128 det = _mm_sub_ps(_mm_mul_ps(d1u, d2v), _mm_mul_ps(d2u, d1v));
-    const Sse3 fn = {_mm_sub_ps(_mm_mul_ps(e1.y, e2.z), _mm_mul_ps(e2.y, e1.z)),
-                     _mm_sub_ps(_mm_mul_ps(e1.z, e2.x), _mm_mul_ps(e2.z, e1.x)),
-                     _mm_sub_ps(_mm_mul_ps(e1.x, e2.y), _mm_mul_ps(e2.x, e1.y))};
-    const __m128 zero = _mm_setzero_ps();
-    const __m128 mirrored = _mm_cmplt_ps(det, zero);
-    const __m128 flip = _mm_and_ps(mirrored, _mm_set1_ps(-0.0f));  // x * -1 is x with its sign bit flipped
-    const Sse3 dir = {_mm_xor_ps(_mm_sub_ps(_mm_mul_ps(e1.x, d2v), _mm_mul_ps(e2.x, d1v)), flip),
-                      _mm_xor_ps(_mm_sub_ps(_mm_mul_ps(e1.y, d2v), _mm_mul_ps(e2.y, d1v)), flip),
-                      _mm_xor_ps(_mm_sub_ps(_mm_mul_ps(e1.z, d2v), _mm_mul_ps(e2.z, d1v)), flip)};
-    const __m128 det2 = _mm_mul_ps(det, det), fn2 = dot3(fn, fn), dir2 = dot3(dir, dir);
-    const __m128 eps2 = _mm_set1_ps(float(4.0 * kDegenerateSine * kDegenerateSine)), huge = _mm_set1_ps(3.0e38f);
-    const __m128 duv1 = _mm_add_ps(_mm_mul_ps(d1u, d1u), _mm_mul_ps(d1v, d1v));
-    const __m128 duv2 = _mm_add_ps(_mm_mul_ps(d2u, d2u), _mm_mul_ps(d2v, d2v));
-    const __m128 uvq = _mm_mul_ps(_mm_mul_ps(eps2, duv1), duv2);
-    const __m128 pq = _mm_mul_ps(_mm_mul_ps(eps2, dot3(e1, e1)), dot3(e2, e2));
-    const __m128 ok = _mm_and_ps(
-        _mm_and_ps(_mm_and_ps(_mm_cmplt_ps(uvq, det2), _mm_cmplt_ps(det2, huge)), _mm_and_ps(_mm_cmplt_ps(pq, fn2), _mm_cmplt_ps(fn2, huge))),
-        _mm_and_ps(_mm_cmplt_ps(zero, dir2), _mm_cmplt_ps(dir2, huge)));
-    const int ok_bits = a.float_ok ? _mm_movemask_ps(ok) : 0;
-    const __m128 weight = W == Weighting::area ? _mm_sqrt_ps(_mm_div_ps(fn2, dir2)) : _mm_div_ps(_mm_set1_ps(1.0f), _mm_sqrt_ps(dir2));
-    // Corner groups: mirrored != (N . (E1 x E2) < 0), one 4-lane mask per corner; the four tags as one word
-    // (a lane the scalar triangle takes overwrites its own).
-    const int g0 = _mm_movemask_ps(_mm_xor_ps(mirrored, _mm_cmplt_ps(dot3(n0, fn), zero)));
-    const int g1 = _mm_movemask_ps(_mm_xor_ps(mirrored, _mm_cmplt_ps(dot3(n1, fn), zero)));
-    const int g2 = _mm_movemask_ps(_mm_xor_ps(mirrored, _mm_cmplt_ps(dot3(n2, fn), zero)));
-    const std::uint32_t tags = kSpreadLanes[g0] | kSpreadLanes[g1] << 1 | kSpreadLanes[g2] << 2;
-    std::memcpy(a.tags + t, &tags, 4);
-    const unsigned mirrored_ok = unsigned(_mm_movemask_ps(mirrored) & ok_bits);
-    n.mirrored += (mirrored_ok & 1) + (mirrored_ok >> 1 & 1) + (mirrored_ok >> 2 & 1) + (mirrored_ok >> 3);
-    // Each lane's update x y z 1, as one register per triangle.
-    __m128 d0 = _mm_mul_ps(dir.x, weight), d1 = _mm_mul_ps(dir.y, weight), d2 = _mm_mul_ps(dir.z, weight), d3 = _mm_set1_ps(1.0f);
-    _MM_TRANSPOSE4_PS(d0, d1, d2, d3);
-    float* const sums = a.sums.sum;
-    // Lane k: its three corners' sums (group g at float offset 4g), in triangle order.
-    const auto lane = [&](int k, __m128 update) TSPACE_LAMBDA_INLINE {
-        if (!(ok_bits >> k & 1)) {
-            fast_triangle_out_of_line<W>(m, v + 3 * k, t + std::size_t(k), a, n);
-            return;
-        }
-        float* const s0 = sums + 8 * std::size_t(v[3 * k]) + 4 * (g0 >> k & 1);
-        _mm_storeu_ps(s0, _mm_add_ps(_mm_loadu_ps(s0), update));
-        float* const s1 = sums + 8 * std::size_t(v[3 * k + 1]) + 4 * (g1 >> k & 1);
-        _mm_storeu_ps(s1, _mm_add_ps(_mm_loadu_ps(s1), update));
-        float* const s2 = sums + 8 * std::size_t(v[3 * k + 2]) + 4 * (g2 >> k & 1);
-        _mm_storeu_ps(s2, _mm_add_ps(_mm_loadu_ps(s2), update));
-    };
-    lane(0, d0);
-    lane(1, d1);
-    lane(2, d2);
-    lane(3, d3);
-}
-// Vertices i .. i + 3 of fast's emit at once, when each has w = +1 corners only and FloatFrameWriter's float
-// Gram-Schmidt holds for all four (then with its operations, lane-wise, so the frames are bit-identical).
-// Returns false, writing nothing, otherwise.
-TSPACE_INLINE bool fast_emit_block4(const MeshInput& m, const TangentOutput& out, const FastSums& sums, std::size_t i) {
-    const float* s = sums.sum + 8 * i;
-    if (s[7] != 0.0f || s[15] != 0.0f || s[23] != 0.0f || s[31] != 0.0f) return false;  // a w = -1 group
-    __m128 tx = _mm_loadu_ps(s), ty = _mm_loadu_ps(s + 8), tz = _mm_loadu_ps(s + 16), count = _mm_loadu_ps(s + 24);
-    _MM_TRANSPOSE4_PS(tx, ty, tz, count);
-    const Sse3 t{tx, ty, tz};
-    const std::uint32_t v[4] = {std::uint32_t(i), std::uint32_t(i + 1), std::uint32_t(i + 2), std::uint32_t(i + 3)};
-    const Sse3 normal = gather_float3(static_cast<const char*>(m.normals.data), m.normals.step(), m.vertex_count, v,
-                                      i + 4 < m.vertex_count);
-    const __m128 n2 = dot3(normal, normal), t2 = dot3(t, t);
-    const __m128 in_range =
-        _mm_and_ps(_mm_and_ps(_mm_cmpge_ps(n2, _mm_set1_ps(1e-20f)), _mm_cmple_ps(n2, _mm_set1_ps(1e20f))),
-                   _mm_and_ps(_mm_cmpge_ps(t2, _mm_set1_ps(1e-30f)), _mm_cmple_ps(t2, _mm_set1_ps(1e30f))));
-    const __m128 one = _mm_set1_ps(1.0f);
-    const Sse3 n = scale3(normal, _mm_div_ps(one, _mm_sqrt_ps(n2)));
-    const __m128 d = dot3(n, t);
-    const Sse3 p = sub3(t, scale3(n, d));
-    const __m128 p2 = dot3(p, p);
-    const __m128 good = _mm_and_ps(_mm_and_ps(in_range, _mm_cmpneq_ps(count, _mm_setzero_ps())),
-                                   _mm_cmpgt_ps(p2, _mm_mul_ps(_mm_set1_ps(0.25f), t2)));
-    if (_mm_movemask_ps(good) != 15) return false;
-    const Sse3 T = scale3(p, _mm_div_ps(one, _mm_sqrt_ps(p2)));
-    __m128 f0 = T.x, f1 = T.y, f2 = T.z, f3 = one;  // w = +1
-    _MM_TRANSPOSE4_PS(f0, f1, f2, f3);
-    const std::size_t step = out.tangent_stride ? out.tangent_stride : 16;
-    char* dst = reinterpret_cast<char*>(out.tangents) + i * step;
-    _mm_storeu_ps(reinterpret_cast<float*>(dst), f0);
-    _mm_storeu_ps(reinterpret_cast<float*>(dst + step), f1);
-    _mm_storeu_ps(reinterpret_cast<float*>(dst + 2 * step), f2);
-    _mm_storeu_ps(reinterpret_cast<float*>(dst + 3 * step), f3);
-    if (out.remap)
-        for (int k = 0; k < 4; ++k) out.remap[i + std::size_t(k)] = v[k];
-    return true;
-}
-#endif
-
-#if TSPACE_HAVE_SSE2
-// The triangle blocks over all whole groups of four from t on; stops (returning where) at a group with an
-// index out of range, which the scalar pass then names.
-template <Weighting W, class Corners, class Steps>
-std::size_t fast_blocks(const MeshInput& m, const Corners corners, const BlockStreams<Steps> streams, std::size_t t,
-                        const FastLoopArgs& a, FastCounts& n) {
-    const std::size_t nt = m.triangle_count();
-    const std::uint32_t nv = std::uint32_t(m.vertex_count);  // validated to fit
-    for (; t + 4 <= nt; t += 4) {
-        std::uint32_t v[12];
-        for (int c = 0; c < 12; ++c) v[c] = corners(3 * t + std::size_t(c));
-        std::uint32_t max_index = v[0];
-        for (int c = 1; c < 12; ++c) max_index = std::max(max_index, v[c]);
-        if (max_index >= nv) break;
-        fast_block4<W>(m, streams, v, max_index + 1 < nv, t, a, n);
-    }
-    return t;
-}
-#endif
-
-// The fast method's triangle pass. The mesh comes by value and the outputs as raw pointers: byte stores
-// (tags) may alias anything, so with references the compiler would reload every stream's pointer and stride
-// after each one. Returns the first triangle with an out-of-range index, or SIZE_MAX. kSimd false: the
-// scalar pass alone (the tests hold the 4-wide blocks to it, bit for bit).
-template <Weighting W, bool kSimd, class Corners>
-std::size_t fast_triangle_loop(const MeshInput m, const Corners corners, const FastLoopArgs a, Report& report) {
-    const std::size_t nv = m.vertex_count, nt = m.triangle_count();
-    FastCounts n;
-    std::size_t t = 0;
-#if TSPACE_HAVE_SSE2
-    // 16-byte loads of a vec3 read into the next element: only where elements are at least 12 bytes apart.
-    if constexpr (kSimd && (W == Weighting::none || W == Weighting::area)) {
-        const std::size_t ps = m.positions.step(), ns = m.normals.step(), us = m.uvs.step();
-        const char* pos = static_cast<const char*>(m.positions.data);
-        const char* nrm = static_cast<const char*>(m.normals.data);
-        const char* uv = static_cast<const char*>(m.uvs.data);
-        if (ps == 12 && ns == 12 && us == 8)
-            t = fast_blocks<W>(m, corners, BlockStreams<PackedSteps>{pos, nrm, uv, {}, nv}, t, a, n);
-        else if (ps >= 12 && ns >= 12)
-            t = fast_blocks<W>(m, corners, BlockStreams<RuntimeSteps>{pos, nrm, uv, {ps, ns, us}, nv}, t, a, n);
-    }
-#endif
-    for (; t < nt; ++t) {
-        const std::uint32_t v[3] = {corners(3 * t), corners(3 * t + 1), corners(3 * t + 2)};
-        if (v[0] >= nv || v[1] >= nv || v[2] >= nv) return t;
-        fast_triangle<W>(m, v, t, a, n);
-    }
-    report.mirrored += n.mirrored;
-    report.uv_degenerate += n.uv_degenerate;
-    report.position_degenerate += n.position_degenerate;
-    report.non_finite_triangles += n.non_finite;
-    return SIZE_MAX;
-}
-
-template <Weighting W, bool kSimd = true>
-Report fast_frames(const MeshInput& m, const TangentOutput& out, Workspace& ws) {
-    Report r;
-    if (empty_mesh(m)) return r;
-    // Indices are range-checked inside the triangle loop, which reads them anyway.
-    if (!streams_present(m) || !out.tangents || m.corner_count() % 3 != 0) return fail(Status::invalid_argument);
-    const std::size_t nv = m.vertex_count, nt = m.triangle_count();
-    r.triangle_count = nt;
-
-    const Prescale pre = prescale_of(m);
-    ws.sums_float.resize(8 * nv);
-    std::memset(ws.sums_float.data(), 0, 8 * nv * sizeof(float));  // vector::assign fills float by float
-    const FastSums sums{ws.sums_float.data()};
-    std::vector<std::uint8_t>& corner_tag = ws.corner_tag;
-    corner_tag.resize(nt);  // every entry is written below
-    const FastLoopArgs args{pre.ps, pre.float_ok, pre.area_scale, sums, corner_tag.data()};
-    std::size_t bad = SIZE_MAX;
-    if (m.indices.type == IndexType::u32)
-        bad = fast_triangle_loop<W, kSimd>(m, U32Corners{static_cast<const std::uint32_t*>(m.indices.data)}, args, r);
-    else if (m.indices.type == IndexType::u16)
-        bad = fast_triangle_loop<W, kSimd>(m, U16Corners{static_cast<const std::uint16_t*>(m.indices.data)}, args, r);
-    else
-        bad = fast_triangle_loop<W, kSimd>(m, NoIndexCorners{}, args, r);
-    if (bad != SIZE_MAX) return fail(Status::index_out_of_range, bad);
-
-    const FloatFrameWriter write{out};
-    const auto own_groups = [&sums](std::size_t v) { return sums.groups(v); };
-    const auto same_slot = [](std::uint32_t v) { return std::size_t(v); };
-#if TSPACE_HAVE_SSE2
-    if (kSimd && !out.bitangents && m.normals.step() >= 12)
-        return emit_vertices(m, out, r, sums, own_groups, corner_tag, ws.split_slot, same_slot, write,
-                             [&](std::size_t i) { return fast_emit_block4(m, out, sums, i); });
-#endif
-    return emit_vertices(m, out, r, sums, own_groups, corner_tag, ws.split_slot, same_slot, write, NoBlock{});
-}
-
-inline Report fast_frames(const MeshInput& m, const TangentOutput& out, Weighting weighting, Workspace& ws) {
-    switch (weighting) {
-        case Weighting::none: return fast_frames<Weighting::none>(m, out, ws);
-        case Weighting::angle: return fast_frames<Weighting::angle>(m, out, ws);
-        case Weighting::angle_area: return fast_frames<Weighting::angle_area>(m, out, ws);
-        case Weighting::automatic:
-        case Weighting::area: break;
-    }
-    return fast_frames<Weighting::area>(m, out, ws);
 }
 
 // flat: every corner gets its own triangle's tangent, orthonormalised against the corner's normal. Output

@@ -10,6 +10,7 @@
 #pragma once
 
 #include <tspace/accumulate.hpp>
+#include <tspace/fast.hpp>
 #include <tspace/mesh.hpp>
 #include <tspace/mikktspace.hpp>
 

@@ -3,7 +3,8 @@
 //   triangle.hpp    the per-triangle solve from the inverse UV matrix, degeneracy tests
 //   basis.hpp       Gram-Schmidt, handedness, the fallback basis from N (Duff et al. 2017)
 //   seams.hpp       wrap-around seam detection (used by the quality method)
-//   accumulate.hpp  methods flat, fast and quality; mirror-seam splitting
+//   accumulate.hpp  per-vertex accumulation, mirror-seam splitting; methods flat and quality
+//   fast.hpp        method fast, 4- and 8-wide (simd.hpp: the SSE2/AVX2 lane helpers)
 //   mikktspace.hpp  MikkTSpace-identical per-corner frames, welded into vertices
 //   generate.hpp    generate_tangents(): the method picked by Options::method
 //   tbn.hpp         TBN matrix, world <-> tangent space, transforming frames by a model matrix
@@ -16,6 +17,7 @@
 #include <tspace/basis.hpp>
 #include <tspace/seams.hpp>
 #include <tspace/accumulate.hpp>
+#include <tspace/fast.hpp>
 #include <tspace/mikktspace.hpp>
 #include <tspace/generate.hpp>
 #include <tspace/tbn.hpp>

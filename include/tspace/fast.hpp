@@ -1,0 +1,504 @@
+// tspace: the fast method: float sums of area- (or un-) weighted unit tangents, one pass over the triangles
+// and one over the vertices, mirror seams split (accumulate.hpp has the shared parts and the method's
+// description). The passes run 8 triangles (AVX2, where the CPU has it) or 4 (SSE2) at a time with the scalar
+// pass's operations lane by lane, so the output is the same bits whichever runs; tests/test_simd.cpp holds
+// them to it.
+#pragma once
+
+#include <tspace/accumulate.hpp>
+#include <tspace/simd.hpp>
+
+#include <algorithm>
+#include <cstring>
+#include <type_traits>
+
+namespace tspace {
+namespace detail {
+
+// fast's sums: [vertex][group +, -][x y z count], 8 floats per vertex. The count lane says which groups a
+// vertex's corners reached (no separate byte array to read-modify-write), and a corner's whole update is one
+// 4-float add, which the 4-wide triangle block below does as one vector load, add and store.
+struct FastSums {
+    float* sum;
+    TSPACE_INLINE glm::vec3 get(std::size_t v, int group) const {
+        const float* s = sum + 8 * v + 4 * group;
+        return glm::vec3(s[0], s[1], s[2]);
+    }
+    TSPACE_INLINE std::uint8_t groups(std::size_t v) const {
+        return std::uint8_t((sum[8 * v + 3] != 0.0f ? 1u : 0u) | (sum[8 * v + 7] != 0.0f ? 2u : 0u));
+    }
+    TSPACE_INLINE void add(std::uint32_t v, int group, const glm::vec3& d) const {
+        float* s = sum + 8 * std::size_t(v) + 4 * group;
+        s[0] += d.x; s[1] += d.y; s[2] += d.z; s[3] += 1.0f;
+    }
+};
+
+struct FastLoopArgs {
+    float ps;            // power-of-two prescale of the positions
+    bool float_ok;       // false: every triangle takes the double path
+    double area_scale;   // ps^2, for areas computed in double
+    FastSums sums;
+    std::uint8_t* tags;  // [triangle] corner groups, 8 = added nothing
+};
+
+struct FastCounts {
+    std::size_t mirrored = 0, uv_degenerate = 0, position_degenerate = 0, non_finite = 0;
+};
+
+// One triangle of the fast pass, vertices already range-checked: the float solve, the double solve where
+// float cannot judge, then each corner's weighted unit tangent into the sum of its handedness group.
+template <Weighting W>
+TSPACE_INLINE void fast_triangle(const MeshInput& m, const std::uint32_t v[3], std::size_t t, const FastLoopArgs& a,
+                                 FastCounts& n) {
+    constexpr bool by_area = W == Weighting::area || W == Weighting::angle_area;
+    constexpr bool by_angle = W == Weighting::angle || W == Weighting::angle_area;
+    const float ps = a.ps;
+    const glm::vec3 p0 = m.positions[v[0]] * ps, p1 = m.positions[v[1]] * ps, p2 = m.positions[v[2]] * ps;
+    const glm::vec2 t0 = m.uvs[v[0]], t1 = m.uvs[v[1]], t2 = m.uvs[v[2]];
+    const FloatSolve fs = float_solve(a.float_ok, p0, p1, p2, t0, t1, t2);
+    glm::vec3 dir = fs.dir;
+    float weight;
+    glm::vec3 face = fs.fn;
+    bool mirrored = fs.det < 0.0f;
+    if (fs.ok) {
+        weight = by_area ? root(fs.fn2 / fs.dir2) : 1.0f / root(fs.dir2);
+    } else {
+        // The double solve decides: degenerate, non-finite, or a triangle float could not judge.
+        const TriangleTangent s = solve_triangle(m.positions[v[0]], m.positions[v[1]], m.positions[v[2]], t0, t1, t2);
+        if (!s.finite || s.degenerate()) {
+            n.non_finite += !s.finite;
+            n.uv_degenerate += s.finite && s.uv_degenerate;
+            n.position_degenerate += s.finite && s.position_degenerate;
+            a.tags[t] = 8;
+            return;
+        }
+        const double area = glm::length(s.face_normal) * a.area_scale;
+        dir = glm::vec3(glm::normalize(s.dpdu));
+        weight = by_area ? float(std::min(area, 1e30)) : 1.0f;
+        face = glm::vec3(s.face_normal / glm::length(s.face_normal));
+        mirrored = s.uv_determinant < 0.0;
+    }
+    n.mirrored += mirrored;
+    std::uint8_t tag = 0;
+    for (int c = 0; c < 3; ++c) {
+        // Corner handedness against the vertex normal: w = sign(N . (T x B)) = sign(det) sign(N . E1xE2).
+        const int group = mirrored != (glm::dot(m.normals[v[c]], face) < 0.0f) ? 1 : 0;
+        tag |= std::uint8_t(group << c);
+        float w = weight;
+        if (by_angle) {
+            const glm::vec3 ea = (c == 0 ? fs.e1 : c == 1 ? p2 - p1 : p0 - p2), eb = (c == 0 ? fs.e2 : c == 1 ? p0 - p1 : p1 - p2);
+            w *= std::atan2(glm::length(glm::cross(ea, eb)), glm::dot(ea, eb));
+        }
+        a.sums.add(v[c], group, dir * w);
+    }
+    a.tags[t] = tag;
+}
+
+#if TSPACE_HAVE_SSE2
+// A lane float cannot judge: the scalar triangle, kept out of line (it is rare and large).
+template <Weighting W>
+TSPACE_NOINLINE void fast_triangle_out_of_line(const MeshInput& m, const std::uint32_t v[3], std::size_t t,
+                                               const FastLoopArgs& a, FastCounts& n) {
+    fast_triangle<W>(m, v, t, a, n);
+}
+
+// Triangles t .. t + 3 with vertices v[3k + c] (all in range; `overread`: none is the last vertex); each
+// corner's update x y z 1 added to its sum.
+template <Weighting W, class Steps>
+TSPACE_INLINE void fast_block4(const MeshInput& m, const BlockStreams<Steps>& streams, const std::uint32_t (&v)[12],
+                               bool overread, std::size_t t, const FastLoopArgs& a, FastCounts& n) {
+    static_assert(W == Weighting::none || W == Weighting::area, "angle weights take the scalar pass");
+    const __m128 ps = _mm_set1_ps(a.ps);
+    Sse3 p0, p1, p2, n0, n1, n2;
+    __m128 u0, u1, u2, w0, w1, w2;
+    gather_corner(streams, v, 0, overread, ps, p0, n0, u0, w0);
+    gather_corner(streams, v, 1, overread, ps, p1, n1, u1, w1);
+    gather_corner(streams, v, 2, overread, ps, p2, n2, u2, w2);
+    // float_solve, lane-wise.
+    const Sse3 e1 = sub3(p1, p0), e2 = sub3(p2, p0);
+    const __m128 d1u = _mm_sub_ps(u1, u0), d1v = _mm_sub_ps(w1, w0);
+    const __m128 d2u = _mm_sub_ps(u2, u0), d2v = _mm_sub_ps(w2, w0);
+    const __m128 det = _mm_sub_ps(_mm_mul_ps(d1u, d2v), _mm_mul_ps(d2u, d1v));
+    const Sse3 fn = {_mm_sub_ps(_mm_mul_ps(e1.y, e2.z), _mm_mul_ps(e2.y, e1.z)),
+                     _mm_sub_ps(_mm_mul_ps(e1.z, e2.x), _mm_mul_ps(e2.z, e1.x)),
+                     _mm_sub_ps(_mm_mul_ps(e1.x, e2.y), _mm_mul_ps(e2.x, e1.y))};
+    const __m128 zero = _mm_setzero_ps();
+    const __m128 mirrored = _mm_cmplt_ps(det, zero);
+    const __m128 flip = _mm_and_ps(mirrored, _mm_set1_ps(-0.0f));  // x * -1 is x with its sign bit flipped
+    const Sse3 dir = {_mm_xor_ps(_mm_sub_ps(_mm_mul_ps(e1.x, d2v), _mm_mul_ps(e2.x, d1v)), flip),
+                      _mm_xor_ps(_mm_sub_ps(_mm_mul_ps(e1.y, d2v), _mm_mul_ps(e2.y, d1v)), flip),
+                      _mm_xor_ps(_mm_sub_ps(_mm_mul_ps(e1.z, d2v), _mm_mul_ps(e2.z, d1v)), flip)};
+    const __m128 det2 = _mm_mul_ps(det, det), fn2 = dot3(fn, fn), dir2 = dot3(dir, dir);
+    const __m128 eps2 = _mm_set1_ps(float(4.0 * kDegenerateSine * kDegenerateSine)), huge = _mm_set1_ps(3.0e38f);
+    const __m128 duv1 = _mm_add_ps(_mm_mul_ps(d1u, d1u), _mm_mul_ps(d1v, d1v));
+    const __m128 duv2 = _mm_add_ps(_mm_mul_ps(d2u, d2u), _mm_mul_ps(d2v, d2v));
+    const __m128 uvq = _mm_mul_ps(_mm_mul_ps(eps2, duv1), duv2);
+    const __m128 pq = _mm_mul_ps(_mm_mul_ps(eps2, dot3(e1, e1)), dot3(e2, e2));
+    const __m128 ok = _mm_and_ps(
+        _mm_and_ps(_mm_and_ps(_mm_cmplt_ps(uvq, det2), _mm_cmplt_ps(det2, huge)), _mm_and_ps(_mm_cmplt_ps(pq, fn2), _mm_cmplt_ps(fn2, huge))),
+        _mm_and_ps(_mm_cmplt_ps(zero, dir2), _mm_cmplt_ps(dir2, huge)));
+    const int ok_bits = a.float_ok ? _mm_movemask_ps(ok) : 0;
+    const __m128 weight = W == Weighting::area ? _mm_sqrt_ps(_mm_div_ps(fn2, dir2)) : _mm_div_ps(_mm_set1_ps(1.0f), _mm_sqrt_ps(dir2));
+    // Corner groups: mirrored != (N . (E1 x E2) < 0), one 4-lane mask per corner; the four tags as one word
+    // (a lane the scalar triangle takes overwrites its own).
+    const int g0 = _mm_movemask_ps(_mm_xor_ps(mirrored, _mm_cmplt_ps(dot3(n0, fn), zero)));
+    const int g1 = _mm_movemask_ps(_mm_xor_ps(mirrored, _mm_cmplt_ps(dot3(n1, fn), zero)));
+    const int g2 = _mm_movemask_ps(_mm_xor_ps(mirrored, _mm_cmplt_ps(dot3(n2, fn), zero)));
+    const std::uint32_t tags = kSpreadLanes[g0] | kSpreadLanes[g1] << 1 | kSpreadLanes[g2] << 2;
+    std::memcpy(a.tags + t, &tags, 4);
+    const unsigned mirrored_ok = unsigned(_mm_movemask_ps(mirrored) & ok_bits);
+    n.mirrored += (mirrored_ok & 1) + (mirrored_ok >> 1 & 1) + (mirrored_ok >> 2 & 1) + (mirrored_ok >> 3);
+    // Each lane's update x y z 1, as one register per triangle.
+    __m128 d0 = _mm_mul_ps(dir.x, weight), d1 = _mm_mul_ps(dir.y, weight), d2 = _mm_mul_ps(dir.z, weight), d3 = _mm_set1_ps(1.0f);
+    _MM_TRANSPOSE4_PS(d0, d1, d2, d3);
+    float* const sums = a.sums.sum;
+    // Lane k: its three corners' sums (group g at float offset 4g), in triangle order.
+    const auto lane = [&](int k, __m128 update) TSPACE_LAMBDA_INLINE {
+        if (!(ok_bits >> k & 1)) {
+            fast_triangle_out_of_line<W>(m, v + 3 * k, t + std::size_t(k), a, n);
+            return;
+        }
+        float* const s0 = sums + 8 * std::size_t(v[3 * k]) + 4 * (g0 >> k & 1);
+        _mm_storeu_ps(s0, _mm_add_ps(_mm_loadu_ps(s0), update));
+        float* const s1 = sums + 8 * std::size_t(v[3 * k + 1]) + 4 * (g1 >> k & 1);
+        _mm_storeu_ps(s1, _mm_add_ps(_mm_loadu_ps(s1), update));
+        float* const s2 = sums + 8 * std::size_t(v[3 * k + 2]) + 4 * (g2 >> k & 1);
+        _mm_storeu_ps(s2, _mm_add_ps(_mm_loadu_ps(s2), update));
+    };
+    lane(0, d0);
+    lane(1, d1);
+    lane(2, d2);
+    lane(3, d3);
+}
+// Vertices i .. i + 3 of fast's emit at once, when each has w = +1 corners only and FloatFrameWriter's float
+// Gram-Schmidt holds for all four (then with its operations, lane-wise, so the frames are bit-identical).
+// Returns false, writing nothing, otherwise.
+struct FastEmitBlock4 {
+    const MeshInput& m;
+    const TangentOutput& out;
+    FastSums sums;
+    static constexpr std::size_t width = 4;
+    TSPACE_INLINE bool operator()(std::size_t i) const;
+};
+TSPACE_INLINE bool FastEmitBlock4::operator()(std::size_t i) const {
+    const float* s = sums.sum + 8 * i;
+    if (s[7] != 0.0f || s[15] != 0.0f || s[23] != 0.0f || s[31] != 0.0f) return false;  // a w = -1 group
+    __m128 tx = _mm_loadu_ps(s), ty = _mm_loadu_ps(s + 8), tz = _mm_loadu_ps(s + 16), count = _mm_loadu_ps(s + 24);
+    _MM_TRANSPOSE4_PS(tx, ty, tz, count);
+    const Sse3 t{tx, ty, tz};
+    const std::uint32_t v[4] = {std::uint32_t(i), std::uint32_t(i + 1), std::uint32_t(i + 2), std::uint32_t(i + 3)};
+    const Sse3 normal = gather_float3(static_cast<const char*>(m.normals.data), m.normals.step(), m.vertex_count, v,
+                                      i + 4 < m.vertex_count);
+    const __m128 n2 = dot3(normal, normal), t2 = dot3(t, t);
+    const __m128 in_range =
+        _mm_and_ps(_mm_and_ps(_mm_cmpge_ps(n2, _mm_set1_ps(1e-20f)), _mm_cmple_ps(n2, _mm_set1_ps(1e20f))),
+                   _mm_and_ps(_mm_cmpge_ps(t2, _mm_set1_ps(1e-30f)), _mm_cmple_ps(t2, _mm_set1_ps(1e30f))));
+    const __m128 one = _mm_set1_ps(1.0f);
+    const Sse3 n = scale3(normal, _mm_div_ps(one, _mm_sqrt_ps(n2)));
+    const __m128 d = dot3(n, t);
+    const Sse3 p = sub3(t, scale3(n, d));
+    const __m128 p2 = dot3(p, p);
+    const __m128 good = _mm_and_ps(_mm_and_ps(in_range, _mm_cmpneq_ps(count, _mm_setzero_ps())),
+                                   _mm_cmpgt_ps(p2, _mm_mul_ps(_mm_set1_ps(0.25f), t2)));
+    if (_mm_movemask_ps(good) != 15) return false;
+    const Sse3 T = scale3(p, _mm_div_ps(one, _mm_sqrt_ps(p2)));
+    __m128 f0 = T.x, f1 = T.y, f2 = T.z, f3 = one;  // w = +1
+    _MM_TRANSPOSE4_PS(f0, f1, f2, f3);
+    const std::size_t step = out.tangent_stride ? out.tangent_stride : 16;
+    char* dst = reinterpret_cast<char*>(out.tangents) + i * step;
+    _mm_storeu_ps(reinterpret_cast<float*>(dst), f0);
+    _mm_storeu_ps(reinterpret_cast<float*>(dst + step), f1);
+    _mm_storeu_ps(reinterpret_cast<float*>(dst + 2 * step), f2);
+    _mm_storeu_ps(reinterpret_cast<float*>(dst + 3 * step), f3);
+    if (out.remap)
+        for (int k = 0; k < 4; ++k) out.remap[i + std::size_t(k)] = v[k];
+    return true;
+}
+
+#if TSPACE_HAVE_AVX2_DISPATCH
+// FastEmitBlock4 with eight vertices in AVX2 lanes: the same operations.
+struct FastEmitBlock8 {
+    const MeshInput& m;
+    const TangentOutput& out;
+    FastSums sums;
+    static constexpr std::size_t width = 8;
+    TSPACE_TARGET_AVX2 bool operator()(std::size_t i) const;
+};
+TSPACE_TARGET_AVX2 inline bool FastEmitBlock8::operator()(std::size_t i) const {
+    const float* s = sums.sum + 8 * i;
+    std::uint32_t minus_counts[8];  // non-negative floats: all are +0.0 exactly when their bits OR to 0
+    for (int k = 0; k < 8; ++k) std::memcpy(&minus_counts[k], s + 8 * k + 7, 4);
+    if ((minus_counts[0] | minus_counts[1] | minus_counts[2] | minus_counts[3] | minus_counts[4] | minus_counts[5] |
+         minus_counts[6] | minus_counts[7]) != 0)
+        return false;  // a w = -1 group
+    // Group +'s x y z count of vertex i + k is s[8k .. 8k + 3].
+    __m256 tx, ty, tz, count;
+    transpose_halves(_mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(s)), _mm_loadu_ps(s + 32), 1),
+                     _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(s + 8)), _mm_loadu_ps(s + 40), 1),
+                     _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(s + 16)), _mm_loadu_ps(s + 48), 1),
+                     _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(s + 24)), _mm_loadu_ps(s + 56), 1), tx, ty, tz,
+                     count);
+    const Avx3 t3{tx, ty, tz};
+    std::uint32_t v[24] = {};  // the vertices at stride 3, as gather8_float3 reads a triangle corner
+    for (int k = 0; k < 8; ++k) v[3 * k] = std::uint32_t(i + std::size_t(k));
+    const Avx3 normal = gather8_float3(static_cast<const char*>(m.normals.data), m.normals.step(), m.vertex_count, v,
+                                       i + 8 < m.vertex_count);
+    const __m256 n2 = dot3(normal, normal), t2 = dot3(t3, t3);
+    const __m256 in_range = _mm256_and_ps(_mm256_and_ps(ge(n2, _mm256_set1_ps(1e-20f)), le(n2, _mm256_set1_ps(1e20f))),
+                                          _mm256_and_ps(ge(t2, _mm256_set1_ps(1e-30f)), le(t2, _mm256_set1_ps(1e30f))));
+    const __m256 one = _mm256_set1_ps(1.0f);
+    const Avx3 n = scale3(normal, _mm256_div_ps(one, _mm256_sqrt_ps(n2)));
+    const __m256 d = dot3(n, t3);
+    const Avx3 p = sub3(t3, scale3(n, d));
+    const __m256 p2 = dot3(p, p);
+    const __m256 good = _mm256_and_ps(_mm256_and_ps(in_range, neq(count, _mm256_setzero_ps())),
+                                      _mm256_cmp_ps(p2, _mm256_mul_ps(_mm256_set1_ps(0.25f), t2), _CMP_GT_OQ));
+    if (_mm256_movemask_ps(good) != 255) return false;
+    const Avx3 T = scale3(p, _mm256_div_ps(one, _mm256_sqrt_ps(p2)));
+    // x y z 1 per vertex: the per-half transpose leaves vertex k in register k % 4, half k / 4.
+    __m256 r[4];
+    transpose_halves(T.x, T.y, T.z, one, r[0], r[1], r[2], r[3]);
+    const std::size_t step = out.tangent_stride ? out.tangent_stride : 16;
+    char* dst = reinterpret_cast<char*>(out.tangents) + i * step;
+    for (int k = 0; k < 4; ++k) {
+        _mm_storeu_ps(reinterpret_cast<float*>(dst + std::size_t(k) * step), _mm256_castps256_ps128(r[k]));
+        _mm_storeu_ps(reinterpret_cast<float*>(dst + std::size_t(k + 4) * step), _mm256_extractf128_ps(r[k], 1));
+    }
+    if (out.remap)
+        for (int k = 0; k < 8; ++k) out.remap[i + std::size_t(k)] = std::uint32_t(i + std::size_t(k));
+    return true;
+}
+#endif
+#endif
+
+#if TSPACE_HAVE_SSE2
+// The triangle blocks over all whole groups of four from t on; stops (returning where) at a group with an
+// index out of range, which the scalar pass then names.
+template <Weighting W, class Corners, class Steps>
+std::size_t fast_blocks(const MeshInput& m, const Corners corners, const BlockStreams<Steps> streams, std::size_t t,
+                        const FastLoopArgs& a, FastCounts& n) {
+    const std::size_t nt = m.triangle_count();
+    const std::uint32_t nv = std::uint32_t(m.vertex_count);  // validated to fit
+    for (; t + 4 <= nt; t += 4) {
+        std::uint32_t v[12];
+        for (int c = 0; c < 12; ++c) v[c] = corners(3 * t + std::size_t(c));
+        std::uint32_t max_index = v[0];
+        for (int c = 1; c < 12; ++c) max_index = std::max(max_index, v[c]);
+        if (max_index >= nv) break;
+        fast_block4<W>(m, streams, v, max_index + 1 < nv, t, a, n);
+    }
+    return t;
+}
+#endif
+
+#if TSPACE_HAVE_AVX2_DISPATCH
+// Corner c of eight triangles (vertices v[3k + c]), transposed to lanes.
+template <class Steps>
+TSPACE_TARGET_AVX2 TSPACE_INLINE void gather8_corner(const BlockStreams<Steps>& s, const std::uint32_t* v, int c, bool overread,
+                                                     __m256 ps, Avx3& p, Avx3& n, __m256& u, __m256& w) {
+    p = scale3(gather8_float3(s.pos, s.step.pos, s.nv, v + c, overread), ps);
+    n = gather8_float3(s.nrm, s.step.nrm, s.nv, v + c, overread);
+    gather8_float2(s.uv, s.step.uv, v + c, u, w);
+}
+
+// Lane k of an 8-triangle block: its three corners' sums (group g at float offset 4g), or the scalar triangle.
+template <Weighting W>
+TSPACE_TARGET_AVX2 TSPACE_INLINE void fast_lane8(const MeshInput& m, const std::uint32_t* v, int k, __m128 update, int ok_bits,
+                                                 int g0, int g1, int g2, std::size_t t, const FastLoopArgs& a, FastCounts& n) {
+    if (!(ok_bits >> k & 1)) {
+        fast_triangle_out_of_line<W>(m, v + 3 * k, t + std::size_t(k), a, n);
+        return;
+    }
+    float* const s0 = a.sums.sum + 8 * std::size_t(v[3 * k]) + (g0 >> k & 1) * 4;
+    _mm_storeu_ps(s0, _mm_add_ps(_mm_loadu_ps(s0), update));
+    float* const s1 = a.sums.sum + 8 * std::size_t(v[3 * k + 1]) + (g1 >> k & 1) * 4;
+    _mm_storeu_ps(s1, _mm_add_ps(_mm_loadu_ps(s1), update));
+    float* const s2 = a.sums.sum + 8 * std::size_t(v[3 * k + 2]) + (g2 >> k & 1) * 4;
+    _mm_storeu_ps(s2, _mm_add_ps(_mm_loadu_ps(s2), update));
+}
+
+// fast_block4 with eight triangles t .. t + 7 (vertices v[3k + c]) in AVX2 lanes: the same operations.
+template <Weighting W, class Steps>
+TSPACE_TARGET_AVX2 TSPACE_INLINE void fast_block8(const MeshInput& m, const BlockStreams<Steps>& s,
+                                                  const std::uint32_t (&v)[24], bool overread, std::size_t t,
+                                                  const FastLoopArgs& a, FastCounts& n) {
+    static_assert(W == Weighting::none || W == Weighting::area, "angle weights take the scalar pass");
+    const __m256 ps = _mm256_set1_ps(a.ps);
+    Avx3 p[3], nor[3];
+    __m256 u[3], w[3];
+    gather8_corner(s, v, 0, overread, ps, p[0], nor[0], u[0], w[0]);
+    gather8_corner(s, v, 1, overread, ps, p[1], nor[1], u[1], w[1]);
+    gather8_corner(s, v, 2, overread, ps, p[2], nor[2], u[2], w[2]);
+    const Avx3 e1 = sub3(p[1], p[0]), e2 = sub3(p[2], p[0]);
+    const __m256 d1u = _mm256_sub_ps(u[1], u[0]), d1v = _mm256_sub_ps(w[1], w[0]);
+    const __m256 d2u = _mm256_sub_ps(u[2], u[0]), d2v = _mm256_sub_ps(w[2], w[0]);
+    const __m256 det = _mm256_sub_ps(_mm256_mul_ps(d1u, d2v), _mm256_mul_ps(d2u, d1v));
+    const Avx3 fn = {_mm256_sub_ps(_mm256_mul_ps(e1.y, e2.z), _mm256_mul_ps(e2.y, e1.z)),
+                     _mm256_sub_ps(_mm256_mul_ps(e1.z, e2.x), _mm256_mul_ps(e2.z, e1.x)),
+                     _mm256_sub_ps(_mm256_mul_ps(e1.x, e2.y), _mm256_mul_ps(e2.x, e1.y))};
+    const __m256 zero = _mm256_setzero_ps();
+    const __m256 mirrored = lt(det, zero);
+    const __m256 flip = _mm256_and_ps(mirrored, _mm256_set1_ps(-0.0f));
+    const Avx3 dir = {_mm256_xor_ps(_mm256_sub_ps(_mm256_mul_ps(e1.x, d2v), _mm256_mul_ps(e2.x, d1v)), flip),
+                      _mm256_xor_ps(_mm256_sub_ps(_mm256_mul_ps(e1.y, d2v), _mm256_mul_ps(e2.y, d1v)), flip),
+                      _mm256_xor_ps(_mm256_sub_ps(_mm256_mul_ps(e1.z, d2v), _mm256_mul_ps(e2.z, d1v)), flip)};
+    const __m256 det2 = _mm256_mul_ps(det, det), fn2 = dot3(fn, fn), dir2 = dot3(dir, dir);
+    const __m256 eps2 = _mm256_set1_ps(float(4.0 * kDegenerateSine * kDegenerateSine)), huge = _mm256_set1_ps(3.0e38f);
+    const __m256 duv1 = _mm256_add_ps(_mm256_mul_ps(d1u, d1u), _mm256_mul_ps(d1v, d1v));
+    const __m256 duv2 = _mm256_add_ps(_mm256_mul_ps(d2u, d2u), _mm256_mul_ps(d2v, d2v));
+    const __m256 uvq = _mm256_mul_ps(_mm256_mul_ps(eps2, duv1), duv2);
+    const __m256 pq = _mm256_mul_ps(_mm256_mul_ps(eps2, dot3(e1, e1)), dot3(e2, e2));
+    const __m256 ok = _mm256_and_ps(_mm256_and_ps(_mm256_and_ps(lt(uvq, det2), lt(det2, huge)), _mm256_and_ps(lt(pq, fn2), lt(fn2, huge))),
+                                    _mm256_and_ps(lt(zero, dir2), lt(dir2, huge)));
+    const int ok_bits = a.float_ok ? _mm256_movemask_ps(ok) : 0;
+    const __m256 weight = W == Weighting::area ? _mm256_sqrt_ps(_mm256_div_ps(fn2, dir2))
+                                               : _mm256_div_ps(_mm256_set1_ps(1.0f), _mm256_sqrt_ps(dir2));
+    const int g0 = _mm256_movemask_ps(_mm256_xor_ps(mirrored, lt(dot3(nor[0], fn), zero)));
+    const int g1 = _mm256_movemask_ps(_mm256_xor_ps(mirrored, lt(dot3(nor[1], fn), zero)));
+    const int g2 = _mm256_movemask_ps(_mm256_xor_ps(mirrored, lt(dot3(nor[2], fn), zero)));
+    const std::uint32_t tags[2] = {kSpreadLanes[g0 & 15] | kSpreadLanes[g1 & 15] << 1 | kSpreadLanes[g2 & 15] << 2,
+                                   kSpreadLanes[g0 >> 4] | kSpreadLanes[g1 >> 4] << 1 | kSpreadLanes[g2 >> 4] << 2};
+    std::memcpy(a.tags + t, tags, 8);
+    const unsigned mirrored_ok = unsigned(_mm256_movemask_ps(mirrored) & ok_bits);
+    for (int k = 0; k < 8; ++k) n.mirrored += mirrored_ok >> k & 1;
+    // Updates x y z 1: after the per-half transpose, register k holds triangle k (low half) and k + 4 (high).
+    const __m256 d0 = _mm256_mul_ps(dir.x, weight), d1 = _mm256_mul_ps(dir.y, weight), d2 = _mm256_mul_ps(dir.z, weight);
+    const __m256 d3 = _mm256_set1_ps(1.0f);
+    __m256 r0, r1, r2, r3;
+    transpose_halves(d0, d1, d2, d3, r0, r1, r2, r3);
+    fast_lane8<W>(m, v, 0, _mm256_castps256_ps128(r0), ok_bits, g0, g1, g2, t, a, n);
+    fast_lane8<W>(m, v, 1, _mm256_castps256_ps128(r1), ok_bits, g0, g1, g2, t, a, n);
+    fast_lane8<W>(m, v, 2, _mm256_castps256_ps128(r2), ok_bits, g0, g1, g2, t, a, n);
+    fast_lane8<W>(m, v, 3, _mm256_castps256_ps128(r3), ok_bits, g0, g1, g2, t, a, n);
+    fast_lane8<W>(m, v, 4, _mm256_extractf128_ps(r0, 1), ok_bits, g0, g1, g2, t, a, n);
+    fast_lane8<W>(m, v, 5, _mm256_extractf128_ps(r1, 1), ok_bits, g0, g1, g2, t, a, n);
+    fast_lane8<W>(m, v, 6, _mm256_extractf128_ps(r2, 1), ok_bits, g0, g1, g2, t, a, n);
+    fast_lane8<W>(m, v, 7, _mm256_extractf128_ps(r3, 1), ok_bits, g0, g1, g2, t, a, n);
+}
+
+// fast_blocks with groups of eight, compiled for AVX2 (called only where cpu_has_avx2()).
+template <Weighting W, class Corners, class Steps>
+TSPACE_TARGET_AVX2 std::size_t fast_blocks8(const MeshInput& m, const Corners corners, const BlockStreams<Steps> streams,
+                                            std::size_t t, const FastLoopArgs& a, FastCounts& n) {
+    const std::size_t nt = m.triangle_count();
+    const std::uint32_t nv = std::uint32_t(m.vertex_count);
+    for (; t + 8 <= nt; t += 8) {
+        std::uint32_t v[24], max_index;
+        if constexpr (std::is_same_v<Corners, U32Corners>) {  // 24 indices as three vectors, their max in-lane
+            const __m256i* src = reinterpret_cast<const __m256i*>(corners.p + 3 * t);
+            const __m256i a0 = _mm256_loadu_si256(src), a1 = _mm256_loadu_si256(src + 1), a2 = _mm256_loadu_si256(src + 2);
+            _mm256_storeu_si256(reinterpret_cast<__m256i*>(v), a0);
+            _mm256_storeu_si256(reinterpret_cast<__m256i*>(v + 8), a1);
+            _mm256_storeu_si256(reinterpret_cast<__m256i*>(v + 16), a2);
+            const __m256i m8 = _mm256_max_epu32(_mm256_max_epu32(a0, a1), a2);
+            __m128i m4 = _mm_max_epu32(_mm256_castsi256_si128(m8), _mm256_extracti128_si256(m8, 1));
+            m4 = _mm_max_epu32(m4, _mm_shuffle_epi32(m4, _MM_SHUFFLE(1, 0, 3, 2)));
+            m4 = _mm_max_epu32(m4, _mm_shuffle_epi32(m4, _MM_SHUFFLE(2, 3, 0, 1)));
+            max_index = std::uint32_t(_mm_cvtsi128_si32(m4));
+        } else {
+            for (int c = 0; c < 24; ++c) v[c] = corners(3 * t + std::size_t(c));
+            max_index = v[0];
+            for (int c = 1; c < 24; ++c) max_index = std::max(max_index, v[c]);
+        }
+        if (max_index >= nv) break;
+        fast_block8<W>(m, streams, v, max_index + 1 < nv, t, a, n);
+    }
+    return t;
+}
+#endif
+
+// The fast method's triangle pass. The mesh comes by value and the outputs as raw pointers: byte stores
+// (tags) may alias anything, so with references the compiler would reload every stream's pointer and stride
+// after each one. Returns the first triangle with an out-of-range index, or SIZE_MAX. kLanes: 1 the scalar
+// pass alone, 4 SSE2 blocks, 8 AVX2 blocks where the CPU has AVX2 (the tests hold each to the scalar pass).
+template <Weighting W, int kLanes, class Corners>
+std::size_t fast_triangle_loop(const MeshInput m, const Corners corners, const FastLoopArgs a, Report& report) {
+    const std::size_t nv = m.vertex_count, nt = m.triangle_count();
+    FastCounts n;
+    std::size_t t = 0;
+#if TSPACE_HAVE_SSE2
+    // 16-byte loads of a vec3 read into the next element: only where elements are at least 12 bytes apart.
+    if constexpr (kLanes > 1 && (W == Weighting::none || W == Weighting::area)) {
+        const std::size_t ps = m.positions.step(), ns = m.normals.step(), us = m.uvs.step();
+        const char* pos = static_cast<const char*>(m.positions.data);
+        const char* nrm = static_cast<const char*>(m.normals.data);
+        const char* uv = static_cast<const char*>(m.uvs.data);
+        const auto blocks = [&](const auto& streams) {
+#if TSPACE_HAVE_AVX2_DISPATCH
+            if (kLanes >= 8 && cpu_has_avx2()) t = fast_blocks8<W>(m, corners, streams, t, a, n);
+#endif
+            t = fast_blocks<W>(m, corners, streams, t, a, n);  // a last group of four, or all without AVX2
+        };
+        if (ps == 12 && ns == 12 && us == 8)
+            blocks(BlockStreams<PackedSteps>{pos, nrm, uv, {}, nv});
+        else if (ps >= 12 && ns >= 12)
+            blocks(BlockStreams<RuntimeSteps>{pos, nrm, uv, {ps, ns, us}, nv});
+    }
+#endif
+    for (; t < nt; ++t) {
+        const std::uint32_t v[3] = {corners(3 * t), corners(3 * t + 1), corners(3 * t + 2)};
+        if (v[0] >= nv || v[1] >= nv || v[2] >= nv) return t;
+        fast_triangle<W>(m, v, t, a, n);
+    }
+    report.mirrored += n.mirrored;
+    report.uv_degenerate += n.uv_degenerate;
+    report.position_degenerate += n.position_degenerate;
+    report.non_finite_triangles += n.non_finite;
+    return SIZE_MAX;
+}
+
+template <Weighting W, int kLanes = 8>
+Report fast_frames(const MeshInput& m, const TangentOutput& out, Workspace& ws) {
+    Report r;
+    if (empty_mesh(m)) return r;
+    // Indices are range-checked inside the triangle loop, which reads them anyway.
+    if (!streams_present(m) || !out.tangents || m.corner_count() % 3 != 0) return fail(Status::invalid_argument);
+    const std::size_t nv = m.vertex_count, nt = m.triangle_count();
+    r.triangle_count = nt;
+
+    const Prescale pre = prescale_of(m);
+    ws.sums_float.resize(8 * nv);
+    std::memset(ws.sums_float.data(), 0, 8 * nv * sizeof(float));  // vector::assign fills float by float
+    const FastSums sums{ws.sums_float.data()};
+    std::vector<std::uint8_t>& corner_tag = ws.corner_tag;
+    corner_tag.resize(nt);  // every entry is written below
+    const FastLoopArgs args{pre.ps, pre.float_ok, pre.area_scale, sums, corner_tag.data()};
+    std::size_t bad = SIZE_MAX;
+    if (m.indices.type == IndexType::u32)
+        bad = fast_triangle_loop<W, kLanes>(m, U32Corners{static_cast<const std::uint32_t*>(m.indices.data)}, args, r);
+    else if (m.indices.type == IndexType::u16)
+        bad = fast_triangle_loop<W, kLanes>(m, U16Corners{static_cast<const std::uint16_t*>(m.indices.data)}, args, r);
+    else
+        bad = fast_triangle_loop<W, kLanes>(m, NoIndexCorners{}, args, r);
+    if (bad != SIZE_MAX) return fail(Status::index_out_of_range, bad);
+
+    const FloatFrameWriter write{out};
+    const auto own_groups = [&sums](std::size_t v) { return sums.groups(v); };
+    const auto same_slot = [](std::uint32_t v) { return std::size_t(v); };
+#if TSPACE_HAVE_SSE2
+    if (kLanes > 1 && !out.bitangents && m.normals.step() >= 12) {
+#if TSPACE_HAVE_AVX2_DISPATCH
+        if (kLanes >= 8 && cpu_has_avx2())
+            return emit_vertices(m, out, r, sums, own_groups, corner_tag, ws.split_slot, same_slot, write,
+                                 FastEmitBlock8{m, out, sums});
+#endif
+        return emit_vertices(m, out, r, sums, own_groups, corner_tag, ws.split_slot, same_slot, write,
+                             FastEmitBlock4{m, out, sums});
+    }
+#endif
+    return emit_vertices(m, out, r, sums, own_groups, corner_tag, ws.split_slot, same_slot, write, NoBlock{});
+}
+
+inline Report fast_frames(const MeshInput& m, const TangentOutput& out, Weighting weighting, Workspace& ws) {
+    switch (weighting) {
+        case Weighting::none: return fast_frames<Weighting::none>(m, out, ws);
+        case Weighting::angle: return fast_frames<Weighting::angle>(m, out, ws);
+        case Weighting::angle_area: return fast_frames<Weighting::angle_area>(m, out, ws);
+        case Weighting::automatic:
+        case Weighting::area: break;
+    }
+    return fast_frames<Weighting::area>(m, out, ws);
+}
+
+}  // namespace detail
+}  // namespace tspace

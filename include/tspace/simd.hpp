@@ -1,0 +1,195 @@
+// tspace: lane helpers for the vectorised passes (fast.hpp): SSE2, on every x86-64, 4 lanes, and AVX2, 8 lanes,
+// chosen at run time where the compiler can target it per function (GCC, Clang). Element loads from the
+// caller's strided streams, transposes to one register per coordinate, and lane-wise vector arithmetic.
+// Nothing here contracts multiplies and adds (no FMA is targeted), so a lane computes the same IEEE bits as
+// the scalar code whose operations it repeats in the same order.
+#pragma once
+
+#include <tspace/config.hpp>
+
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+
+#if TSPACE_HAVE_SSE2
+#if (defined(__GNUC__) || defined(__clang__)) && (defined(__x86_64__) || defined(__i386__))
+#define TSPACE_HAVE_AVX2_DISPATCH 1
+#define TSPACE_TARGET_AVX2 __attribute__((target("avx2")))
+#include <immintrin.h>
+#else
+#define TSPACE_HAVE_AVX2_DISPATCH 0
+#endif
+
+namespace tspace::detail {
+
+struct Sse3 {
+    __m128 x, y, z;
+};
+
+// The 3 floats at p as x y z (and a don't-care lane). 16 bytes are read where the stream goes on past them
+// (any element but the last); the last element is read as 8 + 4 bytes, nothing beyond it.
+TSPACE_INLINE __m128 load_float3(const char* p, bool not_last) {
+    if (not_last) return _mm_loadu_ps(reinterpret_cast<const float*>(p));
+    double xy;
+    float z;
+    std::memcpy(&xy, p, 8);
+    std::memcpy(&z, p + 8, 4);
+    return _mm_movelh_ps(_mm_castpd_ps(_mm_set_sd(xy)), _mm_set_ss(z));
+}
+
+// Four elements; `overread`: none of them is the stream's last, so each is one 16-byte load.
+TSPACE_INLINE Sse3 gather_float3(const char* base, std::size_t step, std::size_t nv, const std::uint32_t v[4], bool overread) {
+    __m128 r0, r1, r2, r3;
+    if (overread) {
+        r0 = _mm_loadu_ps(reinterpret_cast<const float*>(base + v[0] * step));
+        r1 = _mm_loadu_ps(reinterpret_cast<const float*>(base + v[1] * step));
+        r2 = _mm_loadu_ps(reinterpret_cast<const float*>(base + v[2] * step));
+        r3 = _mm_loadu_ps(reinterpret_cast<const float*>(base + v[3] * step));
+    } else {
+        r0 = load_float3(base + v[0] * step, v[0] + 1 < nv);
+        r1 = load_float3(base + v[1] * step, v[1] + 1 < nv);
+        r2 = load_float3(base + v[2] * step, v[2] + 1 < nv);
+        r3 = load_float3(base + v[3] * step, v[3] + 1 < nv);
+    }
+    _MM_TRANSPOSE4_PS(r0, r1, r2, r3);
+    return {r0, r1, r2};
+}
+
+TSPACE_INLINE void gather_float2(const char* base, std::size_t step, const std::uint32_t v[4], __m128& u, __m128& w) {
+    // movq loads straight into registers: 8-byte stores to a stack array read back as 16 bytes would stall
+    // on store forwarding.
+    const auto load2 = [&](int k) { return _mm_loadl_epi64(reinterpret_cast<const __m128i*>(base + v[k] * step)); };
+    const __m128 lo = _mm_castsi128_ps(_mm_unpacklo_epi64(load2(0), load2(1)));
+    const __m128 hi = _mm_castsi128_ps(_mm_unpacklo_epi64(load2(2), load2(3)));
+    u = _mm_shuffle_ps(lo, hi, _MM_SHUFFLE(2, 0, 2, 0));
+    w = _mm_shuffle_ps(lo, hi, _MM_SHUFFLE(3, 1, 3, 1));
+}
+
+TSPACE_INLINE __m128 dot3(const Sse3& a, const Sse3& b) {
+    return _mm_add_ps(_mm_add_ps(_mm_mul_ps(a.x, b.x), _mm_mul_ps(a.y, b.y)), _mm_mul_ps(a.z, b.z));
+}
+TSPACE_INLINE Sse3 sub3(const Sse3& a, const Sse3& b) {
+    return {_mm_sub_ps(a.x, b.x), _mm_sub_ps(a.y, b.y), _mm_sub_ps(a.z, b.z)};
+}
+TSPACE_INLINE Sse3 scale3(const Sse3& a, __m128 s) { return {_mm_mul_ps(a.x, s), _mm_mul_ps(a.y, s), _mm_mul_ps(a.z, s)}; }
+
+// The streams the triangle blocks read. Byte steps are compile-time for separate packed arrays (the common
+// layout: index scaling folds into address arithmetic instead of three multiplies per vertex).
+struct PackedSteps {
+    static constexpr std::size_t pos = 12, nrm = 12, uv = 8;
+};
+struct RuntimeSteps {
+    std::size_t pos, nrm, uv;
+};
+template <class Steps>
+struct BlockStreams {
+    const char *pos, *nrm, *uv;
+    Steps step;
+    std::size_t nv;
+};
+
+// Corner c of four triangles (vertices v[c], v[3 + c], v[6 + c], v[9 + c]), transposed to lanes.
+template <class Steps>
+TSPACE_INLINE void gather_corner(const BlockStreams<Steps>& s, const std::uint32_t* v, int c, bool overread, __m128 ps,
+                                 Sse3& p, Sse3& n, __m128& u, __m128& w) {
+    const std::uint32_t vc[4] = {v[c], v[3 + c], v[6 + c], v[9 + c]};
+    p = scale3(gather_float3(s.pos, s.step.pos, s.nv, vc, overread), ps);
+    n = gather_float3(s.nrm, s.step.nrm, s.nv, vc, overread);
+    gather_float2(s.uv, s.step.uv, vc, u, w);
+}
+
+// Bit k of a 4-bit lane mask moved to bit 0 of byte k: four corner tags assembled in one word.
+inline constexpr std::uint32_t kSpreadLanes[16] = {
+    0x00000000, 0x00000001, 0x00000100, 0x00000101, 0x00010000, 0x00010001, 0x00010100, 0x00010101,
+    0x01000000, 0x01000001, 0x01000100, 0x01000101, 0x01010000, 0x01010001, 0x01010100, 0x01010101};
+
+#if TSPACE_HAVE_AVX2_DISPATCH
+// Whether this CPU (and OS) runs AVX2; asked once.
+inline bool cpu_has_avx2() {
+    static const bool has = [] {
+        __builtin_cpu_init();
+        return __builtin_cpu_supports("avx2") != 0;
+    }();
+    return has;
+}
+
+struct Avx3 {
+    __m256 x, y, z;
+};
+
+// _MM_TRANSPOSE4_PS of each 128-bit half: rows a b c d in, columns x y z w out.
+TSPACE_TARGET_AVX2 TSPACE_INLINE void transpose_halves(__m256 a, __m256 b, __m256 c, __m256 d, __m256& x, __m256& y, __m256& z,
+                                                       __m256& w) {
+    const __m256 t0 = _mm256_unpacklo_ps(a, b), t1 = _mm256_unpacklo_ps(c, d);
+    const __m256 t2 = _mm256_unpackhi_ps(a, b), t3 = _mm256_unpackhi_ps(c, d);
+    x = _mm256_shuffle_ps(t0, t1, _MM_SHUFFLE(1, 0, 1, 0));
+    y = _mm256_shuffle_ps(t0, t1, _MM_SHUFFLE(3, 2, 3, 2));
+    z = _mm256_shuffle_ps(t2, t3, _MM_SHUFFLE(1, 0, 1, 0));
+    w = _mm256_shuffle_ps(t2, t3, _MM_SHUFFLE(3, 2, 3, 2));
+}
+
+// Eight elements v[0], v[3], ..., v[21] (one corner of eight triangles) in lanes 0-7; `overread` as in
+// gather_float3.
+TSPACE_TARGET_AVX2 TSPACE_INLINE Avx3 gather8_float3(const char* base, std::size_t step, std::size_t nv,
+                                                     const std::uint32_t* v, bool overread) {
+    __m128 q0, q1, q2, q3, q4, q5, q6, q7;
+    if (overread) {
+        q0 = _mm_loadu_ps(reinterpret_cast<const float*>(base + v[0] * step));
+        q1 = _mm_loadu_ps(reinterpret_cast<const float*>(base + v[3] * step));
+        q2 = _mm_loadu_ps(reinterpret_cast<const float*>(base + v[6] * step));
+        q3 = _mm_loadu_ps(reinterpret_cast<const float*>(base + v[9] * step));
+        q4 = _mm_loadu_ps(reinterpret_cast<const float*>(base + v[12] * step));
+        q5 = _mm_loadu_ps(reinterpret_cast<const float*>(base + v[15] * step));
+        q6 = _mm_loadu_ps(reinterpret_cast<const float*>(base + v[18] * step));
+        q7 = _mm_loadu_ps(reinterpret_cast<const float*>(base + v[21] * step));
+    } else {
+        q0 = load_float3(base + v[0] * step, v[0] + 1 < nv);
+        q1 = load_float3(base + v[3] * step, v[3] + 1 < nv);
+        q2 = load_float3(base + v[6] * step, v[6] + 1 < nv);
+        q3 = load_float3(base + v[9] * step, v[9] + 1 < nv);
+        q4 = load_float3(base + v[12] * step, v[12] + 1 < nv);
+        q5 = load_float3(base + v[15] * step, v[15] + 1 < nv);
+        q6 = load_float3(base + v[18] * step, v[18] + 1 < nv);
+        q7 = load_float3(base + v[21] * step, v[21] + 1 < nv);
+    }
+    const __m256 r0 = _mm256_insertf128_ps(_mm256_castps128_ps256(q0), q4, 1);
+    const __m256 r1 = _mm256_insertf128_ps(_mm256_castps128_ps256(q1), q5, 1);
+    const __m256 r2 = _mm256_insertf128_ps(_mm256_castps128_ps256(q2), q6, 1);
+    const __m256 r3 = _mm256_insertf128_ps(_mm256_castps128_ps256(q3), q7, 1);
+    Avx3 out;
+    __m256 unused;
+    transpose_halves(r0, r1, r2, r3, out.x, out.y, out.z, unused);
+    return out;
+}
+
+// The UVs of v[0], v[3], ..., v[21] as u and v lanes.
+TSPACE_TARGET_AVX2 TSPACE_INLINE void gather8_float2(const char* base, std::size_t step, const std::uint32_t* v, __m256& u,
+                                                     __m256& w) {
+#define TSPACE_LOAD2(k) _mm_loadl_epi64(reinterpret_cast<const __m128i*>(base + v[3 * (k)] * step))
+    const __m128i a = _mm_unpacklo_epi64(TSPACE_LOAD2(0), TSPACE_LOAD2(1)), b = _mm_unpacklo_epi64(TSPACE_LOAD2(2), TSPACE_LOAD2(3));
+    const __m128i c = _mm_unpacklo_epi64(TSPACE_LOAD2(4), TSPACE_LOAD2(5)), d = _mm_unpacklo_epi64(TSPACE_LOAD2(6), TSPACE_LOAD2(7));
+#undef TSPACE_LOAD2
+    const __m256 lo = _mm256_castsi256_ps(_mm256_inserti128_si256(_mm256_castsi128_si256(a), c, 1));
+    const __m256 hi = _mm256_castsi256_ps(_mm256_inserti128_si256(_mm256_castsi128_si256(b), d, 1));
+    u = _mm256_shuffle_ps(lo, hi, _MM_SHUFFLE(2, 0, 2, 0));
+    w = _mm256_shuffle_ps(lo, hi, _MM_SHUFFLE(3, 1, 3, 1));
+}
+
+TSPACE_TARGET_AVX2 TSPACE_INLINE __m256 dot3(const Avx3& a, const Avx3& b) {
+    return _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(a.x, b.x), _mm256_mul_ps(a.y, b.y)), _mm256_mul_ps(a.z, b.z));
+}
+TSPACE_TARGET_AVX2 TSPACE_INLINE Avx3 sub3(const Avx3& a, const Avx3& b) {
+    return {_mm256_sub_ps(a.x, b.x), _mm256_sub_ps(a.y, b.y), _mm256_sub_ps(a.z, b.z)};
+}
+TSPACE_TARGET_AVX2 TSPACE_INLINE Avx3 scale3(const Avx3& a, __m256 s) {
+    return {_mm256_mul_ps(a.x, s), _mm256_mul_ps(a.y, s), _mm256_mul_ps(a.z, s)};
+}
+// The comparisons of the SSE2 forms: cmplt/cmpgt/cmple/cmpge are ordered (false with NaN), cmpneq unordered.
+TSPACE_TARGET_AVX2 TSPACE_INLINE __m256 lt(__m256 a, __m256 b) { return _mm256_cmp_ps(a, b, _CMP_LT_OQ); }
+TSPACE_TARGET_AVX2 TSPACE_INLINE __m256 le(__m256 a, __m256 b) { return _mm256_cmp_ps(a, b, _CMP_LE_OQ); }
+TSPACE_TARGET_AVX2 TSPACE_INLINE __m256 ge(__m256 a, __m256 b) { return _mm256_cmp_ps(a, b, _CMP_GE_OQ); }
+TSPACE_TARGET_AVX2 TSPACE_INLINE __m256 neq(__m256 a, __m256 b) { return _mm256_cmp_ps(a, b, _CMP_NEQ_UQ); }
+#endif
+
+}  // namespace tspace::detail
+#endif  // TSPACE_HAVE_SSE2
