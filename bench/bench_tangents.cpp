@@ -104,6 +104,54 @@ void BM_method(benchmark::State& state, tspace::Method method, tspace::Weighting
     state.counters["scratch_B_per_tri"] = scratch;
 }
 
+// The data movement of fast's two passes with none of its arithmetic: clear the 8-float sums; per triangle read
+// the indices and each corner's position, normal and UV (16-, 16- and 8-byte loads, as fast's blocks do) and
+// add them, as one 16-byte update, to three sums, a corner tag byte out; per vertex read the sum and normal and
+// write a tangent; copy the index buffer. What fast costs above this is its arithmetic.
+void BM_fast_data_movement_floor(benchmark::State& state) {
+    const test::Mesh& m = mesh();
+    const std::size_t nv = m.positions.size(), nt = m.indices.size() / 3;
+    // One spare element, so the last vertex's 16-byte loads stay inside the copies.
+    std::vector<glm::vec3> positions(m.positions), normals(m.normals);
+    positions.emplace_back(0.0f);
+    normals.emplace_back(0.0f);
+    std::vector<float> sums(8 * nv);
+    std::vector<std::uint8_t> tags(nt);
+    std::vector<glm::vec4> tangents(nv);
+    std::vector<std::uint32_t> indices(m.indices.size());
+    for (auto _ : state) {
+        std::memset(sums.data(), 0, sums.size() * sizeof(float));
+        for (std::size_t t = 0; t < nt; ++t) {
+            const std::uint32_t* v = &m.indices[3 * t];
+            for (int c = 0; c < 3; ++c) {
+                float* s = &sums[8 * std::size_t(v[c])];
+#if TSPACE_HAVE_SSE2
+                const __m128 p = _mm_loadu_ps(&positions[v[c]].x), n = _mm_loadu_ps(&normals[v[c]].x);
+                const __m128 uv = _mm_castsi128_ps(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(&m.uvs[v[c]])));
+                _mm_storeu_ps(s, _mm_add_ps(_mm_loadu_ps(s), _mm_add_ps(_mm_add_ps(p, n), uv)));
+#else
+                const glm::vec3 d = positions[v[c]] + normals[v[c]] + glm::vec3(m.uvs[v[c]], 0.0f);
+                s[0] += d.x; s[1] += d.y; s[2] += d.z; s[3] += 1.0f;
+#endif
+            }
+            tags[t] = std::uint8_t(t);
+        }
+        for (std::size_t i = 0; i < nv; ++i) {
+#if TSPACE_HAVE_SSE2
+            _mm_storeu_ps(&tangents[i].x, _mm_add_ps(_mm_loadu_ps(&sums[8 * i]), _mm_loadu_ps(&normals[i].x)));
+#else
+            tangents[i] = glm::vec4(sums[8 * i], sums[8 * i + 1], sums[8 * i + 2], 1.0f) + glm::vec4(normals[i], 0.0f);
+#endif
+        }
+        std::memcpy(indices.data(), m.indices.data(), indices.size() * sizeof(std::uint32_t));
+        benchmark::DoNotOptimize(tangents.data());
+        benchmark::DoNotOptimize(tags.data());
+        benchmark::DoNotOptimize(indices.data());
+        benchmark::ClobberMemory();
+    }
+    state.counters["ns_per_tri"] = benchmark::Counter(double(nt), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+
 // MikkTSpace per corner (the reference's own output form); the vertex API adds a weld on top.
 void BM_mikktspace(benchmark::State& state, unsigned threads) {
     const test::Mesh& m = mesh();
@@ -129,6 +177,7 @@ void BM_mikktspace(benchmark::State& state, unsigned threads) {
 BENCHMARK(BM_memcpy)->Unit(benchmark::kMillisecond)->MinTime(1.0);
 BENCHMARK_CAPTURE(BM_method, flat, tspace::Method::flat, tspace::Weighting::automatic)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_method, fast_area, tspace::Method::fast, tspace::Weighting::area)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_fast_data_movement_floor)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_method, fast_area_all_double_path, tspace::Method::fast, tspace::Weighting::area, true)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_method, fast_none, tspace::Method::fast, tspace::Weighting::none)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_method, fast_angle, tspace::Method::fast, tspace::Weighting::angle)->Unit(benchmark::kMillisecond);

@@ -418,6 +418,7 @@ std::size_t fast_triangle_loop(const MeshInput m, const Corners corners, const F
     std::size_t t = 0;
 #if TSPACE_HAVE_SSE2
     // 16-byte loads of a vec3 read into the next element: only where elements are at least 12 bytes apart.
+    // Without a float prescale every triangle takes the double solve: the blocks would only add work.
     if constexpr (kLanes > 1 && (W == Weighting::none || W == Weighting::area)) {
         const std::size_t ps = m.positions.step(), ns = m.normals.step(), us = m.uvs.step();
         const char* pos = static_cast<const char*>(m.positions.data);
@@ -429,9 +430,9 @@ std::size_t fast_triangle_loop(const MeshInput m, const Corners corners, const F
 #endif
             t = fast_blocks<W>(m, corners, streams, t, a, n);  // a last group of four, or all without AVX2
         };
-        if (ps == 12 && ns == 12 && us == 8)
+        if (a.float_ok && ps == 12 && ns == 12 && us == 8)
             blocks(BlockStreams<PackedSteps>{pos, nrm, uv, {}, nv});
-        else if (ps >= 12 && ns >= 12)
+        else if (a.float_ok && ps >= 12 && ns >= 12)
             blocks(BlockStreams<RuntimeSteps>{pos, nrm, uv, {ps, ns, us}, nv});
     }
 #endif
