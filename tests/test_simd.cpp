@@ -1,4 +1,5 @@
-// The 4-wide SSE2 passes (fast's triangle blocks and vertex blocks) against the scalar passes they replace:
+// The vector passes (fast's 4- and 8-wide triangle and vertex blocks, flat's 4-wide blocks) against the scalar
+// passes they replace:
 // the same IEEE operations in the same order, so every output byte and every report count must be equal, on
 // meshes that take the vector path throughout (smooth tori) and on meshes that keep leaving it (NaN, huge
 // and tiny scales, zero normals, mirrored halves, out-of-range indices, layouts and strides).
@@ -19,11 +20,11 @@ struct Output {
     std::vector<std::uint32_t> remap, indices;
 };
 
-// Runs fast with kLanes-wide blocks (1: the scalar pass), into strided outputs pre-filled with a marker.
-template <Weighting W, int kLanes>
+// Runs fast (or flat) with kLanes-wide blocks (1: the scalar pass), into strided outputs pre-filled with a marker.
+template <Weighting W, int kLanes, Method kMethod = Method::fast>
 Output run_fast(const tspace::MeshInput& in, bool bitangents, std::size_t tangent_stride) {
     Output o;
-    const std::size_t cap = tspace::output_capacity(Method::fast, in);
+    const std::size_t cap = tspace::output_capacity(kMethod, in);
     const std::size_t floats_per = tangent_stride / 4;
     o.tangents.assign(cap * floats_per + 4, -7.0f);
     if (bitangents) o.bitangents.assign(cap * 3, -7.0f);
@@ -37,7 +38,10 @@ Output run_fast(const tspace::MeshInput& in, bool bitangents, std::size_t tangen
     out.remap = o.remap.data();
     out.indices = o.indices.data();
     tspace::Workspace ws;
-    o.report = tspace::detail::fast_frames<W, kLanes>(in, out, ws);
+    if constexpr (kMethod == Method::flat)
+        o.report = tspace::detail::flat_frames<kLanes>(in, out);
+    else
+        o.report = tspace::detail::fast_frames<W, kLanes>(in, out, ws);
     return o;
 }
 
@@ -78,9 +82,27 @@ void check_simd_matches_scalar(const tspace::MeshInput& in, const std::string& l
         }
 }
 
+void check_flat_matches_scalar(const tspace::MeshInput& in, const std::string& label) {
+    CAPTURE(label);
+    for (const bool bitangents : {false, true})
+        for (const std::size_t stride : {std::size_t(16), std::size_t(20)}) {
+            CAPTURE(bitangents);
+            CAPTURE(stride);
+            const Output ref = run_fast<Weighting::automatic, 1, Method::flat>(in, bitangents, stride);
+            const Output vec = run_fast<Weighting::automatic, 4, Method::flat>(in, bitangents, stride);
+            check_same_report(vec.report, ref.report);
+            CHECK(same_bytes(vec.tangents, ref.tangents));
+            CHECK(same_bytes(vec.bitangents, ref.bitangents));
+            CHECK(vec.remap == ref.remap);
+            CHECK(vec.indices == ref.indices);
+        }
+}
+
+// fast with both weightings the blocks serve, and flat.
 void check_both_weightings(const tspace::MeshInput& in, const std::string& label) {
     check_simd_matches_scalar<Weighting::area>(in, label + " area");
     check_simd_matches_scalar<Weighting::none>(in, label + " none");
+    check_flat_matches_scalar(in, label + " flat");
 }
 
 // Random soup: shared positions and UVs (degenerate triangles), random normals (both handedness groups
@@ -109,7 +131,7 @@ test::Mesh random_mesh(std::uint32_t seed) {
 
 }  // namespace
 
-TEST_CASE("fast's 4-wide blocks give the scalar pass's bits") {
+TEST_CASE("fast's and flat's vector blocks give the scalar passes' bits") {
 #if defined(__x86_64__) || defined(_M_X64)
     REQUIRE(TSPACE_HAVE_SSE2 == 1);  // the comparison below is between two different code paths here
 #endif

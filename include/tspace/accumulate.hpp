@@ -1,4 +1,5 @@
-// tspace: per-vertex tangent frames by accumulation (methods fast and quality) and per-face frames (flat).
+// tspace: per-vertex tangent frames by accumulation (methods fast and quality), and what they and the
+// per-face method (flat.hpp) share.
 //
 // Per triangle the unit direction of dP/du (triangle.hpp) is added, weighted, to every corner's vertex; at the
 // end each vertex's sum is Gram-Schmidt orthonormalised against its normal (basis.hpp). Mirror seams: each
@@ -412,50 +413,6 @@ inline Prescale prescale_of(const MeshInput& m) {
     p.float_ok = e > -100 && e < 100;
     p.ps = p.float_ok ? float(std::sqrt(p.area_scale)) : 1.0f;
     return p;
-}
-
-// flat: every corner gets its own triangle's tangent, orthonormalised against the corner's normal. Output
-// vertex k is corner k (remap[k] = its input vertex, indices[k] = k).
-inline Report flat_frames(const MeshInput& m, const TangentOutput& out) {
-    Report r = validate(m, out);
-    if (!r.ok()) return r;
-    const std::size_t nt = m.triangle_count(), nc = 3 * nt;
-    r.vertex_count = m.indexed() ? nc : m.vertex_count;
-    if (out.capacity < r.vertex_count) { Report e = fail(Status::capacity_too_small); e.vertex_count = r.vertex_count; return e; }
-    if (m.indexed() && !out.indices) return fail(Status::needs_index_output);
-    // fast's float solve and float Gram-Schmidt where float can judge the triangle, the double ones elsewhere.
-    const Prescale pre = prescale_of(m);
-    const FloatFrameWriter write{out};
-    for (std::size_t t = 0; t < nt; ++t) {
-        const std::uint32_t v[3] = {m.corner_vertex(3 * t), m.corner_vertex(3 * t + 1), m.corner_vertex(3 * t + 2)};
-        const glm::vec3 q0 = m.positions[v[0]], q1 = m.positions[v[1]], q2 = m.positions[v[2]];
-        const glm::vec2 t0 = m.uvs[v[0]], t1 = m.uvs[v[1]], t2 = m.uvs[v[2]];
-        const FloatSolve fs = float_solve(pre.float_ok, q0 * pre.ps, q1 * pre.ps, q2 * pre.ps, t0, t1, t2);
-        glm::vec3 dir = fs.dir, face = fs.fn;
-        bool usable = true, mirrored = fs.det < 0.0f;
-        if (!fs.ok) {
-            const TriangleTangent s = solve_triangle(q0, q1, q2, t0, t1, t2);
-            r.non_finite_triangles += !s.finite;
-            r.uv_degenerate += s.finite && s.uv_degenerate;
-            r.position_degenerate += s.finite && s.position_degenerate;
-            usable = s.finite && !s.degenerate();
-            dir = usable ? glm::vec3(glm::normalize(s.dpdu)) : glm::vec3(0.0f);
-            face = usable ? glm::vec3(s.face_normal / glm::length(s.face_normal)) : glm::vec3(0.0f);
-            mirrored = s.uv_determinant < 0.0;
-        }
-        r.mirrored += usable && mirrored;
-        for (int c = 0; c < 3; ++c) {
-            const std::size_t k = 3 * t + std::size_t(c);
-            const glm::vec3 normal = m.normals[v[c]];
-            const bool negative = usable && (mirrored != (glm::dot(normal, face) < 0.0f));
-            const unsigned f = write(k, dir, normal, negative ? -1.0f : 1.0f);  // a zero dir: N's fallback frame
-            r.fallback_frames += f & 1;
-            r.invalid_normals += f >> 1;
-            if (out.remap) out.remap[k] = v[c];
-            if (out.indices) out.indices[k] = static_cast<std::uint32_t>(k);
-        }
-    }
-    return r;
 }
 
 }  // namespace detail

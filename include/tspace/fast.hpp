@@ -114,30 +114,11 @@ TSPACE_INLINE void fast_block4(const MeshInput& m, const BlockStreams<Steps>& st
     gather_corner(streams, v, 0, overread, ps, p0, n0, u0, w0);
     gather_corner(streams, v, 1, overread, ps, p1, n1, u1, w1);
     gather_corner(streams, v, 2, overread, ps, p2, n2, u2, w2);
-    // float_solve, lane-wise.
-    const Sse3 e1 = sub3(p1, p0), e2 = sub3(p2, p0);
-    const __m128 d1u = _mm_sub_ps(u1, u0), d1v = _mm_sub_ps(w1, w0);
-    const __m128 d2u = _mm_sub_ps(u2, u0), d2v = _mm_sub_ps(w2, w0);
-    const __m128 det = _mm_sub_ps(_mm_mul_ps(d1u, d2v), _mm_mul_ps(d2u, d1v));
-    const Sse3 fn = {_mm_sub_ps(_mm_mul_ps(e1.y, e2.z), _mm_mul_ps(e2.y, e1.z)),
-                     _mm_sub_ps(_mm_mul_ps(e1.z, e2.x), _mm_mul_ps(e2.z, e1.x)),
-                     _mm_sub_ps(_mm_mul_ps(e1.x, e2.y), _mm_mul_ps(e2.x, e1.y))};
-    const __m128 zero = _mm_setzero_ps();
-    const __m128 mirrored = _mm_cmplt_ps(det, zero);
-    const __m128 flip = _mm_and_ps(mirrored, _mm_set1_ps(-0.0f));  // x * -1 is x with its sign bit flipped
-    const Sse3 dir = {_mm_xor_ps(_mm_sub_ps(_mm_mul_ps(e1.x, d2v), _mm_mul_ps(e2.x, d1v)), flip),
-                      _mm_xor_ps(_mm_sub_ps(_mm_mul_ps(e1.y, d2v), _mm_mul_ps(e2.y, d1v)), flip),
-                      _mm_xor_ps(_mm_sub_ps(_mm_mul_ps(e1.z, d2v), _mm_mul_ps(e2.z, d1v)), flip)};
-    const __m128 det2 = _mm_mul_ps(det, det), fn2 = dot3(fn, fn), dir2 = dot3(dir, dir);
-    const __m128 eps2 = _mm_set1_ps(float(4.0 * kDegenerateSine * kDegenerateSine)), huge = _mm_set1_ps(3.0e38f);
-    const __m128 duv1 = _mm_add_ps(_mm_mul_ps(d1u, d1u), _mm_mul_ps(d1v, d1v));
-    const __m128 duv2 = _mm_add_ps(_mm_mul_ps(d2u, d2u), _mm_mul_ps(d2v, d2v));
-    const __m128 uvq = _mm_mul_ps(_mm_mul_ps(eps2, duv1), duv2);
-    const __m128 pq = _mm_mul_ps(_mm_mul_ps(eps2, dot3(e1, e1)), dot3(e2, e2));
-    const __m128 ok = _mm_and_ps(
-        _mm_and_ps(_mm_and_ps(_mm_cmplt_ps(uvq, det2), _mm_cmplt_ps(det2, huge)), _mm_and_ps(_mm_cmplt_ps(pq, fn2), _mm_cmplt_ps(fn2, huge))),
-        _mm_and_ps(_mm_cmplt_ps(zero, dir2), _mm_cmplt_ps(dir2, huge)));
-    const int ok_bits = a.float_ok ? _mm_movemask_ps(ok) : 0;
+    const Solve4 S = solve4(p0, p1, p2, u0, u1, u2, w0, w1, w2, a.float_ok);
+    const Sse3& fn = S.fn;
+    const Sse3& dir = S.dir;
+    const __m128 fn2 = S.fn2, dir2 = S.dir2, mirrored = S.mirrored, zero = _mm_setzero_ps();
+    const int ok_bits = S.ok_bits;
     const __m128 weight = W == Weighting::area ? _mm_sqrt_ps(_mm_div_ps(fn2, dir2)) : _mm_div_ps(_mm_set1_ps(1.0f), _mm_sqrt_ps(dir2));
     // Corner groups: mirrored != (N . (E1 x E2) < 0), one 4-lane mask per corner; the four tags as one word
     // (a lane the scalar triangle takes overwrites its own).
@@ -189,19 +170,10 @@ TSPACE_INLINE bool FastEmitBlock4::operator()(std::size_t i) const {
     const std::uint32_t v[4] = {std::uint32_t(i), std::uint32_t(i + 1), std::uint32_t(i + 2), std::uint32_t(i + 3)};
     const Sse3 normal = gather_float3(static_cast<const char*>(m.normals.data), m.normals.step(), m.vertex_count, v,
                                       i + 4 < m.vertex_count);
-    const __m128 n2 = dot3(normal, normal), t2 = dot3(t, t);
-    const __m128 in_range =
-        _mm_and_ps(_mm_and_ps(_mm_cmpge_ps(n2, _mm_set1_ps(1e-20f)), _mm_cmple_ps(n2, _mm_set1_ps(1e20f))),
-                   _mm_and_ps(_mm_cmpge_ps(t2, _mm_set1_ps(1e-30f)), _mm_cmple_ps(t2, _mm_set1_ps(1e30f))));
-    const __m128 one = _mm_set1_ps(1.0f);
-    const Sse3 n = scale3(normal, _mm_div_ps(one, _mm_sqrt_ps(n2)));
-    const __m128 d = dot3(n, t);
-    const Sse3 p = sub3(t, scale3(n, d));
-    const __m128 p2 = dot3(p, p);
-    const __m128 good = _mm_and_ps(_mm_and_ps(in_range, _mm_cmpneq_ps(count, _mm_setzero_ps())),
-                                   _mm_cmpgt_ps(p2, _mm_mul_ps(_mm_set1_ps(0.25f), t2)));
+    Sse3 T;
+    const __m128 good = _mm_and_ps(gram_schmidt4(t, normal, T), _mm_cmpneq_ps(count, _mm_setzero_ps()));
     if (_mm_movemask_ps(good) != 15) return false;
-    const Sse3 T = scale3(p, _mm_div_ps(one, _mm_sqrt_ps(p2)));
+    const __m128 one = _mm_set1_ps(1.0f);
     __m128 f0 = T.x, f1 = T.y, f2 = T.z, f3 = one;  // w = +1
     _MM_TRANSPOSE4_PS(f0, f1, f2, f3);
     const std::size_t step = out.tangent_stride ? out.tangent_stride : 16;

@@ -11,6 +11,7 @@
 
 #include <tspace/accumulate.hpp>
 #include <tspace/fast.hpp>
+#include <tspace/flat.hpp>
 #include <tspace/mesh.hpp>
 #include <tspace/mikktspace.hpp>
 

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <tspace/config.hpp>
+#include <tspace/triangle.hpp>
 
 #include <cstddef>
 #include <cstdint>
@@ -96,6 +97,58 @@ TSPACE_INLINE void gather_corner(const BlockStreams<Steps>& s, const std::uint32
     p = scale3(gather_float3(s.pos, s.step.pos, s.nv, vc, overread), ps);
     n = gather_float3(s.nrm, s.step.nrm, s.nv, vc, overread);
     gather_float2(s.uv, s.step.uv, vc, u, w);
+}
+
+// float_solve (accumulate.hpp) in four lanes: dir = dP/du |det| (sign flipped where mirrored), fn = E1 x E2,
+// and ok_bits (bit k: float judged triangle k; all clear without a prescale).
+struct Solve4 {
+    Sse3 fn, dir;
+    __m128 mirrored, fn2, dir2;
+    int ok_bits;
+};
+TSPACE_INLINE Solve4 solve4(const Sse3& p0, const Sse3& p1, const Sse3& p2, __m128 u0, __m128 u1, __m128 u2, __m128 w0,
+                            __m128 w1, __m128 w2, bool float_ok) {
+    Solve4 r;
+    const Sse3 e1 = sub3(p1, p0), e2 = sub3(p2, p0);
+    const __m128 d1u = _mm_sub_ps(u1, u0), d1v = _mm_sub_ps(w1, w0);
+    const __m128 d2u = _mm_sub_ps(u2, u0), d2v = _mm_sub_ps(w2, w0);
+    const __m128 det = _mm_sub_ps(_mm_mul_ps(d1u, d2v), _mm_mul_ps(d2u, d1v));
+    r.fn = {_mm_sub_ps(_mm_mul_ps(e1.y, e2.z), _mm_mul_ps(e2.y, e1.z)), _mm_sub_ps(_mm_mul_ps(e1.z, e2.x), _mm_mul_ps(e2.z, e1.x)),
+            _mm_sub_ps(_mm_mul_ps(e1.x, e2.y), _mm_mul_ps(e2.x, e1.y))};
+    const __m128 zero = _mm_setzero_ps();
+    r.mirrored = _mm_cmplt_ps(det, zero);
+    const __m128 flip = _mm_and_ps(r.mirrored, _mm_set1_ps(-0.0f));  // x * -1 is x with its sign bit flipped
+    r.dir = {_mm_xor_ps(_mm_sub_ps(_mm_mul_ps(e1.x, d2v), _mm_mul_ps(e2.x, d1v)), flip),
+             _mm_xor_ps(_mm_sub_ps(_mm_mul_ps(e1.y, d2v), _mm_mul_ps(e2.y, d1v)), flip),
+             _mm_xor_ps(_mm_sub_ps(_mm_mul_ps(e1.z, d2v), _mm_mul_ps(e2.z, d1v)), flip)};
+    const __m128 det2 = _mm_mul_ps(det, det);
+    r.fn2 = dot3(r.fn, r.fn);
+    r.dir2 = dot3(r.dir, r.dir);
+    const __m128 eps2 = _mm_set1_ps(float(4.0 * kDegenerateSine * kDegenerateSine)), huge = _mm_set1_ps(3.0e38f);
+    const __m128 duv1 = _mm_add_ps(_mm_mul_ps(d1u, d1u), _mm_mul_ps(d1v, d1v));
+    const __m128 duv2 = _mm_add_ps(_mm_mul_ps(d2u, d2u), _mm_mul_ps(d2v, d2v));
+    const __m128 uvq = _mm_mul_ps(_mm_mul_ps(eps2, duv1), duv2);
+    const __m128 pq = _mm_mul_ps(_mm_mul_ps(eps2, dot3(e1, e1)), dot3(e2, e2));
+    const __m128 ok = _mm_and_ps(_mm_and_ps(_mm_and_ps(_mm_cmplt_ps(uvq, det2), _mm_cmplt_ps(det2, huge)),
+                                            _mm_and_ps(_mm_cmplt_ps(pq, r.fn2), _mm_cmplt_ps(r.fn2, huge))),
+                                 _mm_and_ps(_mm_cmplt_ps(zero, r.dir2), _mm_cmplt_ps(r.dir2, huge)));
+    r.ok_bits = float_ok ? _mm_movemask_ps(ok) : 0;
+    return r;
+}
+
+// FloatFrameWriter's float Gram-Schmidt (accumulate.hpp) in four lanes: T = normalize(t - (n.t) n) with
+// n = normal / |normal|; returns the lanes where it holds (magnitudes in range, T at least 30 degrees from N).
+TSPACE_INLINE __m128 gram_schmidt4(const Sse3& t, const Sse3& normal, Sse3& T) {
+    const __m128 n2 = dot3(normal, normal), t2 = dot3(t, t);
+    const __m128 in_range =
+        _mm_and_ps(_mm_and_ps(_mm_cmpge_ps(n2, _mm_set1_ps(1e-20f)), _mm_cmple_ps(n2, _mm_set1_ps(1e20f))),
+                   _mm_and_ps(_mm_cmpge_ps(t2, _mm_set1_ps(1e-30f)), _mm_cmple_ps(t2, _mm_set1_ps(1e30f))));
+    const __m128 one = _mm_set1_ps(1.0f);
+    const Sse3 n = scale3(normal, _mm_div_ps(one, _mm_sqrt_ps(n2)));
+    const Sse3 p = sub3(t, scale3(n, dot3(n, t)));
+    const __m128 p2 = dot3(p, p);
+    T = scale3(p, _mm_div_ps(one, _mm_sqrt_ps(p2)));
+    return _mm_and_ps(in_range, _mm_cmpgt_ps(p2, _mm_mul_ps(_mm_set1_ps(0.25f), t2)));
 }
 
 // Bit k of a 4-bit lane mask moved to bit 0 of byte k: four corner tags assembled in one word.

@@ -1,0 +1,159 @@
+// tspace: the flat method: every corner gets its own triangle's tangent, orthonormalised against the corner's
+// normal. Output vertex k is corner k (remap[k] = its input vertex, indices[k] = k). fast's float solve and
+// float Gram-Schmidt (accumulate.hpp) where float can judge the triangle, the double ones elsewhere; four
+// triangles at a time with SSE2, the same operations lane by lane (tests/test_simd.cpp).
+#pragma once
+
+#include <tspace/accumulate.hpp>
+#include <tspace/simd.hpp>
+
+#include <algorithm>
+#include <cstring>
+
+namespace tspace {
+namespace detail {
+
+// Triangle t with vertices v (range-checked by validate): its three corners' frames, remap and indices.
+TSPACE_INLINE void flat_triangle(const MeshInput& m, const TangentOutput& out, const Prescale& pre, std::size_t t,
+                                 const std::uint32_t v[3], Report& r) {
+    const FloatFrameWriter write{out};
+    const glm::vec3 q0 = m.positions[v[0]], q1 = m.positions[v[1]], q2 = m.positions[v[2]];
+    const glm::vec2 t0 = m.uvs[v[0]], t1 = m.uvs[v[1]], t2 = m.uvs[v[2]];
+    const FloatSolve fs = float_solve(pre.float_ok, q0 * pre.ps, q1 * pre.ps, q2 * pre.ps, t0, t1, t2);
+    glm::vec3 dir = fs.dir, face = fs.fn;
+    bool usable = true, mirrored = fs.det < 0.0f;
+    if (!fs.ok) {
+        const TriangleTangent s = solve_triangle(q0, q1, q2, t0, t1, t2);
+        r.non_finite_triangles += !s.finite;
+        r.uv_degenerate += s.finite && s.uv_degenerate;
+        r.position_degenerate += s.finite && s.position_degenerate;
+        usable = s.finite && !s.degenerate();
+        dir = usable ? glm::vec3(glm::normalize(s.dpdu)) : glm::vec3(0.0f);
+        face = usable ? glm::vec3(s.face_normal / glm::length(s.face_normal)) : glm::vec3(0.0f);
+        mirrored = s.uv_determinant < 0.0;
+    }
+    r.mirrored += usable && mirrored;
+    for (int c = 0; c < 3; ++c) {
+        const std::size_t k = 3 * t + std::size_t(c);
+        const glm::vec3 normal = m.normals[v[c]];
+        const bool negative = usable && (mirrored != (glm::dot(normal, face) < 0.0f));
+        const unsigned f = write(k, dir, normal, negative ? -1.0f : 1.0f);  // a zero dir: N's fallback frame
+        r.fallback_frames += f & 1;
+        r.invalid_normals += f >> 1;
+        if (out.remap) out.remap[k] = v[c];
+        if (out.indices) out.indices[k] = static_cast<std::uint32_t>(k);
+    }
+}
+
+template <class Corners>
+TSPACE_NOINLINE void flat_triangle_out_of_line(const MeshInput& m, const TangentOutput& out, const Prescale& pre,
+                                               std::size_t t, const Corners& corners, Report& r) {
+    const std::uint32_t v[3] = {corners(3 * t), corners(3 * t + 1), corners(3 * t + 2)};
+    flat_triangle(m, out, pre, t, v, r);
+}
+
+#if TSPACE_HAVE_SSE2
+// Triangles t .. t + 3: lanes float judged get their corners' frames written four at a time; a corner whose
+// float Gram-Schmidt does not hold goes through FloatFrameWriter (its double path), a lane float did not
+// judge through flat_triangle.
+template <class Corners, class Steps>
+TSPACE_INLINE void flat_block4(const MeshInput& m, const TangentOutput& out, const Prescale& pre,
+                               const BlockStreams<Steps>& streams, const Corners& corners, std::size_t t, Report& r) {
+    std::uint32_t v[12];
+    for (int c = 0; c < 12; ++c) v[c] = corners(3 * t + std::size_t(c));
+    std::uint32_t max_index = v[0];
+    for (int c = 1; c < 12; ++c) max_index = std::max(max_index, v[c]);
+    const bool overread = max_index + 1 < m.vertex_count;
+    const __m128 ps = _mm_set1_ps(pre.ps);
+    Sse3 p[3], nrm[3];
+    __m128 u[3], w[3];
+    gather_corner(streams, v, 0, overread, ps, p[0], nrm[0], u[0], w[0]);
+    gather_corner(streams, v, 1, overread, ps, p[1], nrm[1], u[1], w[1]);
+    gather_corner(streams, v, 2, overread, ps, p[2], nrm[2], u[2], w[2]);
+    const Solve4 S = solve4(p[0], p[1], p[2], u[0], u[1], u[2], w[0], w[1], w[2], pre.float_ok);
+    const unsigned mirrored_ok = unsigned(_mm_movemask_ps(S.mirrored) & S.ok_bits);
+    r.mirrored += (mirrored_ok & 1) + (mirrored_ok >> 1 & 1) + (mirrored_ok >> 2 & 1) + (mirrored_ok >> 3);
+    const std::size_t step = out.tangent_stride ? out.tangent_stride : 16;
+    const FloatFrameWriter write{out};
+    for (int c = 0; c < 3; ++c) {
+        Sse3 T;
+        const int good = _mm_movemask_ps(gram_schmidt4(S.dir, nrm[c], T)) & S.ok_bits;
+        const __m128 negative = _mm_xor_ps(S.mirrored, _mm_cmplt_ps(dot3(nrm[c], S.fn), _mm_setzero_ps()));
+        __m128 x = T.x, y = T.y, z = T.z, sign = _mm_or_ps(_mm_set1_ps(1.0f), _mm_and_ps(negative, _mm_set1_ps(-0.0f)));
+        _MM_TRANSPOSE4_PS(x, y, z, sign);
+        const __m128 frame[4] = {x, y, z, sign};
+        const int negative_bits = _mm_movemask_ps(negative);
+        for (int k = 0; k < 4; ++k) {
+            if (!(S.ok_bits >> k & 1)) continue;  // the whole triangle goes through flat_triangle below
+            const std::size_t slot = 3 * (t + std::size_t(k)) + std::size_t(c);
+            if (good >> k & 1) {
+                _mm_storeu_ps(reinterpret_cast<float*>(reinterpret_cast<char*>(out.tangents) + slot * step), frame[k]);
+            } else {
+                float dx[4], dy[4], dz[4];
+                _mm_storeu_ps(dx, S.dir.x);
+                _mm_storeu_ps(dy, S.dir.y);
+                _mm_storeu_ps(dz, S.dir.z);
+                const glm::vec3 dir(dx[k], dy[k], dz[k]);
+                const unsigned f = write(slot, dir, m.normals[v[3 * k + c]], (negative_bits >> k & 1) ? -1.0f : 1.0f);
+                r.fallback_frames += f & 1;
+                r.invalid_normals += f >> 1;
+            }
+        }
+    }
+    for (int k = 0; k < 4; ++k)
+        if (!(S.ok_bits >> k & 1)) flat_triangle_out_of_line(m, out, pre, t + std::size_t(k), corners, r);
+    if (out.remap) std::memcpy(out.remap + 3 * t, v, sizeof v);
+    if (out.indices)
+        for (int c = 0; c < 12; ++c) out.indices[3 * t + std::size_t(c)] = std::uint32_t(3 * t + std::size_t(c));
+}
+#endif
+
+template <int kLanes, class Corners>
+void flat_pass(const MeshInput& m, const TangentOutput& out, const Prescale& pre, const Corners corners, Report& r) {
+    const std::size_t nt = m.triangle_count();
+    std::size_t t = 0;
+#if TSPACE_HAVE_SSE2
+    if constexpr (kLanes > 1) {
+        const std::size_t ps = m.positions.step(), ns = m.normals.step(), us = m.uvs.step();
+        const char* pos = static_cast<const char*>(m.positions.data);
+        const char* nrm = static_cast<const char*>(m.normals.data);
+        const char* uv = static_cast<const char*>(m.uvs.data);
+        // Blocks only where they can help: a float prescale exists, no bitangent stream, 12-byte elements.
+        if (pre.float_ok && !out.bitangents && ps >= 12 && ns >= 12) {
+            if (ps == 12 && ns == 12 && us == 8) {
+                const BlockStreams<PackedSteps> s{pos, nrm, uv, {}, m.vertex_count};
+                for (; t + 4 <= nt; t += 4) flat_block4(m, out, pre, s, corners, t, r);
+            } else {
+                const BlockStreams<RuntimeSteps> s{pos, nrm, uv, {ps, ns, us}, m.vertex_count};
+                for (; t + 4 <= nt; t += 4) flat_block4(m, out, pre, s, corners, t, r);
+            }
+        }
+    }
+#endif
+    for (; t < nt; ++t) {
+        const std::uint32_t v[3] = {corners(3 * t), corners(3 * t + 1), corners(3 * t + 2)};
+        flat_triangle(m, out, pre, t, v, r);
+    }
+}
+
+// kLanes: 1 the scalar pass alone, 4 (the default) SSE2 blocks where available.
+template <int kLanes = 4>
+Report flat_frames(const MeshInput& m, const TangentOutput& out) {
+    Report r = validate(m, out);  // indices in range from here on
+    if (!r.ok()) return r;
+    const std::size_t nc = 3 * m.triangle_count();
+    r.vertex_count = m.indexed() ? nc : m.vertex_count;
+    if (out.capacity < r.vertex_count) { Report e = fail(Status::capacity_too_small); e.vertex_count = r.vertex_count; return e; }
+    if (m.indexed() && !out.indices) return fail(Status::needs_index_output);
+    const Prescale pre = prescale_of(m);
+    if (m.indices.type == IndexType::u32)
+        flat_pass<kLanes>(m, out, pre, U32Corners{static_cast<const std::uint32_t*>(m.indices.data)}, r);
+    else if (m.indices.type == IndexType::u16)
+        flat_pass<kLanes>(m, out, pre, U16Corners{static_cast<const std::uint16_t*>(m.indices.data)}, r);
+    else
+        flat_pass<kLanes>(m, out, pre, NoIndexCorners{}, r);
+    return r;
+}
+
+}  // namespace detail
+}  // namespace tspace
