@@ -11,6 +11,7 @@
 #include <map>
 #include <cstdlib>
 #include <random>
+#include <tuple>
 
 namespace {
 
@@ -317,4 +318,103 @@ TEST_CASE("mikktspace parallel path (2 threads): bit-identical, and taken only w
     z.uvs[5] = z.uvs[6] = z.uvs[5 + 101];
     std::vector<glm::vec4> t(z.corner_count());
     CHECK(tspace::generate_mikktspace_corners(z.view(), t.data(), {}, nullptr, 2).threads_used == 1);
+}
+
+namespace {
+
+// detail::mikktspace_frames with the one-group shortcut on and off: the same bits; returns the shortcut's
+// vertex count.
+std::size_t shortcut_vertices_same_bits(const tspace::MeshInput& in, unsigned threads = 1) {
+    tspace::Workspace ws;
+    std::vector<glm::vec4> with(in.corner_count(), glm::vec4(-7.0f)), without(in.corner_count(), glm::vec4(-7.0f));
+    tspace::detail::MikkShortcut on, off;
+    off.enabled = false;
+    REQUIRE(tspace::detail::mikktspace_frames(in, with.data(), {}, ws, threads, &on).ok());
+    REQUIRE(tspace::detail::mikktspace_frames(in, without.data(), {}, ws, threads, &off).ok());
+    CHECK(off.vertices == 0);
+    CHECK(std::memcmp(with.data(), without.data(), with.size() * sizeof(glm::vec4)) == 0);
+    return on.vertices;
+}
+
+// A disk: centre vertex 0 and n rim vertices, one triangle per rim edge (the centre's fan has n entries).
+test::Mesh disk(int n) {
+    test::Mesh m;
+    m.positions.push_back({0, 0, 0});
+    m.uvs.push_back({0.5f, 0.5f});
+    for (int i = 0; i < n; ++i) {
+        const float a = 6.2831853f * float(i) / float(n);
+        m.positions.push_back({std::cos(a), std::sin(a), 0});
+        m.uvs.push_back({0.5f + 0.5f * std::cos(a), 0.5f + 0.5f * std::sin(a)});
+    }
+    m.normals.assign(m.positions.size(), glm::vec3(0, 0, 1));
+    for (int i = 0; i < n; ++i) m.indices.insert(m.indices.end(), {0u, std::uint32_t(1 + i), std::uint32_t(1 + (i + 1) % n)});
+    return m;
+}
+
+}  // namespace
+
+TEST_CASE("mikktspace one-group shortcut: the fan walk's bits, taken exactly at the vertices of one regular group") {
+    // Every torus vertex (seam copies included: their half fans are paths) is one group of one orientation.
+    const test::Mesh torus = test::torus(60, 30, 0.3);
+    CHECK(shortcut_vertices_same_bits(torus.view()) == torus.positions.size());
+    CHECK(shortcut_vertices_same_bits(torus.view(), 2) == torus.positions.size());
+    // A mirror seam: columns right of x = 4 mirror u, so the 5 vertices on the seam meet both orientations.
+    test::Mesh mirrored = test::plane_grid(8, 4);
+    for (std::size_t v = 0; v < mirrored.positions.size(); ++v)
+        if (mirrored.positions[v].x > 4.0f) mirrored.uvs[v].x = 1.0f - mirrored.uvs[v].x;
+    CHECK(shortcut_vertices_same_bits(mirrored.view()) == mirrored.positions.size() - 5);
+    // A centre with 16 triangles is within the shortcut's fan size, 17 are not (its rim vertices still are).
+    CHECK(shortcut_vertices_same_bits(disk(16).view()) == 17);
+    CHECK(shortcut_vertices_same_bits(disk(17).view()) == 17);
+    // A bow tie: two disks sharing their centre vertex are two fans at one vertex, so two groups.
+    test::Mesh bowtie = disk(6);
+    {
+        const test::Mesh other = disk(5);
+        const std::uint32_t base = std::uint32_t(bowtie.positions.size());
+        for (std::size_t v = 1; v < other.positions.size(); ++v) {
+            bowtie.positions.push_back(other.positions[v] + glm::vec3(0, 0, 1) * (other.positions[v].x + 2.0f));
+            bowtie.normals.push_back({0, 0, 1});
+            bowtie.uvs.push_back(other.uvs[v]);
+        }
+        for (std::size_t c = 0; c < other.indices.size(); ++c)
+            bowtie.indices.push_back(other.indices[c] == 0 ? 0 : other.indices[c] - 1 + base);
+    }
+    CHECK(shortcut_vertices_same_bits(bowtie.view()) == bowtie.positions.size() - 1);
+    // Zero UV area (group with anything) keeps its neighbours on the walk; the orders still agree.
+    test::Mesh zero_area = test::plane_grid(4, 4);
+    zero_area.uvs[6] = zero_area.uvs[7] = zero_area.uvs[12];
+    CHECK(shortcut_vertices_same_bits(zero_area.view()) < zero_area.positions.size());
+    // Corners whose projected unit edges have a float dot just above 1 or below -1 (edge pairs found by a
+    // search over near-parallel and near-opposite vectors): acos needs the reference's clamp there. Each such
+    // sliver shares an edge with a plain triangle at its corner vertex, the origin, where the sum is checked.
+    for (const auto& [a, b, nz] : {std::tuple{glm::vec3(0.766612172f, 0.380409122f, 0), glm::vec3(1.30324101f, 0.646695435f, 0), 1.0f},
+                                   std::tuple{glm::vec3(-0.165390372f, -0.0855903625f, 0), glm::vec3(0.215007588f, 0.11126741f, 0), -1.0f}}) {
+        {   // the premise: in float these edges' normalised dot leaves [-1, 1]
+            const glm::vec3 ua = a * (1.0f / std::sqrt(a.x * a.x + a.y * a.y)), ub = b * (1.0f / std::sqrt(b.x * b.x + b.y * b.y));
+            const float c = ua.x * ub.x + ua.y * ub.y;
+            REQUIRE((c > 1.0f || c < -1.0f));
+        }
+        test::Mesh fan;
+        fan.positions = {glm::vec3(0), b, a, glm::vec3(-a.y, a.x, 0)};
+        fan.uvs = {{0, 0}, {1, 0}, {0.5f, 1}, {-1, 0.5f}};
+        fan.normals.assign(4, glm::vec3(0, 0, nz));
+        fan.indices = {0, 1, 2, 0, 2, 3};  // the sliver (origin, b, a), then (origin, a, c)
+        CHECK(shortcut_vertices_same_bits(fan.view()) == 4);
+        const std::vector<glm::vec4> t = mikk_corners(fan.view());
+        CHECK(glm::length(glm::vec3(t[0])) == doctest::Approx(1.0));
+    }
+    // Everything else: same bits on every hard case, the real meshes and the 300 random meshes.
+    for (const auto& named : test::hard_cases()) {
+        CAPTURE(named.first);
+        shortcut_vertices_same_bits(named.second.view());
+    }
+    for (const char* path : {TSPACE_SOURCE_DIR "/data/spot.obj", TSPACE_TEST_DATA "/bob.obj", TSPACE_TEST_DATA "/NormalTangentTest.obj"}) {
+        const tspace::ObjResult obj = tspace::load_obj(path);
+        REQUIRE(obj.ok);
+        CHECK(shortcut_vertices_same_bits(obj.mesh.view()) > obj.mesh.positions.size() / 2);
+    }
+    for (std::uint32_t seed = 0; seed < 300; ++seed) {
+        CAPTURE(seed);
+        shortcut_vertices_same_bits(random_mesh(seed).view());
+    }
 }

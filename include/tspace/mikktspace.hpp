@@ -24,6 +24,7 @@
 #include <tspace/basis.hpp>
 #include <tspace/mesh.hpp>
 #include <tspace/seams.hpp>
+#include <tspace/simd.hpp>
 
 #include <algorithm>
 #include <cfloat>
@@ -207,7 +208,10 @@ struct FrameSum {
         const V3 e1 = project(sub(p0, p1), n), e2 = project(sub(p2, p1), n);
         float c = dot(e1, e2);
         c = c > 1 ? 1 : (c < -1 ? -1 : c);
-        const float angle = float(std::acos(double(c)));
+        accumulate(m, f, float(std::acos(double(c))), os, ot);
+    }
+    void accumulate(const Mesh& m, std::uint32_t f, float angle, V3 os, V3 ot) {
+        TSPACE_MIKK_BEGIN_EXACT
         res.os = add(res.os, scale(angle, os));
         res.ot = add(res.ot, scale(angle, ot));
         if (m.has_quads()) {
@@ -387,12 +391,13 @@ inline void set_bits(std::uint8_t& b, std::uint8_t bits) {
 }
 
 // A linear-time proof that no pair of a group fails the subgroup test (dot > thres_cos for both
-// derivatives): if every vector is unit and lies more than 0.01 |S| along the sum S, any two are at most
-// pi - 0.02 apart, so their float dot exceeds -1 + 1e-4 (its rounding error is ~1e-6), which is above a
-// threshold of cos(180 deg) = -1. False means "test the pairs", not "a pair fails".
+// derivatives): if every vector has |u|^2 within 1e-4 of 1 and lies more than 0.01 |S| along the sum S, it
+// is less than acos(0.01 / 1.00005) = pi/2 - 0.009999 from S, so any two are at most pi - 0.02 apart and
+// their dot is at least -1.0001 cos(0.02) = -0.99990 (its float rounding error is ~1e-6): above a threshold
+// of at most -0.99995, such as the default cos(180 deg) = -1. False means "test the pairs", not "a pair fails".
 inline bool surely_all_pass(const V3* os, const V3* ot, std::size_t g, float thres_cos) {
     TSPACE_MIKK_BEGIN_EXACT
-    if (!(thres_cos < -1.0f + 1e-4f)) return false;
+    if (!(thres_cos <= -0.99995f)) return false;
     V3 sum_os{0, 0, 0}, sum_ot{0, 0, 0};
     for (std::size_t a = 0; a < g; ++a) {
         sum_os = add(sum_os, os[a]);
@@ -401,7 +406,7 @@ inline bool surely_all_pass(const V3* os, const V3* ot, std::size_t g, float thr
     const float lim_os = 0.01f * length(sum_os), lim_ot = 0.01f * length(sum_ot);
     for (std::size_t a = 0; a < g; ++a) {
         const float ls = dot(os[a], os[a]), lt = dot(ot[a], ot[a]);  // unit, or zero when the projection vanished
-        if (!(ls > 0.99f && ls < 1.01f && lt > 0.99f && lt < 1.01f && dot(os[a], sum_os) > lim_os && dot(ot[a], sum_ot) > lim_ot))
+        if (!(ls > 0.9999f && ls < 1.0001f && lt > 0.9999f && lt < 1.0001f && dot(os[a], sum_os) > lim_os && dot(ot[a], sum_ot) > lim_ot))
             return false;
     }
     return true;
@@ -523,10 +528,158 @@ void make_group(const Mesh& m, std::uint8_t* flags, const std::uint32_t* inciden
     }
 }
 
+#if TSPACE_HAVE_SSE2
+// project() in four lanes: the same operations per lane, so the same bits (no FMA: SSE has none).
+TSPACE_INLINE Sse3 project4(const Sse3& v, const Sse3& n) {
+    const Sse3 p = sub3(v, scale3(n, dot3(n, v)));
+    const __m128 abs_mask = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff)), tiny = _mm_set1_ps(FLT_MIN);
+    const __m128 nonzero = _mm_or_ps(_mm_or_ps(_mm_cmpgt_ps(_mm_and_ps(p.x, abs_mask), tiny), _mm_cmpgt_ps(_mm_and_ps(p.y, abs_mask), tiny)),
+                                     _mm_cmpgt_ps(_mm_and_ps(p.z, abs_mask), tiny));
+    const __m128 inv = _mm_div_ps(_mm_set1_ps(1.0f), _mm_sqrt_ps(dot3(p, p)));
+    const Sse3 q = scale3(p, inv);
+    auto pick = [&](__m128 a, __m128 b) { return _mm_or_ps(_mm_and_ps(nonzero, a), _mm_andnot_ps(nonzero, b)); };
+    return {pick(q.x, p.x), pick(q.y, p.y), pick(q.z, p.z)};
+}
+
+// Members a .. a + 3 of a vertex (lanes past n repeat member n - 1): projected derivatives, and the clamped
+// cosine of the corner angle between the projected edges, as FrameSum::member computes them.
+TSPACE_INLINE void members4(const Mesh& m, const std::uint32_t* tri, const std::uint8_t* corner_k, std::size_t a, std::size_t n,
+                            V3* os, V3* ot, float* cosine) {
+    TSPACE_MIKK_BEGIN_EXACT
+    std::uint32_t here[4], before[4], after[4];
+    const V3* deriv[4];
+    bool deriv_overread = true;
+    const std::size_t nt = m.triangles;
+    for (int l = 0; l < 4; ++l) {
+        const std::size_t i = std::min(a + std::size_t(l), n - 1);
+        const std::uint32_t t = tri[i];
+        const int k = corner_k[i];
+        here[l] = m.vertex(t, k);
+        before[l] = m.vertex(t, k == 0 ? 2 : k - 1);
+        after[l] = m.vertex(t, k == 2 ? 0 : k + 1);
+        deriv[l] = &m.derivative[2 * t];
+        deriv_overread &= t + 1 < nt;  // ot's 16-byte load reads the next triangle's os.x
+    }
+    const char* pos = static_cast<const char*>(m.in.positions.data);
+    const char* nrm = static_cast<const char*>(m.in.normals.data);
+    const std::size_t ps = m.in.positions.step(), ns = m.in.normals.step(), nv = m.in.vertex_count;
+    const Sse3 nn = gather_float3(nrm, ns, nv, here, false);
+    const Sse3 p1 = gather_float3(pos, ps, nv, here, false);
+    const Sse3 e1 = project4(sub3(gather_float3(pos, ps, nv, before, false), p1), nn);
+    const Sse3 e2 = project4(sub3(gather_float3(pos, ps, nv, after, false), p1), nn);
+    __m128 c = dot3(e1, e2);
+    const __m128 one = _mm_set1_ps(1.0f), minus_one = _mm_set1_ps(-1.0f);
+    const __m128 above = _mm_cmpgt_ps(c, one);  // c > 1 ? 1 : (c < -1 ? -1 : c), NaN kept
+    c = _mm_or_ps(_mm_and_ps(above, one), _mm_andnot_ps(above, c));
+    const __m128 below = _mm_cmplt_ps(c, minus_one);
+    c = _mm_or_ps(_mm_and_ps(below, minus_one), _mm_andnot_ps(below, c));
+    _mm_storeu_ps(cosine + a, c);
+
+    auto load_deriv = [&](int which) {  // which: 0 = os, 1 = ot
+        __m128 r[4];
+        for (int l = 0; l < 4; ++l) {
+            const char* p = reinterpret_cast<const char*>(deriv[l] + which);
+            r[l] = load_float3(p, which == 0 || deriv_overread);
+        }
+        _MM_TRANSPOSE4_PS(r[0], r[1], r[2], r[3]);
+        return Sse3{r[0], r[1], r[2]};
+    };
+    const Sse3 so = project4(load_deriv(0), nn), st = project4(load_deriv(1), nn);
+    alignas(16) float lanes[6][4];
+    _mm_store_ps(lanes[0], so.x); _mm_store_ps(lanes[1], so.y); _mm_store_ps(lanes[2], so.z);
+    _mm_store_ps(lanes[3], st.x); _mm_store_ps(lanes[4], st.y); _mm_store_ps(lanes[5], st.z);
+    for (std::size_t l = 0; l < 4 && a + l < n; ++l) {
+        os[a + l] = V3{lanes[0][l], lanes[1][l], lanes[2][l]};
+        ot[a + l] = V3{lanes[3][l], lanes[4][l], lanes[5][l]};
+    }
+}
+#endif
+
+// The common vertex without a fan or a walk: when all its triangles have one orientation and none groups
+// with anything, its edges at the vertex pair one to one (each neighbouring vertex is the far end of at most
+// one outgoing and one incoming edge, so the reference's pairing has no choice to make) into a single cycle or
+// path, and surely_all_pass holds, make_group would gather every incident corner into one group with no
+// subgroup split. Its frame is then the angle-weighted sum over the corners in ascending triangle order,
+// computed here with FrameSum as eval_group would. Returns false, having written nothing, for any other
+// vertex (make_group's). corners: the vertex's incidence list (3 t + k, ascending), n entries. Triangles only.
+template <bool kShared, class SlotOf>
+bool one_group_vertex(const Mesh& m, std::uint8_t* flags, const std::uint32_t* corners, std::size_t n, float thres_cos,
+                      Slots& slots, SlotOf slot_of) {
+    TSPACE_MIKK_BEGIN_EXACT
+    constexpr std::size_t kMax = 16;  // larger fans (rare) take make_group
+    if (n == 0 || n > kMax) return false;
+    std::uint32_t tri[kMax], next[kMax], prev[kMax];
+    std::uint8_t corner_k[kMax];
+    const bool orient = load(flags[corners[0] / 3]) & kOrientPreserving;
+    for (std::size_t a = 0; a < n; ++a) {
+        const std::uint32_t t = corners[a] / 3;
+        const int k = int(corners[a] % 3);
+        const std::uint8_t f = load(flags[t]);
+        if ((f & kGroupWithAny) || bool(f & kOrientPreserving) != orient) return false;
+        tri[a] = t;
+        corner_k[a] = std::uint8_t(k);
+        next[a] = m.id(t, k == 2 ? 0 : k + 1);
+        prev[a] = m.id(t, k == 0 ? 2 : k - 1);
+    }
+    // Pairing: entry a's outgoing edge meets entry b's incoming one when next[a] == prev[b]. The walk below
+    // accepts only if these links, followed from the lowest entry without a predecessor (entry 0 if all have
+    // one), visit all n entries once and then end (a path) or return to entry 0 (a cycle). Then no two
+    // entries share a next vertex (they would share a successor) or a prev vertex (both would count as
+    // having the predecessor, one of them falsely), so the reference's pairing had no choice to make.
+    std::int8_t succ[kMax];
+    unsigned has_pred = 0;
+    for (std::size_t a = 0; a < n; ++a) {
+        succ[a] = -1;
+        for (std::size_t b = 0; b < n; ++b)
+            if (next[a] == prev[b]) { succ[a] = std::int8_t(b); has_pred |= 1u << b; }
+    }
+    const unsigned starts = ((1u << n) - 1) & ~has_pred;
+    std::size_t at = starts ? std::size_t(__builtin_ctz(starts)) : 0, visited = 0;
+    do {
+        ++visited;
+        at = std::size_t(succ[at]);
+    } while (at < n && visited < n && !(at == 0 && !starts));
+    if (visited != n) return false;
+    if (starts ? at < n : at != 0) return false;  // a path must end, a cycle must close after n steps
+
+    V3 os[kMax], ot[kMax];
+#if TSPACE_HAVE_SSE2
+    float cosine[kMax + 3];
+    for (std::size_t a = 0; a < n; a += 4) members4(m, tri, corner_k, a, n, os, ot, cosine);
+#else
+    for (std::size_t a = 0; a < n; ++a) {
+        const V3 nrm = m.nrm(tri[a], corner_k[a]);
+        os[a] = project(m.derivative[2 * tri[a]], nrm);
+        ot[a] = project(m.derivative[2 * tri[a] + 1], nrm);
+    }
+#endif
+    if (!surely_all_pass(os, ot, n, thres_cos)) return false;
+    FrameSum sum;
+#if TSPACE_HAVE_SSE2
+    for (std::size_t a = 0; a < n; ++a) sum.accumulate(m, tri[a], float(std::acos(double(cosine[a]))), os[a], ot[a]);
+#else
+    for (std::size_t a = 0; a < n; ++a) sum.member(m, tri[a], corner_k[a], os[a], ot[a]);
+#endif
+    TSpace ts = sum.finish();
+    ts.orient = orient;
+    for (std::size_t a = 0; a < n; ++a) {
+        slots.put(slot_of(tri[a], corner_k[a]), ts);
+        set_bits<kShared>(flags[tri[a]], std::uint8_t(kAssigned0 << corner_k[a]));
+    }
+    return true;
+}
+
 }  // namespace mikk
 
+// For tests: one_group_vertex can be switched off (every vertex then takes make_group) and its vertices counted.
+struct MikkShortcut {
+    bool enabled = true;
+    std::size_t vertices = 0;  // out: vertices whose frame one_group_vertex wrote
+};
+
 // Per-corner MikkTSpace frames for any triangle (or triangle + quad) input.
-inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, FaceSizes faces, Workspace& ws, unsigned threads = 1) {
+inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, FaceSizes faces, Workspace& ws, unsigned threads = 1,
+                                MikkShortcut* shortcut = nullptr) {
     using namespace mikk;
     Report r;
     const std::size_t nc = in.corner_count();
@@ -643,7 +796,15 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
     for (std::size_t t = 0; t < nt && !any_group_with_any; ++t) any_group_with_any = (flags[t] & (kGroupWithAny | kDegenerate)) == kGroupWithAny;
     const unsigned workers = (threads > 1 && !any_group_with_any && !m.has_quads() && nt >= 4096) ? threads : 1;
     r.threads_used = workers;
+    const bool try_shortcut = !m.has_quads() && (!shortcut || shortcut->enabled);
+    std::size_t shortcut_vertices = 0;
     if (workers == 1) {
+        // Vertices of one group first: they touch no group-with-anything triangle, the only state groups at
+        // different vertices share, so taking them out of the triangle order changes no other group.
+        if (try_shortcut)
+            for (std::size_t v = 0; v < in.vertex_count; ++v)
+                shortcut_vertices += one_group_vertex<false>(m, flags.data(), incident.data() + start[v], start[v + 1] - start[v],
+                                                             thres_cos, slots, slot_of);
         GroupScratch gs;
         for (std::size_t f = 0; f < nt; ++f) {
             if (flags[f] & (kDegenerate | kGroupWithAny)) continue;
@@ -652,22 +813,33 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
         }
     } else {
         // Each vertex's groups in the order the serial loop would meet them: its corners ascending.
-        auto run = [&](std::size_t v0, std::size_t v1) {
+        std::vector<std::size_t> shortcut_count(workers, 0);
+        auto run = [&](unsigned w, std::size_t v0, std::size_t v1) {
             GroupScratch gs;
-            for (std::size_t v = v0; v < v1; ++v)
+            std::size_t count = 0;  // (a local: neighbouring counters of two threads would share a cache line)
+            for (std::size_t v = v0; v < v1; ++v) {
+                if (try_shortcut && one_group_vertex<true>(m, flags.data(), incident.data() + start[v], start[v + 1] - start[v],
+                                                           thres_cos, slots, slot_of)) {
+                    ++count;
+                    continue;
+                }
                 for (std::uint32_t e = start[v]; e < start[v + 1]; ++e) {
                     const std::uint32_t tk = incident[e];
                     const std::size_t f = tk / 3;
                     const int i = int(tk % 3);
                     if (!(load(flags[f]) & (kAssigned0 << i))) make_group<true>(m, flags.data(), incident.data(), start.data(), f, i, thres_cos, gs, slots, slot_of);
                 }
+            }
+            shortcut_count[w] = count;
         };
         std::vector<std::thread> pool;
         const std::size_t nv = in.vertex_count;
-        for (unsigned w = 1; w < workers; ++w) pool.emplace_back(run, nv * w / workers, nv * (w + 1) / workers);
-        run(0, nv / workers);
+        for (unsigned w = 1; w < workers; ++w) pool.emplace_back(run, w, nv * w / workers, nv * (w + 1) / workers);
+        run(0, 0, nv / workers);
         for (std::thread& t : pool) t.join();
+        for (std::size_t c : shortcut_count) shortcut_vertices += c;
     }
+    if (shortcut) shortcut->vertices = shortcut_vertices;
 
     // Degenerate triangles copy the frame of the first good corner with the same welded vertex.
     for (std::size_t t = 0; t < nt; ++t) {
