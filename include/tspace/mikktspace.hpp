@@ -541,10 +541,18 @@ TSPACE_INLINE Sse3 project4(const Sse3& v, const Sse3& n) {
     return {pick(q.x, p.x), pick(q.y, p.y), pick(q.z, p.z)};
 }
 
+// The input vertices of a member corner and of the corners before and after it in its triangle.
+struct MemberVertices {
+    std::uint32_t here, before, after;
+};
+
 // Members a .. a + 3 of a vertex (lanes past n repeat member n - 1): projected derivatives, and the clamped
-// cosine of the corner angle between the projected edges, as FrameSum::member computes them.
-TSPACE_INLINE void members4(const Mesh& m, const std::uint32_t* tri, const std::uint8_t* corner_k, std::size_t a, std::size_t n,
-                            V3* os, V3* ot, float* cosine) {
+// cosine of the corner angle between the projected edges, as FrameSum::member computes them. Returns whether
+// every member's projections are unit (|u|^2 within 1e-4) and more than 0.01 along member 0's (s_os,
+// s_ot; unit too): then any two are at most pi - 0.02 apart, and surely_all_pass's argument holds with
+// member 0 in place of the sum.
+TSPACE_INLINE bool members4(const Mesh& m, const std::uint32_t* tri, const MemberVertices* mv, std::size_t a, std::size_t n,
+                            V3* os, V3* ot, float* cosine, Sse3& s_os, Sse3& s_ot) {
     TSPACE_MIKK_BEGIN_EXACT
     std::uint32_t here[4], before[4], after[4];
     const V3* deriv[4];
@@ -552,13 +560,11 @@ TSPACE_INLINE void members4(const Mesh& m, const std::uint32_t* tri, const std::
     const std::size_t nt = m.triangles;
     for (int l = 0; l < 4; ++l) {
         const std::size_t i = std::min(a + std::size_t(l), n - 1);
-        const std::uint32_t t = tri[i];
-        const int k = corner_k[i];
-        here[l] = m.vertex(t, k);
-        before[l] = m.vertex(t, k == 0 ? 2 : k - 1);
-        after[l] = m.vertex(t, k == 2 ? 0 : k + 1);
-        deriv[l] = &m.derivative[2 * t];
-        deriv_overread &= t + 1 < nt;  // ot's 16-byte load reads the next triangle's os.x
+        here[l] = mv[i].here;
+        before[l] = mv[i].before;
+        after[l] = mv[i].after;
+        deriv[l] = &m.derivative[2 * tri[i]];
+        deriv_overread &= tri[i] + 1 < nt;  // ot's 16-byte load reads the next triangle's os.x
     }
     const char* pos = static_cast<const char*>(m.in.positions.data);
     const char* nrm = static_cast<const char*>(m.in.normals.data);
@@ -585,6 +591,15 @@ TSPACE_INLINE void members4(const Mesh& m, const std::uint32_t* tri, const std::
         return Sse3{r[0], r[1], r[2]};
     };
     const Sse3 so = project4(load_deriv(0), nn), st = project4(load_deriv(1), nn);
+    if (a == 0) {
+        auto lane0 = [](__m128 v) { return _mm_shuffle_ps(v, v, 0); };
+        s_os = {lane0(so.x), lane0(so.y), lane0(so.z)};
+        s_ot = {lane0(st.x), lane0(st.y), lane0(st.z)};
+    }
+    auto unit = [](__m128 l2) { return _mm_and_ps(_mm_cmpgt_ps(l2, _mm_set1_ps(0.9999f)), _mm_cmplt_ps(l2, _mm_set1_ps(1.0001f))); };
+    const __m128 lim = _mm_set1_ps(0.01f);
+    const __m128 pass = _mm_and_ps(_mm_and_ps(unit(dot3(so, so)), unit(dot3(st, st))),
+                                   _mm_and_ps(_mm_cmpgt_ps(dot3(so, s_os), lim), _mm_cmpgt_ps(dot3(st, s_ot), lim)));
     alignas(16) float lanes[6][4];
     _mm_store_ps(lanes[0], so.x); _mm_store_ps(lanes[1], so.y); _mm_store_ps(lanes[2], so.z);
     _mm_store_ps(lanes[3], st.x); _mm_store_ps(lanes[4], st.y); _mm_store_ps(lanes[5], st.z);
@@ -592,6 +607,7 @@ TSPACE_INLINE void members4(const Mesh& m, const std::uint32_t* tri, const std::
         os[a + l] = V3{lanes[0][l], lanes[1][l], lanes[2][l]};
         ot[a + l] = V3{lanes[3][l], lanes[4][l], lanes[5][l]};
     }
+    return _mm_movemask_ps(pass) == 0xF;  // (padding lanes repeat a real member)
 }
 #endif
 
@@ -610,6 +626,7 @@ bool one_group_vertex(const Mesh& m, std::uint8_t* flags, const std::uint32_t* c
     if (n == 0 || n > kMax) return false;
     std::uint32_t tri[kMax], next[kMax], prev[kMax];
     std::uint8_t corner_k[kMax];
+    MemberVertices mv[kMax];
     const bool orient = load(flags[corners[0] / 3]) & kOrientPreserving;
     for (std::size_t a = 0; a < n; ++a) {
         const std::uint32_t t = corners[a] / 3;
@@ -618,8 +635,9 @@ bool one_group_vertex(const Mesh& m, std::uint8_t* flags, const std::uint32_t* c
         if ((f & kGroupWithAny) || bool(f & kOrientPreserving) != orient) return false;
         tri[a] = t;
         corner_k[a] = std::uint8_t(k);
-        next[a] = m.id(t, k == 2 ? 0 : k + 1);
-        prev[a] = m.id(t, k == 0 ? 2 : k - 1);
+        mv[a] = {m.vertex(t, k), m.vertex(t, k == 0 ? 2 : k - 1), m.vertex(t, k == 2 ? 0 : k + 1)};
+        next[a] = m.weld[mv[a].after];
+        prev[a] = m.weld[mv[a].before];
     }
     // Pairing: entry a's outgoing edge meets entry b's incoming one when next[a] == prev[b]. The walk below
     // accepts only if these links, followed from the lowest entry without a predecessor (entry 0 if all have
@@ -645,22 +663,27 @@ bool one_group_vertex(const Mesh& m, std::uint8_t* flags, const std::uint32_t* c
     V3 os[kMax], ot[kMax];
 #if TSPACE_HAVE_SSE2
     float cosine[kMax + 3];
-    for (std::size_t a = 0; a < n; a += 4) members4(m, tri, corner_k, a, n, os, ot, cosine);
+    Sse3 s_os, s_ot;
+    bool near_first = true;
+    for (std::size_t a = 0; a < n; a += 4) near_first &= members4(m, tri, mv, a, n, os, ot, cosine, s_os, s_ot);
+    if (!((near_first && thres_cos <= -0.99995f) || surely_all_pass(os, ot, n, thres_cos))) return false;
+    // Only the summed tangent reaches a triangle's output (the bitangent and the magnitudes matter to quads
+    // alone): FrameSum's os sum and normalisation, operation for operation.
+    V3 sum_os{0, 0, 0};
+    for (std::size_t a = 0; a < n; ++a) sum_os = add(sum_os, scale(float(std::acos(double(cosine[a]))), os[a]));
+    TSpace ts;
+    ts.os = not_zero(sum_os) ? normalize(sum_os) : sum_os;
 #else
     for (std::size_t a = 0; a < n; ++a) {
         const V3 nrm = m.nrm(tri[a], corner_k[a]);
         os[a] = project(m.derivative[2 * tri[a]], nrm);
         ot[a] = project(m.derivative[2 * tri[a] + 1], nrm);
     }
-#endif
     if (!surely_all_pass(os, ot, n, thres_cos)) return false;
     FrameSum sum;
-#if TSPACE_HAVE_SSE2
-    for (std::size_t a = 0; a < n; ++a) sum.accumulate(m, tri[a], float(std::acos(double(cosine[a]))), os[a], ot[a]);
-#else
     for (std::size_t a = 0; a < n; ++a) sum.member(m, tri[a], corner_k[a], os[a], ot[a]);
-#endif
     TSpace ts = sum.finish();
+#endif
     ts.orient = orient;
     for (std::size_t a = 0; a < n; ++a) {
         slots.put(slot_of(tri[a], corner_k[a]), ts);
