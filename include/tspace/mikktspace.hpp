@@ -611,6 +611,66 @@ TSPACE_INLINE bool members4(const Mesh& m, const std::uint32_t* tri, const Membe
 }
 #endif
 
+#if TSPACE_HAVE_SSE2
+// Triangles t .. t + 3: the degenerate test, derivatives() and the flags of the scalar loop in
+// mikktspace_frames, lane by lane the same operations (so the same bits), with masks for its branches.
+TSPACE_INLINE void derivatives4(Mesh& m, std::size_t t, std::uint8_t* flags, Report& r) {
+    TSPACE_MIKK_BEGIN_EXACT
+    const char* pos = static_cast<const char*>(m.in.positions.data);
+    const char* uv = static_cast<const char*>(m.in.uvs.data);
+    const std::size_t ps = m.in.positions.step(), us = m.in.uvs.step(), nv = m.in.vertex_count;
+    Sse3 p[3];
+    __m128 u[3], w[3];
+    for (int k = 0; k < 3; ++k) {
+        const std::uint32_t v[4] = {m.vertex(t, k), m.vertex(t + 1, k), m.vertex(t + 2, k), m.vertex(t + 3, k)};
+        p[k] = gather_float3(pos, ps, nv, v, false);
+        gather_float2(uv, us, v, u[k], w[k]);
+    }
+    auto same = [](const Sse3& a, const Sse3& b) {
+        return _mm_and_ps(_mm_and_ps(_mm_cmpeq_ps(a.x, b.x), _mm_cmpeq_ps(a.y, b.y)), _mm_cmpeq_ps(a.z, b.z));
+    };
+    const int degenerate = _mm_movemask_ps(_mm_or_ps(_mm_or_ps(same(p[0], p[1]), same(p[0], p[2])), same(p[1], p[2])));
+    const __m128 t21x = _mm_sub_ps(u[1], u[0]), t21y = _mm_sub_ps(w[1], w[0]);
+    const __m128 t31x = _mm_sub_ps(u[2], u[0]), t31y = _mm_sub_ps(w[2], w[0]);
+    const Sse3 d1 = sub3(p[1], p[0]), d2 = sub3(p[2], p[0]);
+    const __m128 area = _mm_sub_ps(_mm_mul_ps(t21x, t31y), _mm_mul_ps(t21y, t31x));
+    const Sse3 os = sub3(scale3(d1, t31y), scale3(d2, t21y));
+    const __m128 minus_t31x = _mm_xor_ps(t31x, _mm_set1_ps(-0.0f));
+    const Sse3 ot = {_mm_add_ps(_mm_mul_ps(minus_t31x, d1.x), _mm_mul_ps(t21x, d2.x)),
+                     _mm_add_ps(_mm_mul_ps(minus_t31x, d1.y), _mm_mul_ps(t21x, d2.y)),
+                     _mm_add_ps(_mm_mul_ps(minus_t31x, d1.z), _mm_mul_ps(t21x, d2.z))};
+    const __m128 abs_mask = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff)), tiny = _mm_set1_ps(FLT_MIN);
+    auto nonzero = [&](__m128 x) { return _mm_cmpgt_ps(_mm_and_ps(x, abs_mask), tiny); };
+    const __m128 orient = _mm_cmpgt_ps(area, _mm_setzero_ps());
+    const __m128 has_area = nonzero(area), abs_area = _mm_and_ps(area, abs_mask);
+    const __m128 len_os = _mm_sqrt_ps(dot3(os, os)), len_ot = _mm_sqrt_ps(dot3(ot, ot));
+    const __m128 sign = _mm_or_ps(_mm_set1_ps(1.0f), _mm_andnot_ps(orient, _mm_set1_ps(-0.0f)));
+    const __m128 use_os = _mm_and_ps(has_area, nonzero(len_os)), use_ot = _mm_and_ps(has_area, nonzero(len_ot));
+    const Sse3 os_unit = scale3(os, _mm_and_ps(use_os, _mm_div_ps(sign, len_os)));  // 0 * finite where unused
+    const Sse3 ot_unit = scale3(ot, _mm_and_ps(use_ot, _mm_div_ps(sign, len_ot)));
+    const __m128 good_mags = _mm_and_ps(nonzero(_mm_div_ps(len_os, abs_area)), nonzero(_mm_div_ps(len_ot, abs_area)));
+    const int any = ~_mm_movemask_ps(_mm_and_ps(has_area, good_mags)) & 0xF;
+    const int orient_bits = _mm_movemask_ps(orient);
+    alignas(16) float lanes[6][4];
+    _mm_store_ps(lanes[0], os_unit.x); _mm_store_ps(lanes[1], os_unit.y); _mm_store_ps(lanes[2], os_unit.z);
+    _mm_store_ps(lanes[3], ot_unit.x); _mm_store_ps(lanes[4], ot_unit.y); _mm_store_ps(lanes[5], ot_unit.z);
+    for (int l = 0; l < 4; ++l) {
+        const std::size_t tl = t + std::size_t(l);
+        if (degenerate >> l & 1) {
+            flags[tl] = kDegenerate;
+            ++r.position_degenerate;
+            continue;
+        }
+        // An unused derivative is the scalar code's zero vector: +0, whatever the sign of os * 0.
+        const bool keep_os = _mm_movemask_ps(use_os) >> l & 1, keep_ot = _mm_movemask_ps(use_ot) >> l & 1;
+        m.derivative[2 * tl] = keep_os ? V3{lanes[0][l], lanes[1][l], lanes[2][l]} : V3{0, 0, 0};
+        m.derivative[2 * tl + 1] = keep_ot ? V3{lanes[3][l], lanes[4][l], lanes[5][l]} : V3{0, 0, 0};
+        flags[tl] = std::uint8_t((orient_bits >> l & 1 ? kOrientPreserving : 0) | (any >> l & 1 ? kGroupWithAny : 0));
+        r.uv_degenerate += any >> l & 1;
+    }
+}
+#endif
+
 // The common vertex without a fan or a walk: when all its triangles have one orientation and none groups
 // with anything, its edges at the vertex pair one to one (each neighbouring vertex is the far end of at most
 // one outgoing and one incoming edge, so the reference's pairing has no choice to make) into a single cycle or
@@ -761,7 +821,11 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
     std::vector<std::uint8_t>& flags = ws.corner_tag;
     flags.assign(nt, 0);
     m.derivative.resize(2 * nt);
-    for (std::size_t t = 0; t < nt; ++t) {
+    std::size_t t = 0;
+#if TSPACE_HAVE_SSE2
+    for (; t + 4 <= nt; t += 4) derivatives4(m, t, flags.data(), r);
+#endif
+    for (; t < nt; ++t) {
         const V3 p0 = m.pos(t, 0), p1 = m.pos(t, 1), p2 = m.pos(t, 2);
         if (equal(p0, p1) || equal(p0, p2) || equal(p1, p2)) { flags[t] = kDegenerate; ++r.position_degenerate; continue; }
         const TriDerivatives d = derivatives(m, t);
