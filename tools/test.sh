@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Every test: the suite built with g++ (Release) and clang++ (warnings as errors both), the suite again under
+# Every test: the suite built with g++ (Release, -O2) and clang++ (Release, -O3; warnings as errors both), the suite again under
 # AddressSanitizer + UndefinedBehaviorSanitizer (Debug), and a short benchmark run so bench/ cannot rot
 # (it asserts no speed).
 set -euo pipefail
@@ -12,7 +12,9 @@ run_suite() {  # name, cmake args...
   cmake --build "$dir" -j "$jobs"
   (cd "$dir" && ctest --output-on-failure -j "$jobs")
 }
-run_suite gcc -DCMAKE_CXX_COMPILER=g++ -DCMAKE_BUILD_TYPE=Release -DTSPACE_BUILD_BENCH=ON
+# g++ at -O2 (the optimisation level issue 3 measures at, and where GCC's maybe-uninitialized analysis runs
+# differently from -O3), clang++ at -O3.
+run_suite gcc -DCMAKE_CXX_COMPILER=g++ -DCMAKE_BUILD_TYPE=Release "-DCMAKE_CXX_FLAGS_RELEASE=-O2 -DNDEBUG" -DTSPACE_BUILD_BENCH=ON
 run_suite clang -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=Release
 ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
   run_suite asan -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=Debug -DTSPACE_SANITIZE=ON

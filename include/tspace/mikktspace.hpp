@@ -16,6 +16,10 @@
 // maths library's acos agrees (DESIGN.md §3). The data structures are tspace's own: a weld hash over
 // vertices, a corner-incidence list per welded vertex from which each vertex's edge pairing is derived
 // locally, and no per-triangle storage beyond one flag byte — scratch stays below 48 bytes per triangle.
+// Most vertices need no fan at all: where every triangle has one orientation, the edge links form one path
+// or cycle and the subgroup test provably passes, the group is the whole incidence list (one_group_vertex).
+// The per-corner and per-triangle arithmetic runs four lanes at a time in SSE, each lane the scalar
+// operations in the scalar order.
 //
 // Float contraction (FMA) would change bits: this header turns it off for its own functions.
 #pragma once
@@ -723,7 +727,7 @@ bool one_group_vertex(const Mesh& m, std::uint8_t* flags, const std::uint32_t* c
     V3 os[kMax], ot[kMax];
 #if TSPACE_HAVE_SSE2
     float cosine[kMax + 3];
-    Sse3 s_os, s_ot;
+    Sse3 s_os{_mm_setzero_ps(), _mm_setzero_ps(), _mm_setzero_ps()}, s_ot = s_os;  // (set by the first batch)
     bool near_first = true;
     for (std::size_t a = 0; a < n; a += 4) near_first &= members4(m, tri, mv, a, n, os, ot, cosine, s_os, s_ot);
     if (!((near_first && thres_cos <= -0.99995f) || surely_all_pass(os, ot, n, thres_cos))) return false;
