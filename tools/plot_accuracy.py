@@ -76,9 +76,15 @@ for r in sorted([r for r in rows if r['mesh'] == target and not r['method'].star
     out.append(f'| {r["method"]} | {r["runtime"]} | {fmt(r["ns_per_tri"])} | {fmt(r["x_memcpy"])} | {fmt(r["mean_deg"])} | '
                f'{fmt(r["p99_deg"])} | {fmt(r["max_deg"])} | {fmt(r["mikk_max_abs"])} | {r["sign_mismatches"]} |')
 out.append('')
-out.append('- Baking for a renderer that uses MikkTSpace: `mikktspace` (identical to the reference, ~10x faster '
-           'than its WebAssembly build here and ~8x faster than the C code, docs/benchmarks.md).')
-out.append('- Runtime import where speed matters: `fast (area)` or `fast (none)`, ~27 ns/triangle at 1M.')
+def on_target(method):
+    return next((r for r in rows if r['mesh'] == target and r['method'] == method), None)
+mikk, wasm = on_target('tspace mikktspace'), on_target('npm mikktspace-wasm')
+speedup = f', {wasm["ns_per_tri"] / mikk["ns_per_tri"]:.0f}x faster than its WebAssembly build here' if mikk and wasm else ''
+out.append('- Baking for a renderer that uses MikkTSpace: `mikktspace` (identical to the reference'
+           f'{speedup}; the C code\'s own speed is in docs/benchmarks.md).')
+fast_rows = [r for r in (on_target('tspace fast (area)'), on_target('tspace fast (none)')) if r]
+fast_ns = f', {min(r["ns_per_tri"] for r in fast_rows):.0f}-{max(r["ns_per_tri"] for r in fast_rows):.0f} ns/triangle here' if fast_rows else ''
+out.append(f'- Runtime import where speed matters: `fast (area)` or `fast (none)`{fast_ns}.')
 out.append('- The most accurate frames: `quality (angle)`, lowest mean error everywhere; on the regular sphere '
            'and torus it also removes the seam error MikkTSpace keeps (max 0.0005 vs 0.18 degrees at 1M). On '
            'the jittered torus every method\'s maximum comes from a few slivers whose UVs are nearly collinear.')
