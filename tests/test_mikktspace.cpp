@@ -322,17 +322,23 @@ TEST_CASE("mikktspace parallel path (2 threads): bit-identical, and taken only w
 
 namespace {
 
-// detail::mikktspace_frames with the one-group shortcut on and off: the same bits; returns the shortcut's
-// vertex count.
+// detail::mikktspace_frames with the one-group shortcut on and off, and with its SSE lanes swapped for the
+// scalar code: the same bits; returns the shortcut's vertex count.
 std::size_t shortcut_vertices_same_bits(const tspace::MeshInput& in, unsigned threads = 1) {
     tspace::Workspace ws;
-    std::vector<glm::vec4> with(in.corner_count(), glm::vec4(-7.0f)), without(in.corner_count(), glm::vec4(-7.0f));
-    tspace::detail::MikkShortcut on, off;
+    auto frames = [&](tspace::detail::MikkShortcut& mode) {
+        std::vector<glm::vec4> out(in.corner_count(), glm::vec4(-7.0f));
+        REQUIRE(tspace::detail::mikktspace_frames(in, out.data(), {}, ws, threads, &mode).ok());
+        return out;
+    };
+    tspace::detail::MikkShortcut on, scalar, off;
+    scalar.lanes = false;
     off.enabled = false;
-    REQUIRE(tspace::detail::mikktspace_frames(in, with.data(), {}, ws, threads, &on).ok());
-    REQUIRE(tspace::detail::mikktspace_frames(in, without.data(), {}, ws, threads, &off).ok());
+    const std::vector<glm::vec4> with = frames(on), with_scalar = frames(scalar), without = frames(off);
     CHECK(off.vertices == 0);
+    CHECK(scalar.vertices == on.vertices);
     CHECK(std::memcmp(with.data(), without.data(), with.size() * sizeof(glm::vec4)) == 0);
+    CHECK(std::memcmp(with.data(), with_scalar.data(), with.size() * sizeof(glm::vec4)) == 0);
     return on.vertices;
 }
 
@@ -353,7 +359,7 @@ test::Mesh disk(int n) {
 
 }  // namespace
 
-TEST_CASE("mikktspace one-group shortcut: the fan walk's bits, taken exactly at the vertices of one regular group") {
+TEST_CASE("mikktspace one-group shortcut: the fan walk's bits (its SSE lanes the scalar code's), taken exactly at the vertices of one regular group") {
     // Every torus vertex (seam copies included: their half fans are paths) is one group of one orientation.
     const test::Mesh torus = test::torus(60, 30, 0.3);
     CHECK(shortcut_vertices_same_bits(torus.view()) == torus.positions.size());

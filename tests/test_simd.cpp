@@ -64,15 +64,16 @@ void check_same_report(const tspace::Report& a, const tspace::Report& b) {
     CHECK(a.invalid_normals == b.invalid_normals);
 }
 
-template <Weighting W>
-void check_simd_matches_scalar(const tspace::MeshInput& in, const std::string& label) {
+// Each of kWidths against the scalar pass, with and without a bitangent stream, packed and strided tangents.
+template <Method kMethod, Weighting W, int... kWidths>
+void check_widths_match_scalar(const tspace::MeshInput& in, const std::string& label) {
     CAPTURE(label);
     for (const bool bitangents : {false, true})
         for (const std::size_t stride : {std::size_t(16), std::size_t(20)}) {
             CAPTURE(bitangents);
             CAPTURE(stride);
-            const Output ref = run_fast<W, 1>(in, bitangents, stride);
-            for (const Output& vec : {run_fast<W, 4>(in, bitangents, stride), run_fast<W, 8>(in, bitangents, stride)}) {
+            const Output ref = run_fast<W, 1, kMethod>(in, bitangents, stride);
+            for (const Output& vec : {run_fast<W, kWidths, kMethod>(in, bitangents, stride)...}) {
                 check_same_report(vec.report, ref.report);
                 CHECK(same_bytes(vec.tangents, ref.tangents));
                 CHECK(same_bytes(vec.bitangents, ref.bitangents));
@@ -82,27 +83,11 @@ void check_simd_matches_scalar(const tspace::MeshInput& in, const std::string& l
         }
 }
 
-void check_flat_matches_scalar(const tspace::MeshInput& in, const std::string& label) {
-    CAPTURE(label);
-    for (const bool bitangents : {false, true})
-        for (const std::size_t stride : {std::size_t(16), std::size_t(20)}) {
-            CAPTURE(bitangents);
-            CAPTURE(stride);
-            const Output ref = run_fast<Weighting::automatic, 1, Method::flat>(in, bitangents, stride);
-            const Output vec = run_fast<Weighting::automatic, 4, Method::flat>(in, bitangents, stride);
-            check_same_report(vec.report, ref.report);
-            CHECK(same_bytes(vec.tangents, ref.tangents));
-            CHECK(same_bytes(vec.bitangents, ref.bitangents));
-            CHECK(vec.remap == ref.remap);
-            CHECK(vec.indices == ref.indices);
-        }
-}
-
 // fast with both weightings the blocks serve, and flat.
 void check_both_weightings(const tspace::MeshInput& in, const std::string& label) {
-    check_simd_matches_scalar<Weighting::area>(in, label + " area");
-    check_simd_matches_scalar<Weighting::none>(in, label + " none");
-    check_flat_matches_scalar(in, label + " flat");
+    check_widths_match_scalar<Method::fast, Weighting::area, 4, 8>(in, label + " area");
+    check_widths_match_scalar<Method::fast, Weighting::none, 4, 8>(in, label + " none");
+    check_widths_match_scalar<Method::flat, Weighting::automatic, 4>(in, label + " flat");
 }
 
 // Random soup: shared positions and UVs (degenerate triangles), random normals (both handedness groups

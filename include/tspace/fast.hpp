@@ -298,9 +298,7 @@ TSPACE_TARGET_AVX2 TSPACE_INLINE void fast_block8(const MeshInput& m, const Bloc
     const __m256 ps = _mm256_set1_ps(a.ps);
     Avx3 p[3], nor[3];
     __m256 u[3], w[3];
-    gather8_corner(s, v, 0, overread, ps, p[0], nor[0], u[0], w[0]);
-    gather8_corner(s, v, 1, overread, ps, p[1], nor[1], u[1], w[1]);
-    gather8_corner(s, v, 2, overread, ps, p[2], nor[2], u[2], w[2]);
+    for (int c = 0; c < 3; ++c) gather8_corner(s, v, c, overread, ps, p[c], nor[c], u[c], w[c]);
     const Avx3 e1 = sub3(p[1], p[0]), e2 = sub3(p[2], p[0]);
     const __m256 d1u = _mm256_sub_ps(u[1], u[0]), d1v = _mm256_sub_ps(w[1], w[0]);
     const __m256 d2u = _mm256_sub_ps(u[2], u[0]), d2v = _mm256_sub_ps(w[2], w[0]);

@@ -67,9 +67,7 @@ TSPACE_INLINE void flat_block4(const MeshInput& m, const TangentOutput& out, con
     const __m128 ps = _mm_set1_ps(pre.ps);
     Sse3 p[3], nrm[3];
     __m128 u[3], w[3];
-    gather_corner(streams, v, 0, overread, ps, p[0], nrm[0], u[0], w[0]);
-    gather_corner(streams, v, 1, overread, ps, p[1], nrm[1], u[1], w[1]);
-    gather_corner(streams, v, 2, overread, ps, p[2], nrm[2], u[2], w[2]);
+    for (int c = 0; c < 3; ++c) gather_corner(streams, v, c, overread, ps, p[c], nrm[c], u[c], w[c]);
     const Solve4 S = solve4(p[0], p[1], p[2], u[0], u[1], u[2], w[0], w[1], w[2], pre.float_ok);
     const unsigned mirrored_ok = unsigned(_mm_movemask_ps(S.mirrored) & S.ok_bits);
     r.mirrored += (mirrored_ok & 1) + (mirrored_ok >> 1 & 1) + (mirrored_ok >> 2 & 1) + (mirrored_ok >> 3);

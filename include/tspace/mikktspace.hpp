@@ -195,6 +195,17 @@ inline float uv_area_abs(const Mesh& m, std::size_t t) {
     return a < 0 ? -a : a;
 }
 
+// The cosine of corner k's angle between its edges projected into the normal's plane, clamped to [-1, 1]
+// (NaN stays NaN) for acos.
+inline float corner_cosine(const Mesh& m, std::uint32_t f, int k) {
+    TSPACE_MIKK_BEGIN_EXACT
+    const V3 n = m.nrm(f, k);
+    const V3 p0 = m.pos(f, (k + 2) % 3), p1 = m.pos(f, k), p2 = m.pos(f, (k + 1) % 3);
+    const V3 e1 = project(sub(p0, p1), n), e2 = project(sub(p2, p1), n);
+    const float c = dot(e1, e2);
+    return c > 1 ? 1 : (c < -1 ? -1 : c);
+}
+
 // The angle-weighted sum of a subgroup's frame, member by member: the corner angle between the projected
 // edges weights the projected derivatives (and the magnitudes, which reach the output only through the quad
 // average's equality test).
@@ -207,15 +218,7 @@ struct FrameSum {
     }
     void member(const Mesh& m, std::uint32_t f, int k, V3 os, V3 ot) {
         TSPACE_MIKK_BEGIN_EXACT
-        const V3 n = m.nrm(f, k);
-        const V3 p0 = m.pos(f, (k + 2) % 3), p1 = m.pos(f, k), p2 = m.pos(f, (k + 1) % 3);
-        const V3 e1 = project(sub(p0, p1), n), e2 = project(sub(p2, p1), n);
-        float c = dot(e1, e2);
-        c = c > 1 ? 1 : (c < -1 ? -1 : c);
-        accumulate(m, f, float(std::acos(double(c))), os, ot);
-    }
-    void accumulate(const Mesh& m, std::uint32_t f, float angle, V3 os, V3 ot) {
-        TSPACE_MIKK_BEGIN_EXACT
+        const float angle = float(std::acos(double(corner_cosine(m, f, k))));
         res.os = add(res.os, scale(angle, os));
         res.ot = add(res.ot, scale(angle, ot));
         if (m.has_quads()) {
@@ -533,16 +536,17 @@ void make_group(const Mesh& m, std::uint8_t* flags, const std::uint32_t* inciden
 }
 
 #if TSPACE_HAVE_SSE2
+// not_zero() in four lanes: |x| > FLT_MIN.
+TSPACE_INLINE __m128 not_zero4(__m128 x) {
+    return _mm_cmpgt_ps(_mm_and_ps(x, _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff))), _mm_set1_ps(FLT_MIN));
+}
+
 // project() in four lanes: the same operations per lane, so the same bits (no FMA: SSE has none).
 TSPACE_INLINE Sse3 project4(const Sse3& v, const Sse3& n) {
     const Sse3 p = sub3(v, scale3(n, dot3(n, v)));
-    const __m128 abs_mask = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff)), tiny = _mm_set1_ps(FLT_MIN);
-    const __m128 nonzero = _mm_or_ps(_mm_or_ps(_mm_cmpgt_ps(_mm_and_ps(p.x, abs_mask), tiny), _mm_cmpgt_ps(_mm_and_ps(p.y, abs_mask), tiny)),
-                                     _mm_cmpgt_ps(_mm_and_ps(p.z, abs_mask), tiny));
-    const __m128 inv = _mm_div_ps(_mm_set1_ps(1.0f), _mm_sqrt_ps(dot3(p, p)));
-    const Sse3 q = scale3(p, inv);
-    auto pick = [&](__m128 a, __m128 b) { return _mm_or_ps(_mm_and_ps(nonzero, a), _mm_andnot_ps(nonzero, b)); };
-    return {pick(q.x, p.x), pick(q.y, p.y), pick(q.z, p.z)};
+    const __m128 nonzero = _mm_or_ps(_mm_or_ps(not_zero4(p.x), not_zero4(p.y)), not_zero4(p.z));
+    const Sse3 q = scale3(p, _mm_div_ps(_mm_set1_ps(1.0f), _mm_sqrt_ps(dot3(p, p))));
+    return {select4(nonzero, q.x, p.x), select4(nonzero, q.y, p.y), select4(nonzero, q.z, p.z)};
 }
 
 // The input vertices of a member corner and of the corners before and after it in its triangle.
@@ -579,10 +583,8 @@ TSPACE_INLINE bool members4(const Mesh& m, const std::uint32_t* tri, const Membe
     const Sse3 e2 = project4(sub3(gather_float3(pos, ps, nv, after, false), p1), nn);
     __m128 c = dot3(e1, e2);
     const __m128 one = _mm_set1_ps(1.0f), minus_one = _mm_set1_ps(-1.0f);
-    const __m128 above = _mm_cmpgt_ps(c, one);  // c > 1 ? 1 : (c < -1 ? -1 : c), NaN kept
-    c = _mm_or_ps(_mm_and_ps(above, one), _mm_andnot_ps(above, c));
-    const __m128 below = _mm_cmplt_ps(c, minus_one);
-    c = _mm_or_ps(_mm_and_ps(below, minus_one), _mm_andnot_ps(below, c));
+    c = select4(_mm_cmpgt_ps(c, one), one, c);  // c > 1 ? 1 : (c < -1 ? -1 : c), NaN kept
+    c = select4(_mm_cmplt_ps(c, minus_one), minus_one, c);
     _mm_storeu_ps(cosine + a, c);
 
     auto load_deriv = [&](int which) {  // which: 0 = os, 1 = ot
@@ -643,18 +645,16 @@ TSPACE_INLINE void derivatives4(Mesh& m, std::size_t t, std::uint8_t* flags, Rep
     const Sse3 ot = {_mm_add_ps(_mm_mul_ps(minus_t31x, d1.x), _mm_mul_ps(t21x, d2.x)),
                      _mm_add_ps(_mm_mul_ps(minus_t31x, d1.y), _mm_mul_ps(t21x, d2.y)),
                      _mm_add_ps(_mm_mul_ps(minus_t31x, d1.z), _mm_mul_ps(t21x, d2.z))};
-    const __m128 abs_mask = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff)), tiny = _mm_set1_ps(FLT_MIN);
-    auto nonzero = [&](__m128 x) { return _mm_cmpgt_ps(_mm_and_ps(x, abs_mask), tiny); };
     const __m128 orient = _mm_cmpgt_ps(area, _mm_setzero_ps());
-    const __m128 has_area = nonzero(area), abs_area = _mm_and_ps(area, abs_mask);
+    const __m128 has_area = not_zero4(area), abs_area = _mm_andnot_ps(_mm_set1_ps(-0.0f), area);
     const __m128 len_os = _mm_sqrt_ps(dot3(os, os)), len_ot = _mm_sqrt_ps(dot3(ot, ot));
     const __m128 sign = _mm_or_ps(_mm_set1_ps(1.0f), _mm_andnot_ps(orient, _mm_set1_ps(-0.0f)));
-    const __m128 use_os = _mm_and_ps(has_area, nonzero(len_os)), use_ot = _mm_and_ps(has_area, nonzero(len_ot));
+    const __m128 use_os = _mm_and_ps(has_area, not_zero4(len_os)), use_ot = _mm_and_ps(has_area, not_zero4(len_ot));
     const Sse3 os_unit = scale3(os, _mm_and_ps(use_os, _mm_div_ps(sign, len_os)));  // 0 * finite where unused
     const Sse3 ot_unit = scale3(ot, _mm_and_ps(use_ot, _mm_div_ps(sign, len_ot)));
-    const __m128 good_mags = _mm_and_ps(nonzero(_mm_div_ps(len_os, abs_area)), nonzero(_mm_div_ps(len_ot, abs_area)));
+    const __m128 good_mags = _mm_and_ps(not_zero4(_mm_div_ps(len_os, abs_area)), not_zero4(_mm_div_ps(len_ot, abs_area)));
     const int any = ~_mm_movemask_ps(_mm_and_ps(has_area, good_mags)) & 0xF;
-    const int orient_bits = _mm_movemask_ps(orient);
+    const int orient_bits = _mm_movemask_ps(orient), os_bits = _mm_movemask_ps(use_os), ot_bits = _mm_movemask_ps(use_ot);
     alignas(16) float lanes[6][4];
     _mm_store_ps(lanes[0], os_unit.x); _mm_store_ps(lanes[1], os_unit.y); _mm_store_ps(lanes[2], os_unit.z);
     _mm_store_ps(lanes[3], ot_unit.x); _mm_store_ps(lanes[4], ot_unit.y); _mm_store_ps(lanes[5], ot_unit.z);
@@ -666,25 +666,38 @@ TSPACE_INLINE void derivatives4(Mesh& m, std::size_t t, std::uint8_t* flags, Rep
             continue;
         }
         // An unused derivative is the scalar code's zero vector: +0, whatever the sign of os * 0.
-        const bool keep_os = _mm_movemask_ps(use_os) >> l & 1, keep_ot = _mm_movemask_ps(use_ot) >> l & 1;
-        m.derivative[2 * tl] = keep_os ? V3{lanes[0][l], lanes[1][l], lanes[2][l]} : V3{0, 0, 0};
-        m.derivative[2 * tl + 1] = keep_ot ? V3{lanes[3][l], lanes[4][l], lanes[5][l]} : V3{0, 0, 0};
+        m.derivative[2 * tl] = os_bits >> l & 1 ? V3{lanes[0][l], lanes[1][l], lanes[2][l]} : V3{0, 0, 0};
+        m.derivative[2 * tl + 1] = ot_bits >> l & 1 ? V3{lanes[3][l], lanes[4][l], lanes[5][l]} : V3{0, 0, 0};
         flags[tl] = std::uint8_t((orient_bits >> l & 1 ? kOrientPreserving : 0) | (any >> l & 1 ? kGroupWithAny : 0));
         r.uv_degenerate += any >> l & 1;
     }
 }
 #endif
 
+// members4 for member a alone, in scalar operations (the build without SSE, and what the lanes are tested
+// against): its projected derivatives, its corner cosine, and whether it is unit and near member 0.
+inline bool member1(const Mesh& m, const std::uint32_t* tri, const std::uint8_t* corner_k, std::size_t a, V3* os, V3* ot,
+                    float* cosine) {
+    TSPACE_MIKK_BEGIN_EXACT
+    const V3 n = m.nrm(tri[a], corner_k[a]);
+    os[a] = project(m.derivative[2 * tri[a]], n);
+    ot[a] = project(m.derivative[2 * tri[a] + 1], n);
+    cosine[a] = corner_cosine(m, tri[a], corner_k[a]);
+    auto unit = [](V3 u) { const float l2 = dot(u, u); return l2 > 0.9999f && l2 < 1.0001f; };
+    return unit(os[a]) && unit(ot[a]) && dot(os[a], os[0]) > 0.01f && dot(ot[a], ot[0]) > 0.01f;
+}
+
 // The common vertex without a fan or a walk: when all its triangles have one orientation and none groups
 // with anything, its edges at the vertex pair one to one (each neighbouring vertex is the far end of at most
 // one outgoing and one incoming edge, so the reference's pairing has no choice to make) into a single cycle or
 // path, and surely_all_pass holds, make_group would gather every incident corner into one group with no
 // subgroup split. Its frame is then the angle-weighted sum over the corners in ascending triangle order,
-// computed here with FrameSum as eval_group would. Returns false, having written nothing, for any other
-// vertex (make_group's). corners: the vertex's incidence list (3 t + k, ascending), n entries. Triangles only.
+// computed here as FrameSum would. Returns false, having written nothing, for any other vertex (make_group's).
+// corners: the vertex's incidence list (3 t + k, ascending), n entries; lanes: members4 (SSE) instead of
+// member1. Triangles only.
 template <bool kShared, class SlotOf>
 bool one_group_vertex(const Mesh& m, std::uint8_t* flags, const std::uint32_t* corners, std::size_t n, float thres_cos,
-                      Slots& slots, SlotOf slot_of) {
+                      bool lanes, Slots& slots, SlotOf slot_of) {
     TSPACE_MIKK_BEGIN_EXACT
     constexpr std::size_t kMax = 16;  // larger fans (rare) take make_group
     if (n == 0 || n > kMax) return false;
@@ -725,11 +738,16 @@ bool one_group_vertex(const Mesh& m, std::uint8_t* flags, const std::uint32_t* c
     if (starts ? at < n : at != 0) return false;  // a path must end, a cycle must close after n steps
 
     V3 os[kMax], ot[kMax];
-#if TSPACE_HAVE_SSE2
-    float cosine[kMax + 3];
-    Sse3 s_os{_mm_setzero_ps(), _mm_setzero_ps(), _mm_setzero_ps()}, s_ot = s_os;  // (set by the first batch)
+    float cosine[kMax + 3];  // (members4 stores four lanes)
     bool near_first = true;
-    for (std::size_t a = 0; a < n; a += 4) near_first &= members4(m, tri, mv, a, n, os, ot, cosine, s_os, s_ot);
+    (void)lanes;  // (read only where SSE exists)
+#if TSPACE_HAVE_SSE2
+    if (lanes) {
+        Sse3 s_os{_mm_setzero_ps(), _mm_setzero_ps(), _mm_setzero_ps()}, s_ot = s_os;  // (set by the first batch)
+        for (std::size_t a = 0; a < n; a += 4) near_first &= members4(m, tri, mv, a, n, os, ot, cosine, s_os, s_ot);
+    } else
+#endif
+        for (std::size_t a = 0; a < n; ++a) near_first &= member1(m, tri, corner_k, a, os, ot, cosine);
     if (!((near_first && thres_cos <= -0.99995f) || surely_all_pass(os, ot, n, thres_cos))) return false;
     // Only the summed tangent reaches a triangle's output (the bitangent and the magnitudes matter to quads
     // alone): FrameSum's os sum and normalisation, operation for operation.
@@ -737,17 +755,6 @@ bool one_group_vertex(const Mesh& m, std::uint8_t* flags, const std::uint32_t* c
     for (std::size_t a = 0; a < n; ++a) sum_os = add(sum_os, scale(float(std::acos(double(cosine[a]))), os[a]));
     TSpace ts;
     ts.os = not_zero(sum_os) ? normalize(sum_os) : sum_os;
-#else
-    for (std::size_t a = 0; a < n; ++a) {
-        const V3 nrm = m.nrm(tri[a], corner_k[a]);
-        os[a] = project(m.derivative[2 * tri[a]], nrm);
-        ot[a] = project(m.derivative[2 * tri[a] + 1], nrm);
-    }
-    if (!surely_all_pass(os, ot, n, thres_cos)) return false;
-    FrameSum sum;
-    for (std::size_t a = 0; a < n; ++a) sum.member(m, tri[a], corner_k[a], os[a], ot[a]);
-    TSpace ts = sum.finish();
-#endif
     ts.orient = orient;
     for (std::size_t a = 0; a < n; ++a) {
         slots.put(slot_of(tri[a], corner_k[a]), ts);
@@ -758,9 +765,11 @@ bool one_group_vertex(const Mesh& m, std::uint8_t* flags, const std::uint32_t* c
 
 }  // namespace mikk
 
-// For tests: one_group_vertex can be switched off (every vertex then takes make_group) and its vertices counted.
+// For tests: one_group_vertex can be switched off (every vertex then takes make_group) and its vertices
+// counted, and the SSE lanes (derivatives4, members4) swapped for the scalar code they reproduce.
 struct MikkShortcut {
     bool enabled = true;
+    bool lanes = true;
     std::size_t vertices = 0;  // out: vertices whose frame one_group_vertex wrote
 };
 
@@ -825,9 +834,11 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
     std::vector<std::uint8_t>& flags = ws.corner_tag;
     flags.assign(nt, 0);
     m.derivative.resize(2 * nt);
+    const bool lanes = !shortcut || shortcut->lanes;
     std::size_t t = 0;
 #if TSPACE_HAVE_SSE2
-    for (; t + 4 <= nt; t += 4) derivatives4(m, t, flags.data(), r);
+    if (lanes)
+        for (; t + 4 <= nt; t += 4) derivatives4(m, t, flags.data(), r);
 #endif
     for (; t < nt; ++t) {
         const V3 p0 = m.pos(t, 0), p1 = m.pos(t, 1), p2 = m.pos(t, 2);
@@ -895,7 +906,7 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
         if (try_shortcut)
             for (std::size_t v = 0; v < in.vertex_count; ++v)
                 shortcut_vertices += one_group_vertex<false>(m, flags.data(), incident.data() + start[v], start[v + 1] - start[v],
-                                                             thres_cos, slots, slot_of);
+                                                             thres_cos, lanes, slots, slot_of);
         GroupScratch gs;
         for (std::size_t f = 0; f < nt; ++f) {
             if (flags[f] & (kDegenerate | kGroupWithAny)) continue;
@@ -910,7 +921,7 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
             std::size_t count = 0;  // (a local: neighbouring counters of two threads would share a cache line)
             for (std::size_t v = v0; v < v1; ++v) {
                 if (try_shortcut && one_group_vertex<true>(m, flags.data(), incident.data() + start[v], start[v + 1] - start[v],
-                                                           thres_cos, slots, slot_of)) {
+                                                           thres_cos, lanes, slots, slot_of)) {
                     ++count;
                     continue;
                 }

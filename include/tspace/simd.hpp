@@ -73,6 +73,8 @@ TSPACE_INLINE Sse3 sub3(const Sse3& a, const Sse3& b) {
     return {_mm_sub_ps(a.x, b.x), _mm_sub_ps(a.y, b.y), _mm_sub_ps(a.z, b.z)};
 }
 TSPACE_INLINE Sse3 scale3(const Sse3& a, __m128 s) { return {_mm_mul_ps(a.x, s), _mm_mul_ps(a.y, s), _mm_mul_ps(a.z, s)}; }
+// mask ? a : b, lane by lane (mask lanes all ones or all zeros, as comparisons give).
+TSPACE_INLINE __m128 select4(__m128 mask, __m128 a, __m128 b) { return _mm_or_ps(_mm_and_ps(mask, a), _mm_andnot_ps(mask, b)); }
 
 // The streams the triangle blocks read. Byte steps are compile-time for separate packed arrays (the common
 // layout: index scaling folds into address arithmetic instead of three multiplies per vertex).
