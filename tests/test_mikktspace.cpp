@@ -289,6 +289,74 @@ TEST_CASE("mikktspace through the vertex API: welded output reproduces every cor
     CHECK(r.report.split_vertices >= 3);
 }
 
+namespace {
+
+std::size_t zero_corners(const std::vector<glm::vec4>& corners) {
+    return std::size_t(std::count_if(corners.begin(), corners.end(), [](const glm::vec4& t) { return glm::vec3(t) == glm::vec3(0.0f); }));
+}
+
+}  // namespace
+
+// The report's counts are taken as frames are written (no pass over the output unless one was non-finite).
+TEST_CASE("mikktspace report: zero frames and non-finite frames counted per corner, copies included") {
+    // The lab quad with vertex 0's normal along its tangent (1, 0, 0): the projection leaves nothing, so both of
+    // its corners get the reference's zero tangent; a degenerate triangle (0, 0, 3) copies vertex 0's zero
+    // twice and vertex 3's frame once.
+    test::Mesh m = test::lab_quad();
+    m.normals[0] = {1, 0, 0};
+    m.indices.insert(m.indices.end(), {0, 0, 3});
+    std::vector<glm::vec4> out(m.corner_count(), glm::vec4(-7.0f));
+    tspace::Report r = tspace::generate_mikktspace_corners(m.view(), out.data());
+    REQUIRE(r.ok());
+    const glm::vec4 zero(0, 0, 0, 1), x(1, 0, 0, 1);
+    CHECK(out == std::vector<glm::vec4>{zero, x, x, zero, x, x, zero, zero, x});
+    CHECK(r.fallback_frames == 4);
+    CHECK(r.non_finite_triangles == 0);
+    CHECK(r.position_degenerate == 1);
+    // A NaN normal instead: vertex 0's frame is NaN, written as zero, and so are its two copies.
+    m.normals[0] = {NAN, 0, 1};
+    std::fill(out.begin(), out.end(), glm::vec4(-7.0f));
+    r = tspace::generate_mikktspace_corners(m.view(), out.data());
+    REQUIRE(r.ok());
+    CHECK(out == std::vector<glm::vec4>{zero, x, x, zero, x, x, zero, zero, x});
+    CHECK(r.non_finite_triangles == 4);
+    CHECK(r.fallback_frames == 4);
+    // Everywhere else: the count is the output's zero corners, none non-finite, on one thread and two.
+    std::vector<std::pair<std::string, test::Mesh>> meshes = test::hard_cases();
+    for (std::uint32_t seed = 1; seed <= 300; ++seed) meshes.emplace_back("random " + std::to_string(seed), random_mesh(seed));
+    // A plane of 9,600 triangles (the parallel path's size) whose tangent is +X everywhere, with every 7th
+    // vertex's normal along it: exactly those vertices' corners are zero, in both threads' vertex ranges.
+    test::Mesh plane;
+    const int su = 80, sv = 60;
+    for (int j = 0; j <= sv; ++j)
+        for (int i = 0; i <= su; ++i) {
+            plane.positions.push_back({float(i), float(j), 0.0f});
+            plane.uvs.push_back({float(i) / su, float(j) / sv});
+            plane.normals.push_back(((j * (su + 1) + i) % 7 == 0) ? glm::vec3(1, 0, 0) : glm::vec3(0, 0, 1));
+        }
+    test::append_grid_indices(su, sv, plane.indices);
+    std::size_t plane_zeros = 0;
+    for (std::uint32_t v : plane.indices) plane_zeros += v % 7 == 0;
+    meshes.emplace_back("plane", plane);
+    std::size_t total_zeros = 0;
+    for (const auto& named : meshes) {
+        CAPTURE(named.first);
+        for (unsigned threads : {1u, 2u}) {
+            std::vector<glm::vec4> c(named.second.corner_count(), glm::vec4(-7.0f));
+            const tspace::Report rep = tspace::generate_mikktspace_corners(named.second.view(), c.data(), {}, nullptr, threads);
+            REQUIRE(rep.ok());
+            CHECK(rep.fallback_frames == zero_corners(c));
+            CHECK(rep.non_finite_triangles == 0);
+            if (named.first == "plane") {
+                CHECK(rep.fallback_frames == plane_zeros);
+                CHECK(rep.threads_used == threads);
+            }
+            total_zeros += rep.fallback_frames;
+        }
+    }
+    CHECK(total_zeros > 100);  // the meshes do have zero frames to count
+}
+
 TEST_CASE("mikktspace parallel path (2 threads): bit-identical, and taken only where the order cannot matter") {
     std::vector<test::Mesh> meshes = {test::torus(200, 100, 0.3), test::sphere(160, 80)};
     for (const char* path : {TSPACE_SOURCE_DIR "/data/spot.obj", TSPACE_TEST_DATA "/bob.obj", TSPACE_TEST_DATA "/NormalTangentTest.obj"}) {

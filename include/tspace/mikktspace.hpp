@@ -289,12 +289,25 @@ inline TSpace average(const TSpace& a, const TSpace& b) {
 
 // Where frames are stored until output: per stream corner. Triangle meshes write straight into the caller's
 // vec4 output (each corner is written once); quads keep full frames, since their shared corners average.
+// A triangle mesh's corners are counted as they are written, so no pass over the whole output is needed after:
+// zero frames (Report::fallback_frames) and whether any was non-finite (then, rarely, one pass zeroes those).
+struct FrameTally {
+    std::size_t zeros = 0;
+    bool non_finite = false;
+    void add(const V3& t, std::size_t corners) {
+        zeros += t.x == 0.0f && t.y == 0.0f && t.z == 0.0f ? corners : 0;
+        non_finite |= !(std::isfinite(t.x) && std::isfinite(t.y) && std::isfinite(t.z));
+    }
+};
+
 struct Slots {
     glm::vec4* out;
     std::vector<TSpace> full;  // quads only
-    void put(std::size_t slot, const TSpace& ts) {
+    // tally: of triangle meshes' writes (quads are counted when they are converted at the end)
+    void put(std::size_t slot, const TSpace& ts, FrameTally& tally) {
         if (full.empty()) {
             out[slot] = glm::vec4(ts.os.x, ts.os.y, ts.os.z, ts.orient ? 1.0f : -1.0f);
+            tally.add(ts.os, 1);
             return;
         }
         TSpace& s = full[slot];
@@ -308,9 +321,13 @@ struct Slots {
         }
         s.orient = orient;
     }
-    void copy(std::size_t dst, std::size_t src) {
-        if (full.empty()) out[dst] = out[src];
-        else full[dst] = full[src];
+    void copy(std::size_t dst, std::size_t src, FrameTally& tally) {
+        if (full.empty()) {
+            out[dst] = out[src];
+            tally.add(V3{out[dst].x, out[dst].y, out[dst].z}, 1);
+        } else {
+            full[dst] = full[src];
+        }
     }
 };
 
@@ -384,6 +401,7 @@ struct GroupScratch {
     std::vector<V3> proj_os, proj_ot;
     struct Subgroup { std::size_t first, count; TSpace ts; };
     std::vector<Subgroup> subgroups;
+    FrameTally tally;  // of this thread's writes
 };
 
 // Flag bytes are shared by the three corners of a triangle, which the parallel path hands to different
@@ -507,7 +525,7 @@ void make_group(const Mesh& m, std::uint8_t* flags, const std::uint32_t* inciden
         }
         TSpace ts = eval_group(m, flags, members.data(), member_k.data(), order.data(), proj_os.data(), proj_ot.data(), g);
         ts.orient = orient;
-        for (std::size_t a = 0; a < g; ++a) slots.put(slot_of(members[a], member_k[a]), ts);
+        for (std::size_t a = 0; a < g; ++a) slots.put(slot_of(members[a], member_k[a]), ts, gs.tally);
         return;
     }
     for (std::size_t a = 0; a < g; ++a) {
@@ -531,7 +549,7 @@ void make_group(const Mesh& m, std::uint8_t* flags, const std::uint32_t* inciden
         }
         TSpace ts = found->ts;
         ts.orient = orient;
-        slots.put(slot_of(fa, member_k[a]), ts);
+        slots.put(slot_of(fa, member_k[a]), ts, gs.tally);
     }
 }
 
@@ -697,7 +715,7 @@ inline bool member1(const Mesh& m, const std::uint32_t* tri, const std::uint8_t*
 // member1. Triangles only.
 template <bool kShared, class SlotOf>
 bool one_group_vertex(const Mesh& m, std::uint8_t* flags, const std::uint32_t* corners, std::size_t n, float thres_cos,
-                      bool lanes, Slots& slots, SlotOf slot_of) {
+                      bool lanes, Slots& slots, SlotOf slot_of, FrameTally& tally) {
     TSPACE_MIKK_BEGIN_EXACT
     constexpr std::size_t kMax = 16;  // larger fans (rare) take make_group
     if (n == 0 || n > kMax) return false;
@@ -757,7 +775,7 @@ bool one_group_vertex(const Mesh& m, std::uint8_t* flags, const std::uint32_t* c
     ts.os = not_zero(sum_os) ? normalize(sum_os) : sum_os;
     ts.orient = orient;
     for (std::size_t a = 0; a < n; ++a) {
-        slots.put(slot_of(tri[a], corner_k[a]), ts);
+        slots.put(slot_of(tri[a], corner_k[a]), ts, tally);
         set_bits<kShared>(flags[tri[a]], std::uint8_t(kAssigned0 << corner_k[a]));
     }
     return true;
@@ -883,8 +901,8 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
     }
 
     Slots slots{corner_out, {}};
+    // Triangle meshes: every corner is written once, by its group or by the pass after the groups.
     if (m.has_quads()) slots.full.assign(nc, TSpace{});
-    else std::fill(corner_out, corner_out + nc, glm::vec4(1.0f, 0.0f, 0.0f, -1.0f));
     auto slot_of = [&](std::size_t t, int k) -> std::size_t {
         return m.has_quads() ? m.face_first[m.tri_face[t]] + m.tri_vert[3 * t + k] : 3 * t + k;
     };
@@ -900,28 +918,31 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
     r.threads_used = workers;
     const bool try_shortcut = !m.has_quads() && (!shortcut || shortcut->enabled);
     std::size_t shortcut_vertices = 0;
+    FrameTally tally;
     if (workers == 1) {
+        GroupScratch gs;
         // Vertices of one group first: they touch no group-with-anything triangle, the only state groups at
         // different vertices share, so taking them out of the triangle order changes no other group.
         if (try_shortcut)
             for (std::size_t v = 0; v < in.vertex_count; ++v)
                 shortcut_vertices += one_group_vertex<false>(m, flags.data(), incident.data() + start[v], start[v + 1] - start[v],
-                                                             thres_cos, lanes, slots, slot_of);
-        GroupScratch gs;
+                                                             thres_cos, lanes, slots, slot_of, gs.tally);
         for (std::size_t f = 0; f < nt; ++f) {
             if (flags[f] & (kDegenerate | kGroupWithAny)) continue;
             for (int i = 0; i < 3; ++i)
                 if (!(flags[f] & (kAssigned0 << i))) make_group<false>(m, flags.data(), incident.data(), start.data(), f, i, thres_cos, gs, slots, slot_of);
         }
+        tally = gs.tally;
     } else {
         // Each vertex's groups in the order the serial loop would meet them: its corners ascending.
         std::vector<std::size_t> shortcut_count(workers, 0);
+        std::vector<FrameTally> tallies(workers);
         auto run = [&](unsigned w, std::size_t v0, std::size_t v1) {
             GroupScratch gs;
             std::size_t count = 0;  // (a local: neighbouring counters of two threads would share a cache line)
             for (std::size_t v = v0; v < v1; ++v) {
                 if (try_shortcut && one_group_vertex<true>(m, flags.data(), incident.data() + start[v], start[v + 1] - start[v],
-                                                           thres_cos, lanes, slots, slot_of)) {
+                                                           thres_cos, lanes, slots, slot_of, gs.tally)) {
                     ++count;
                     continue;
                 }
@@ -933,6 +954,7 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
                 }
             }
             shortcut_count[w] = count;
+            tallies[w] = gs.tally;
         };
         std::vector<std::thread> pool;
         const std::size_t nv = in.vertex_count;
@@ -940,17 +962,31 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
         run(0, 0, nv / workers);
         for (std::thread& t : pool) t.join();
         for (std::size_t c : shortcut_count) shortcut_vertices += c;
+        for (const FrameTally& t : tallies) {
+            tally.zeros += t.zeros;
+            tally.non_finite |= t.non_finite;
+        }
     }
     if (shortcut) shortcut->vertices = shortcut_vertices;
 
+    // A corner no group reached (of a group-with-anything triangle) keeps the reference's default frame.
+    const glm::vec4 default_frame(1.0f, 0.0f, 0.0f, -1.0f);
+    if (!m.has_quads())
+        for (std::size_t t = 0; t < nt; ++t)
+            if (!(flags[t] & kDegenerate))
+                for (int k = 0; k < 3; ++k)
+                    if (!(flags[t] & (kAssigned0 << k))) corner_out[3 * t + std::size_t(k)] = default_frame;
     // Degenerate triangles copy the frame of the first good corner with the same welded vertex.
     for (std::size_t t = 0; t < nt; ++t) {
         if (!(flags[t] & kDegenerate) || (flags[t] & kQuadOneDegen)) continue;
         for (int k = 0; k < 3; ++k) {
             const std::uint32_t v = m.id(t, k);
-            if (start[v] == start[v + 1]) continue;  // used by degenerate triangles only: the default frame
+            if (start[v] == start[v + 1]) {  // used by degenerate triangles only: the default frame
+                if (!m.has_quads()) corner_out[3 * t + std::size_t(k)] = default_frame;
+                continue;
+            }
             const std::uint32_t tk = incident[start[v]];
-            slots.copy(slot_of(t, k), slot_of(tk / 3, int(tk % 3)));
+            slots.copy(slot_of(t, k), slot_of(tk / 3, int(tk % 3)), tally);
         }
     }
     // A quad with one degenerate half: its fourth corner copies the good half's corner at the same position.
@@ -964,7 +1000,7 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
             const V3 target = v3(in.positions[in.corner_vertex(first + std::size_t(missing))]);
             for (int k = 0; k < 3; ++k)
                 if (equal(v3(in.positions[in.corner_vertex(first + vn[k])]), target)) {
-                    slots.copy(first + std::size_t(missing), first + vn[k]);
+                    slots.copy(first + std::size_t(missing), first + vn[k], tally);
                     break;
                 }
         }
@@ -974,14 +1010,21 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
         }
     }
     // NaN or Inf input makes the reference emit NaN; tspace never does: such corners get a zero tangent
-    // (the reference's own "no frame" answer) and are counted.
-    for (std::size_t c = 0; c < nc; ++c) {
-        glm::vec4& t = corner_out[c];
-        if (!(std::isfinite(t.x) && std::isfinite(t.y) && std::isfinite(t.z))) {
-            t = glm::vec4(0.0f, 0.0f, 0.0f, t.w);
-            ++r.non_finite_triangles;  // counted per corner here
+    // (the reference's own "no frame" answer) and are counted. Triangle meshes counted their zero frames as
+    // they wrote them and need this pass only when a frame was non-finite.
+    if (m.has_quads() || tally.non_finite) {
+        std::size_t zeros = 0;
+        for (std::size_t c = 0; c < nc; ++c) {
+            glm::vec4& t = corner_out[c];
+            if (!(std::isfinite(t.x) && std::isfinite(t.y) && std::isfinite(t.z))) {
+                t = glm::vec4(0.0f, 0.0f, 0.0f, t.w);
+                ++r.non_finite_triangles;  // counted per corner here
+            }
+            zeros += t == glm::vec4(0, 0, 0, t.w);
         }
-        r.fallback_frames += t == glm::vec4(0, 0, 0, t.w);
+        r.fallback_frames = zeros;
+    } else {
+        r.fallback_frames = tally.zeros;
     }
     return r;
 }
