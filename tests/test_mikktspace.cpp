@@ -425,6 +425,20 @@ test::Mesh disk(int n) {
     return m;
 }
 
+// The mesh and a copy of it 100 units up: twice the triangles, so a 2-triangle case fills one 4-lane block
+// (fewer than four triangles take the scalar tail only).
+test::Mesh twice(const test::Mesh& m) {
+    test::Mesh r = m;
+    const std::uint32_t base = std::uint32_t(m.positions.size());
+    for (std::size_t v = 0; v < m.positions.size(); ++v) {
+        r.positions.push_back(m.positions[v] + glm::vec3(0, 0, 100));
+        r.normals.push_back(m.normals[v]);
+        r.uvs.push_back(m.uvs[v]);
+    }
+    for (std::uint32_t i : m.indices) r.indices.push_back(base + i);
+    return r;
+}
+
 }  // namespace
 
 TEST_CASE("mikktspace one-group shortcut: the fan walk's bits (its SSE lanes the scalar code's), taken exactly at the vertices of one regular group") {
@@ -454,6 +468,36 @@ TEST_CASE("mikktspace one-group shortcut: the fan walk's bits (its SSE lanes the
             bowtie.indices.push_back(other.indices[c] == 0 ? 0 : other.indices[c] - 1 + base);
     }
     CHECK(shortcut_vertices_same_bits(bowtie.view()) == bowtie.positions.size() - 1);
+    // The shortcut's proof (corner_fits, one_group_vertex) refuses, and make_group decides:
+    // - os more than 45 degrees from member 0's: a half fan whose 60-degree position sectors map to
+    //   100-degree UV sectors turns os by 0, -74 and -83 degrees (every corner fits: ot within 38 degrees of
+    //   N x os). The centre and rim vertex 1 (0 and -74) are refused, rim vertices 0, 2 (-74, -83) and 3 not.
+    test::Mesh half_fan;
+    half_fan.positions.push_back({0, 0, 0});
+    half_fan.uvs.push_back({0.5f, 0.5f});
+    for (int k = 0; k <= 3; ++k) {
+        const double pa = 60.0 * k * 3.14159265358979 / 180.0, ua = 100.0 * k * 3.14159265358979 / 180.0;
+        half_fan.positions.push_back({float(std::cos(pa)), float(std::sin(pa)), 0});
+        half_fan.uvs.push_back({float(0.5 + 0.4 * std::cos(ua)), float(0.5 + 0.4 * std::sin(ua))});
+    }
+    half_fan.normals.assign(5, glm::vec3(0, 0, 1));
+    half_fan.indices = {0, 1, 2, 0, 2, 3, 0, 3, 4};
+    CHECK(shortcut_vertices_same_bits(half_fan.view()) == 3);
+    // - members on both sides of N x os: a triangle folded back over its neighbour (positions wound the other
+    //   way, UVs not: same orientation, ot = (0, -1) against (0, 1)). Those ot are opposite, so the reference
+    //   splits the group; the shared edge's vertices (0 and 1) are refused, the other two are single corners
+    //   (twice: the SSE lanes see it too).
+    test::Mesh fold;
+    fold.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0.5f, 0.8f, 0}};
+    fold.uvs = {{0, 0}, {1, 0}, {0, 1}, {0.5f, -0.8f}};
+    fold.normals.assign(4, glm::vec3(0, 0, 1));
+    fold.indices = {0, 1, 2, 0, 3, 1};
+    CHECK(shortcut_vertices_same_bits(twice(fold).view()) == 4);
+    // - os projected out of N's plane: normals of length 10 tilted from the face leave every projected os
+    //   nearly along N (|os . N| ~ |N|), so no corner fits.
+    test::Mesh tilted = disk(6);
+    tilted.normals.assign(tilted.positions.size(), 10.0f * glm::normalize(glm::vec3(0.3f, 0, 1)));
+    CHECK(shortcut_vertices_same_bits(tilted.view()) == 0);
     // Zero UV area (group with anything) keeps its neighbours on the walk; the orders still agree.
     test::Mesh zero_area = test::plane_grid(4, 4);
     zero_area.uvs[6] = zero_area.uvs[7] = zero_area.uvs[12];
@@ -461,6 +505,9 @@ TEST_CASE("mikktspace one-group shortcut: the fan walk's bits (its SSE lanes the
     // Corners whose projected unit edges have a float dot just above 1 or below -1 (edge pairs found by a
     // search over near-parallel and near-opposite vectors): acos needs the reference's clamp there. Each such
     // sliver shares an edge with a plain triangle at its corner vertex, the origin, where the sum is checked.
+    // UV = (x, s y), s the sliver's winding, and the plain triangle turned the same way: both map to UV
+    // by a similarity of one orientation, so every corner fits the shortcut (without the clamp, NaN would
+    // send the origin to make_group). Twice: the SSE lanes see it too.
     for (const auto& [a, b, nz] : {std::tuple{glm::vec3(0.766612172f, 0.380409122f, 0), glm::vec3(1.30324101f, 0.646695435f, 0), 1.0f},
                                    std::tuple{glm::vec3(-0.165390372f, -0.0855903625f, 0), glm::vec3(0.215007588f, 0.11126741f, 0), -1.0f}}) {
         {   // the premise: in float these edges' normalised dot leaves [-1, 1]
@@ -468,12 +515,13 @@ TEST_CASE("mikktspace one-group shortcut: the fan walk's bits (its SSE lanes the
             const float c = ua.x * ub.x + ua.y * ub.y;
             REQUIRE((c > 1.0f || c < -1.0f));
         }
+        const float s = b.x * a.y - b.y * a.x > 0 ? 1.0f : -1.0f;
         test::Mesh fan;
-        fan.positions = {glm::vec3(0), b, a, glm::vec3(-a.y, a.x, 0)};
-        fan.uvs = {{0, 0}, {1, 0}, {0.5f, 1}, {-1, 0.5f}};
+        fan.positions = {glm::vec3(0), b, a, s * glm::vec3(-a.y, a.x, 0)};
+        for (const glm::vec3& p : fan.positions) fan.uvs.push_back({p.x, s * p.y});
         fan.normals.assign(4, glm::vec3(0, 0, nz));
         fan.indices = {0, 1, 2, 0, 2, 3};  // the sliver (origin, b, a), then (origin, a, c)
-        CHECK(shortcut_vertices_same_bits(fan.view()) == 4);
+        CHECK(shortcut_vertices_same_bits(twice(fan).view()) == 8);
         const std::vector<glm::vec4> t = mikk_corners(fan.view());
         CHECK(glm::length(glm::vec3(t[0])) == doctest::Approx(1.0));
     }

@@ -47,12 +47,13 @@ struct Workspace {
     std::vector<std::uint8_t> used, own_used, corner_tag;
     std::vector<std::uint32_t> split_slot, class_of;
     std::vector<std::uint32_t> mikk_weld, mikk_table;        // mikktspace: weld classes, weld hash / fill
+    std::vector<std::uint32_t> mikk_corner_id;               // mikktspace: welded vertex per corner
     std::vector<detail_mikk_v3> mikk_derivatives;            // mikktspace: per triangle os, ot
 
     std::size_t bytes() const {
         return sums_float.capacity() * sizeof(float) + sums_double.capacity() * sizeof(double) + used.capacity() +
                own_used.capacity() + corner_tag.capacity() +
-               (split_slot.capacity() + class_of.capacity() + mikk_weld.capacity() + mikk_table.capacity()) * 4 +
+               (split_slot.capacity() + class_of.capacity() + mikk_weld.capacity() + mikk_table.capacity() + mikk_corner_id.capacity()) * 4 +
                mikk_derivatives.capacity() * sizeof(detail_mikk_v3);
     }
 };

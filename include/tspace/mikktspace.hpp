@@ -35,6 +35,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <limits>
 #include <thread>
 #include <vector>
 
@@ -108,7 +109,7 @@ struct Mesh {
     std::vector<std::uint8_t> tri_vert;       // quads only: 3 corner numbers within the face (0..3)
     std::vector<std::uint32_t> face_first;    // quads only: first stream corner of each face
     std::vector<std::uint32_t>& weld;         // per vertex: welded class (first equal vertex)
-    std::vector<V3>& derivative;              // per triangle: os, ot (eq. 18/19, normalised, oriented)
+    std::vector<V3>& derivative;              // quads only: per triangle os, ot (eq. 18/19, normalised, oriented)
     std::size_t triangles = 0;
 
     bool has_quads() const { return !tri_corner.empty(); }
@@ -187,6 +188,18 @@ inline TriDerivatives derivatives(const Mesh& m, std::size_t t) {
     return d;
 }
 
+// A triangle's derivatives for make_group: stored for quads, recomputed for triangle meshes (whose common
+// vertices never need them again after the triangle pass).
+inline TriDerivatives tri_derivatives(const Mesh& m, std::size_t t) {
+    if (m.has_quads()) {
+        TriDerivatives d;
+        d.os = m.derivative[2 * t];
+        d.ot = m.derivative[2 * t + 1];
+        return d;
+    }
+    return derivatives(m, t);
+}
+
 inline float uv_area_abs(const Mesh& m, std::size_t t) {
     TSPACE_MIKK_BEGIN_EXACT
     const glm::vec2 t1 = m.uv(t, 0), t2 = m.uv(t, 1), t3 = m.uv(t, 2);
@@ -252,7 +265,8 @@ inline TSpace eval_tspace(const Mesh& m, const std::uint8_t* flags, const std::u
         int k = 0;
         while (m.id(f, k) != v) ++k;
         const V3 n = m.nrm(f, k);
-        sum.member(m, f, k, project(m.derivative[2 * f], n), project(m.derivative[2 * f + 1], n));
+        const TriDerivatives d = tri_derivatives(m, f);
+        sum.member(m, f, k, project(d.os, n), project(d.ot, n));
     }
     return sum.finish();
 }
@@ -490,8 +504,9 @@ void make_group(const Mesh& m, std::uint8_t* flags, const std::uint32_t* inciden
     // this keeps even the signs of zeros what eval_tspace computes).
     for (std::size_t a = 0; a < g; ++a) {
         const V3 n = m.nrm(members[a], member_k[a]);
-        proj_os[a] = project(m.derivative[2 * members[a]], n);
-        proj_ot[a] = project(m.derivative[2 * members[a] + 1], n);
+        const TriDerivatives d = tri_derivatives(m, members[a]);
+        proj_os[a] = project(d.os, n);
+        proj_ot[a] = project(d.ot, n);
     }
     subgroups.clear();
     sub_all.clear();
@@ -553,6 +568,48 @@ void make_group(const Mesh& m, std::uint8_t* flags, const std::uint32_t* inciden
     }
 }
 
+// What one_group_vertex needs of a corner, computed in the triangle pass and kept in the corner's own output
+// slot until its vertex overwrites it with the frame: the tangent derivative projected with the corner's
+// normal (xyz), and in w the corner angle (the weight FrameSum gives it), its sign bit set when the projected
+// bitangent lies on the negative side of N x os, or NaN when the corner fails corner_fits below.
+//
+// Why that suffices for one_group_vertex's proof that the subgroup test passes for every pair (thres_cos
+// <= -0.99995): a corner fits when its projections are unit (|u|^2 within 1e-4 of 1), |os . N| <= 0.0317 |N|
+// (os within 1.82 degrees of N's plane: true to rounding whenever N is unit) and ot lies within 40 degrees of
+// +-(N x os). If every member of a vertex fits, all have the same side, and every os is within 45 degrees of
+// member 0's (dot > 0.7072), then the os in-plane parts are within 45 + 2 * 1.82 degrees of member 0's, so are
+// their 90-degree turns N x os, and every ot is within 40 + 48.7 = 88.7 degrees of one direction: any two are
+// at most 177.3 degrees apart, their dot at least -0.9990 (units within 1e-4), above the threshold; any two os
+// are within 90 degrees. The float error of these tests (~1e-6) is far inside the margins.
+inline bool corner_fits(V3 so, V3 st, V3 n, bool& positive_side) {
+    TSPACE_MIKK_BEGIN_EXACT
+    const float lso = dot(so, so), lst = dot(st, st), n2 = dot(n, n), h = dot(so, n);
+    const V3 r{n.y * so.z - n.z * so.y, n.z * so.x - n.x * so.z, n.x * so.y - n.y * so.x};  // N x os
+    const float r2 = dot(r, r), rs = dot(st, r);
+    positive_side = rs > 0.0f;
+    return lso > 0.9999f && lso < 1.0001f && lst > 0.9999f && lst < 1.0001f && n2 > 1e-30f && n2 < 1e30f &&
+           h * h <= 0.001f * n2 && rs * rs > 0.5869f * (r2 * lst);  // cos^2(40 deg) = 0.58682
+}
+
+// The corner angle weight as FrameSum::member computes it.
+inline float corner_angle(float cosine) { return float(std::acos(double(cosine))); }
+
+// corner_fits' w: the angle, its sign bit the side, or NaN.
+inline float corner_weight(float angle, bool fits, bool positive_side) {
+    return fits ? (positive_side ? angle : -angle) : std::numeric_limits<float>::quiet_NaN();
+}
+
+// Corner k of good triangle t (derivatives d), in scalar operations (the build without SSE, the tail of the
+// lanes, and what the lanes are tested against).
+inline glm::vec4 corner_data(const Mesh& m, std::size_t t, int k, const TriDerivatives& d) {
+    TSPACE_MIKK_BEGIN_EXACT
+    const V3 n = m.nrm(t, k);
+    const V3 so = project(d.os, n), st = project(d.ot, n);
+    bool positive = false;
+    const bool fits = corner_fits(so, st, n, positive);
+    return glm::vec4(so.x, so.y, so.z, corner_weight(corner_angle(corner_cosine(m, std::uint32_t(t), k)), fits, positive));
+}
+
 #if TSPACE_HAVE_SSE2
 // not_zero() in four lanes: |x| > FLT_MIN.
 TSPACE_INLINE __m128 not_zero4(__m128 x) {
@@ -567,93 +624,32 @@ TSPACE_INLINE Sse3 project4(const Sse3& v, const Sse3& n) {
     return {select4(nonzero, q.x, p.x), select4(nonzero, q.y, p.y), select4(nonzero, q.z, p.z)};
 }
 
-// The input vertices of a member corner and of the corners before and after it in its triangle.
-struct MemberVertices {
-    std::uint32_t here, before, after;
+// Triangles t .. t + 3 in SSE lanes: the degenerate test and derivatives() lane by lane, the same operations
+// (so the same bits), with lane masks for its branches. Unused derivatives are +0 vectors, as derivatives()
+// leaves them.
+struct Derivatives4 {
+    std::uint32_t v[3][4];  // [corner][lane] input vertex
+    Sse3 p[3];              // [corner] positions
+    Sse3 os, ot;
+    int degenerate, orient, any;  // lane bits
 };
-
-// Members a .. a + 3 of a vertex (lanes past n repeat member n - 1): projected derivatives, and the clamped
-// cosine of the corner angle between the projected edges, as FrameSum::member computes them. Returns whether
-// every member's projections are unit (|u|^2 within 1e-4) and more than 0.01 along member 0's (s_os,
-// s_ot; unit too): then any two are at most pi - 0.02 apart, and surely_all_pass's argument holds with
-// member 0 in place of the sum.
-TSPACE_INLINE bool members4(const Mesh& m, const std::uint32_t* tri, const MemberVertices* mv, std::size_t a, std::size_t n,
-                            V3* os, V3* ot, float* cosine, Sse3& s_os, Sse3& s_ot) {
+TSPACE_INLINE Derivatives4 derivatives4(const Mesh& m, std::size_t t) {
     TSPACE_MIKK_BEGIN_EXACT
-    std::uint32_t here[4], before[4], after[4];
-    const V3* deriv[4];
-    bool deriv_overread = true;
-    const std::size_t nt = m.triangles;
-    for (int l = 0; l < 4; ++l) {
-        const std::size_t i = std::min(a + std::size_t(l), n - 1);
-        here[l] = mv[i].here;
-        before[l] = mv[i].before;
-        after[l] = mv[i].after;
-        deriv[l] = &m.derivative[2 * tri[i]];
-        deriv_overread &= tri[i] + 1 < nt;  // ot's 16-byte load reads the next triangle's os.x
-    }
-    const char* pos = static_cast<const char*>(m.in.positions.data);
-    const char* nrm = static_cast<const char*>(m.in.normals.data);
-    const std::size_t ps = m.in.positions.step(), ns = m.in.normals.step(), nv = m.in.vertex_count;
-    const Sse3 nn = gather_float3(nrm, ns, nv, here, false);
-    const Sse3 p1 = gather_float3(pos, ps, nv, here, false);
-    const Sse3 e1 = project4(sub3(gather_float3(pos, ps, nv, before, false), p1), nn);
-    const Sse3 e2 = project4(sub3(gather_float3(pos, ps, nv, after, false), p1), nn);
-    __m128 c = dot3(e1, e2);
-    const __m128 one = _mm_set1_ps(1.0f), minus_one = _mm_set1_ps(-1.0f);
-    c = select4(_mm_cmpgt_ps(c, one), one, c);  // c > 1 ? 1 : (c < -1 ? -1 : c), NaN kept
-    c = select4(_mm_cmplt_ps(c, minus_one), minus_one, c);
-    _mm_storeu_ps(cosine + a, c);
-
-    auto load_deriv = [&](int which) {  // which: 0 = os, 1 = ot
-        __m128 r[4];
-        for (int l = 0; l < 4; ++l) {
-            const char* p = reinterpret_cast<const char*>(deriv[l] + which);
-            r[l] = load_float3(p, which == 0 || deriv_overread);
-        }
-        _MM_TRANSPOSE4_PS(r[0], r[1], r[2], r[3]);
-        return Sse3{r[0], r[1], r[2]};
-    };
-    const Sse3 so = project4(load_deriv(0), nn), st = project4(load_deriv(1), nn);
-    if (a == 0) {
-        auto lane0 = [](__m128 v) { return _mm_shuffle_ps(v, v, 0); };
-        s_os = {lane0(so.x), lane0(so.y), lane0(so.z)};
-        s_ot = {lane0(st.x), lane0(st.y), lane0(st.z)};
-    }
-    auto unit = [](__m128 l2) { return _mm_and_ps(_mm_cmpgt_ps(l2, _mm_set1_ps(0.9999f)), _mm_cmplt_ps(l2, _mm_set1_ps(1.0001f))); };
-    const __m128 lim = _mm_set1_ps(0.01f);
-    const __m128 pass = _mm_and_ps(_mm_and_ps(unit(dot3(so, so)), unit(dot3(st, st))),
-                                   _mm_and_ps(_mm_cmpgt_ps(dot3(so, s_os), lim), _mm_cmpgt_ps(dot3(st, s_ot), lim)));
-    alignas(16) float lanes[6][4];
-    _mm_store_ps(lanes[0], so.x); _mm_store_ps(lanes[1], so.y); _mm_store_ps(lanes[2], so.z);
-    _mm_store_ps(lanes[3], st.x); _mm_store_ps(lanes[4], st.y); _mm_store_ps(lanes[5], st.z);
-    for (std::size_t l = 0; l < 4 && a + l < n; ++l) {
-        os[a + l] = V3{lanes[0][l], lanes[1][l], lanes[2][l]};
-        ot[a + l] = V3{lanes[3][l], lanes[4][l], lanes[5][l]};
-    }
-    return _mm_movemask_ps(pass) == 0xF;  // (padding lanes repeat a real member)
-}
-#endif
-
-#if TSPACE_HAVE_SSE2
-// Triangles t .. t + 3: the degenerate test, derivatives() and the flags of the scalar loop in
-// mikktspace_frames, lane by lane the same operations (so the same bits), with masks for its branches.
-TSPACE_INLINE void derivatives4(Mesh& m, std::size_t t, std::uint8_t* flags, Report& r) {
-    TSPACE_MIKK_BEGIN_EXACT
+    Derivatives4 D;
     const char* pos = static_cast<const char*>(m.in.positions.data);
     const char* uv = static_cast<const char*>(m.in.uvs.data);
     const std::size_t ps = m.in.positions.step(), us = m.in.uvs.step(), nv = m.in.vertex_count;
-    Sse3 p[3];
     __m128 u[3], w[3];
     for (int k = 0; k < 3; ++k) {
-        const std::uint32_t v[4] = {m.vertex(t, k), m.vertex(t + 1, k), m.vertex(t + 2, k), m.vertex(t + 3, k)};
-        p[k] = gather_float3(pos, ps, nv, v, false);
-        gather_float2(uv, us, v, u[k], w[k]);
+        for (int l = 0; l < 4; ++l) D.v[k][l] = m.vertex(t + std::size_t(l), k);
+        D.p[k] = gather_float3(pos, ps, nv, D.v[k], false);
+        gather_float2(uv, us, D.v[k], u[k], w[k]);
     }
+    const Sse3* p = D.p;
     auto same = [](const Sse3& a, const Sse3& b) {
         return _mm_and_ps(_mm_and_ps(_mm_cmpeq_ps(a.x, b.x), _mm_cmpeq_ps(a.y, b.y)), _mm_cmpeq_ps(a.z, b.z));
     };
-    const int degenerate = _mm_movemask_ps(_mm_or_ps(_mm_or_ps(same(p[0], p[1]), same(p[0], p[2])), same(p[1], p[2])));
+    D.degenerate = _mm_movemask_ps(_mm_or_ps(_mm_or_ps(same(p[0], p[1]), same(p[0], p[2])), same(p[1], p[2])));
     const __m128 t21x = _mm_sub_ps(u[1], u[0]), t21y = _mm_sub_ps(w[1], w[0]);
     const __m128 t31x = _mm_sub_ps(u[2], u[0]), t31y = _mm_sub_ps(w[2], w[0]);
     const Sse3 d1 = sub3(p[1], p[0]), d2 = sub3(p[2], p[0]);
@@ -668,71 +664,108 @@ TSPACE_INLINE void derivatives4(Mesh& m, std::size_t t, std::uint8_t* flags, Rep
     const __m128 len_os = _mm_sqrt_ps(dot3(os, os)), len_ot = _mm_sqrt_ps(dot3(ot, ot));
     const __m128 sign = _mm_or_ps(_mm_set1_ps(1.0f), _mm_andnot_ps(orient, _mm_set1_ps(-0.0f)));
     const __m128 use_os = _mm_and_ps(has_area, not_zero4(len_os)), use_ot = _mm_and_ps(has_area, not_zero4(len_ot));
-    const Sse3 os_unit = scale3(os, _mm_and_ps(use_os, _mm_div_ps(sign, len_os)));  // 0 * finite where unused
-    const Sse3 ot_unit = scale3(ot, _mm_and_ps(use_ot, _mm_div_ps(sign, len_ot)));
+    const Sse3 os_unit = scale3(os, _mm_div_ps(sign, len_os)), ot_unit = scale3(ot, _mm_div_ps(sign, len_ot));
+    D.os = {_mm_and_ps(use_os, os_unit.x), _mm_and_ps(use_os, os_unit.y), _mm_and_ps(use_os, os_unit.z)};
+    D.ot = {_mm_and_ps(use_ot, ot_unit.x), _mm_and_ps(use_ot, ot_unit.y), _mm_and_ps(use_ot, ot_unit.z)};
     const __m128 good_mags = _mm_and_ps(not_zero4(_mm_div_ps(len_os, abs_area)), not_zero4(_mm_div_ps(len_ot, abs_area)));
-    const int any = ~_mm_movemask_ps(_mm_and_ps(has_area, good_mags)) & 0xF;
-    const int orient_bits = _mm_movemask_ps(orient), os_bits = _mm_movemask_ps(use_os), ot_bits = _mm_movemask_ps(use_ot);
+    D.any = ~_mm_movemask_ps(_mm_and_ps(has_area, good_mags)) & 0xF;
+    D.orient = _mm_movemask_ps(orient);
+    return D;
+}
+
+// The flag byte of lane l (and the report's counts) as the scalar loop sets them.
+inline void set_flags(const Derivatives4& D, int l, std::uint8_t& flag, Report& r) {
+    if (D.degenerate >> l & 1) {
+        flag = kDegenerate;
+        ++r.position_degenerate;
+        return;
+    }
+    flag = std::uint8_t((D.orient >> l & 1 ? kOrientPreserving : 0) | (D.any >> l & 1 ? kGroupWithAny : 0));
+    r.uv_degenerate += D.any >> l & 1;
+}
+
+// Quads: the derivatives of triangles t .. t + 3 stored, for make_group.
+inline void store_derivatives4(Mesh& m, std::size_t t, std::uint8_t* flags, Report& r) {
+    const Derivatives4 D = derivatives4(m, t);
     alignas(16) float lanes[6][4];
-    _mm_store_ps(lanes[0], os_unit.x); _mm_store_ps(lanes[1], os_unit.y); _mm_store_ps(lanes[2], os_unit.z);
-    _mm_store_ps(lanes[3], ot_unit.x); _mm_store_ps(lanes[4], ot_unit.y); _mm_store_ps(lanes[5], ot_unit.z);
+    _mm_store_ps(lanes[0], D.os.x); _mm_store_ps(lanes[1], D.os.y); _mm_store_ps(lanes[2], D.os.z);
+    _mm_store_ps(lanes[3], D.ot.x); _mm_store_ps(lanes[4], D.ot.y); _mm_store_ps(lanes[5], D.ot.z);
     for (int l = 0; l < 4; ++l) {
         const std::size_t tl = t + std::size_t(l);
-        if (degenerate >> l & 1) {
-            flags[tl] = kDegenerate;
-            ++r.position_degenerate;
-            continue;
-        }
-        // An unused derivative is the scalar code's zero vector: +0, whatever the sign of os * 0.
-        m.derivative[2 * tl] = os_bits >> l & 1 ? V3{lanes[0][l], lanes[1][l], lanes[2][l]} : V3{0, 0, 0};
-        m.derivative[2 * tl + 1] = ot_bits >> l & 1 ? V3{lanes[3][l], lanes[4][l], lanes[5][l]} : V3{0, 0, 0};
-        flags[tl] = std::uint8_t((orient_bits >> l & 1 ? kOrientPreserving : 0) | (any >> l & 1 ? kGroupWithAny : 0));
-        r.uv_degenerate += any >> l & 1;
+        set_flags(D, l, flags[tl], r);
+        m.derivative[2 * tl] = V3{lanes[0][l], lanes[1][l], lanes[2][l]};
+        m.derivative[2 * tl + 1] = V3{lanes[3][l], lanes[4][l], lanes[5][l]};
+    }
+}
+
+// Triangles t .. t + 3 of a triangle mesh: flags, welded ids per corner, and each corner's corner_data() in
+// lanes, the scalar operations lane by lane. Degenerate lanes write don't-care slots (their corners are
+// written again after the groups, as copies or the default frame).
+inline void triangles4(const Mesh& m, std::size_t t, std::uint8_t* flags, std::uint32_t* corner_id, glm::vec4* out,
+                       Report& r) {
+    TSPACE_MIKK_BEGIN_EXACT
+    const Derivatives4 D = derivatives4(m, t);
+    for (int l = 0; l < 4; ++l) {
+        set_flags(D, l, flags[t + std::size_t(l)], r);
+        for (int k = 0; k < 3; ++k) corner_id[3 * (t + std::size_t(l)) + std::size_t(k)] = m.weld[D.v[k][l]];
+    }
+    const char* nrm = static_cast<const char*>(m.in.normals.data);
+    const std::size_t ns = m.in.normals.step(), nv = m.in.vertex_count;
+    const __m128 one = _mm_set1_ps(1.0f), minus_one = _mm_set1_ps(-1.0f);
+    auto unit = [](__m128 l2) { return _mm_and_ps(_mm_cmpgt_ps(l2, _mm_set1_ps(0.9999f)), _mm_cmplt_ps(l2, _mm_set1_ps(1.0001f))); };
+    for (int k = 0; k < 3; ++k) {
+        const Sse3 n = gather_float3(nrm, ns, nv, D.v[k], false);
+        const Sse3 so = project4(D.os, n), st = project4(D.ot, n);
+        // corner_cosine: the edges to the corners before and after, projected; clamped, NaN kept
+        const Sse3 e1 = project4(sub3(D.p[k == 0 ? 2 : k - 1], D.p[k]), n), e2 = project4(sub3(D.p[k == 2 ? 0 : k + 1], D.p[k]), n);
+        __m128 c = dot3(e1, e2);
+        c = select4(_mm_cmpgt_ps(c, one), one, c);
+        c = select4(_mm_cmplt_ps(c, minus_one), minus_one, c);
+        alignas(16) float cosine[4], angle[4];
+        _mm_store_ps(cosine, c);
+        for (int l = 0; l < 4; ++l) angle[l] = corner_angle(cosine[l]);
+        // corner_fits
+        const __m128 lso = dot3(so, so), lst = dot3(st, st), n2 = dot3(n, n), h = dot3(so, n);
+        const Sse3 rr = {_mm_sub_ps(_mm_mul_ps(n.y, so.z), _mm_mul_ps(n.z, so.y)), _mm_sub_ps(_mm_mul_ps(n.z, so.x), _mm_mul_ps(n.x, so.z)),
+                         _mm_sub_ps(_mm_mul_ps(n.x, so.y), _mm_mul_ps(n.y, so.x))};
+        const __m128 r2 = dot3(rr, rr), rs = dot3(st, rr);
+        const __m128 fits = _mm_and_ps(
+            _mm_and_ps(_mm_and_ps(unit(lso), unit(lst)), _mm_and_ps(_mm_cmpgt_ps(n2, _mm_set1_ps(1e-30f)), _mm_cmplt_ps(n2, _mm_set1_ps(1e30f)))),
+            _mm_and_ps(_mm_cmple_ps(_mm_mul_ps(h, h), _mm_mul_ps(_mm_set1_ps(0.001f), n2)),
+                       _mm_cmpgt_ps(_mm_mul_ps(rs, rs), _mm_mul_ps(_mm_set1_ps(0.5869f), _mm_mul_ps(r2, lst)))));
+        const __m128 negative_side = _mm_andnot_ps(_mm_cmpgt_ps(rs, _mm_setzero_ps()), _mm_set1_ps(-0.0f));
+        __m128 x = so.x, y = so.y, z = so.z;
+        __m128 w = select4(fits, _mm_xor_ps(_mm_load_ps(angle), negative_side), _mm_set1_ps(std::numeric_limits<float>::quiet_NaN()));
+        _MM_TRANSPOSE4_PS(x, y, z, w);
+        const __m128 lane[4] = {x, y, z, w};
+        for (int l = 0; l < 4; ++l) _mm_storeu_ps(&out[3 * (t + std::size_t(l)) + std::size_t(k)].x, lane[l]);
     }
 }
 #endif
 
-// members4 for member a alone, in scalar operations (the build without SSE, and what the lanes are tested
-// against): its projected derivatives, its corner cosine, and whether it is unit and near member 0.
-inline bool member1(const Mesh& m, const std::uint32_t* tri, const std::uint8_t* corner_k, std::size_t a, V3* os, V3* ot,
-                    float* cosine) {
-    TSPACE_MIKK_BEGIN_EXACT
-    const V3 n = m.nrm(tri[a], corner_k[a]);
-    os[a] = project(m.derivative[2 * tri[a]], n);
-    ot[a] = project(m.derivative[2 * tri[a] + 1], n);
-    cosine[a] = corner_cosine(m, tri[a], corner_k[a]);
-    auto unit = [](V3 u) { const float l2 = dot(u, u); return l2 > 0.9999f && l2 < 1.0001f; };
-    return unit(os[a]) && unit(ot[a]) && dot(os[a], os[0]) > 0.01f && dot(ot[a], ot[0]) > 0.01f;
-}
-
 // The common vertex without a fan or a walk: when all its triangles have one orientation and none groups
 // with anything, its edges at the vertex pair one to one (each neighbouring vertex is the far end of at most
 // one outgoing and one incoming edge, so the reference's pairing has no choice to make) into a single cycle or
-// path, and surely_all_pass holds, make_group would gather every incident corner into one group with no
-// subgroup split. Its frame is then the angle-weighted sum over the corners in ascending triangle order,
-// computed here as FrameSum would. Returns false, having written nothing, for any other vertex (make_group's).
-// corners: the vertex's incidence list (3 t + k, ascending), n entries; lanes: members4 (SSE) instead of
-// member1. Triangles only.
-template <bool kShared, class SlotOf>
-bool one_group_vertex(const Mesh& m, std::uint8_t* flags, const std::uint32_t* corners, std::size_t n, float thres_cos,
-                      bool lanes, Slots& slots, SlotOf slot_of, FrameTally& tally) {
+// path, and every member corner fits (corner_fits: then no pair can fail the subgroup test), make_group would
+// gather every incident corner into one group with no subgroup split. Its frame is then the angle-weighted
+// sum of the projected tangent derivatives in ascending triangle order, as FrameSum sums them; only the
+// tangent reaches a triangle's output. Returns false, having written nothing, for any other vertex
+// (make_group's). corners: the vertex's incidence list (3 t + k, ascending), n entries, whose output slots
+// hold corner_data(); corner_id: welded vertex per corner. Triangle meshes only.
+template <bool kShared>
+bool one_group_vertex(std::uint8_t* flags, const std::uint32_t* corner_id, const std::uint32_t* corners, std::size_t n,
+                      float thres_cos, glm::vec4* out, FrameTally& tally) {
     TSPACE_MIKK_BEGIN_EXACT
     constexpr std::size_t kMax = 16;  // larger fans (rare) take make_group
-    if (n == 0 || n > kMax) return false;
-    std::uint32_t tri[kMax], next[kMax], prev[kMax];
-    std::uint8_t corner_k[kMax];
-    MemberVertices mv[kMax];
+    if (n == 0 || n > kMax || !(thres_cos <= -0.99995f)) return false;
+    std::uint32_t next[kMax], prev[kMax];
     const bool orient = load(flags[corners[0] / 3]) & kOrientPreserving;
     for (std::size_t a = 0; a < n; ++a) {
-        const std::uint32_t t = corners[a] / 3;
-        const int k = int(corners[a] % 3);
-        const std::uint8_t f = load(flags[t]);
+        const std::uint32_t c = corners[a], k = c % 3, first = c - k;
+        const std::uint8_t f = load(flags[c / 3]);
         if ((f & kGroupWithAny) || bool(f & kOrientPreserving) != orient) return false;
-        tri[a] = t;
-        corner_k[a] = std::uint8_t(k);
-        mv[a] = {m.vertex(t, k), m.vertex(t, k == 0 ? 2 : k - 1), m.vertex(t, k == 2 ? 0 : k + 1)};
-        next[a] = m.weld[mv[a].after];
-        prev[a] = m.weld[mv[a].before];
+        next[a] = corner_id[first + (k == 2 ? 0 : k + 1)];
+        prev[a] = corner_id[first + (k == 0 ? 2 : k - 1)];
     }
     // Pairing: entry a's outgoing edge meets entry b's incoming one when next[a] == prev[b]. The walk below
     // accepts only if these links, followed from the lowest entry without a predecessor (entry 0 if all have
@@ -755,32 +788,25 @@ bool one_group_vertex(const Mesh& m, std::uint8_t* flags, const std::uint32_t* c
     if (visited != n) return false;
     if (starts ? at < n : at != 0) return false;  // a path must end, a cycle must close after n steps
 
-    V3 os[kMax], ot[kMax];
-    float cosine[kMax + 3];  // (members4 stores four lanes)
-    bool near_first = true;
-    (void)lanes;  // (read only where SSE exists)
-#if TSPACE_HAVE_SSE2
-    if (lanes) {
-        Sse3 s_os{_mm_setzero_ps(), _mm_setzero_ps(), _mm_setzero_ps()}, s_ot = s_os;  // (set by the first batch)
-        for (std::size_t a = 0; a < n; a += 4) near_first &= members4(m, tri, mv, a, n, os, ot, cosine, s_os, s_ot);
-    } else
-#endif
-        for (std::size_t a = 0; a < n; ++a) near_first &= member1(m, tri, corner_k, a, os, ot, cosine);
-    if (!((near_first && thres_cos <= -0.99995f) || surely_all_pass(os, ot, n, thres_cos))) return false;
-    // Only the summed tangent reaches a triangle's output (the bitangent and the magnitudes matter to quads
-    // alone): FrameSum's os sum and normalisation, operation for operation.
+    const glm::vec4 first = out[corners[0]];
+    const V3 os0{first.x, first.y, first.z};
+    const bool negative = std::signbit(first.w);
     V3 sum_os{0, 0, 0};
-    for (std::size_t a = 0; a < n; ++a) sum_os = add(sum_os, scale(float(std::acos(double(cosine[a]))), os[a]));
-    TSpace ts;
-    ts.os = not_zero(sum_os) ? normalize(sum_os) : sum_os;
-    ts.orient = orient;
     for (std::size_t a = 0; a < n; ++a) {
-        slots.put(slot_of(tri[a], corner_k[a]), ts, tally);
-        set_bits<kShared>(flags[tri[a]], std::uint8_t(kAssigned0 << corner_k[a]));
+        const glm::vec4 d = out[corners[a]];
+        const V3 os{d.x, d.y, d.z};
+        if (std::isnan(d.w) || std::signbit(d.w) != negative || !(dot(os, os0) > 0.7072f)) return false;
+        sum_os = add(sum_os, scale(std::fabs(d.w), os));
     }
+    const V3 t = not_zero(sum_os) ? normalize(sum_os) : sum_os;
+    const glm::vec4 frame(t.x, t.y, t.z, orient ? 1.0f : -1.0f);
+    for (std::size_t a = 0; a < n; ++a) {
+        out[corners[a]] = frame;
+        set_bits<kShared>(flags[corners[a] / 3], std::uint8_t(kAssigned0 << (corners[a] % 3)));
+    }
+    tally.add(t, n);
     return true;
 }
-
 }  // namespace mikk
 
 // For tests: one_group_vertex can be switched off (every vertex then takes make_group) and its vertices
@@ -851,19 +877,38 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
     // Flags: degenerate (two equal positions), orientation, group-with-anything.
     std::vector<std::uint8_t>& flags = ws.corner_tag;
     flags.assign(nt, 0);
-    m.derivative.resize(2 * nt);
+    // Quads store each triangle's derivatives for make_group. Triangle meshes instead keep, per corner, its
+    // welded vertex and (in its output slot) what one_group_vertex needs; make_group recomputes derivatives.
+    std::vector<std::uint32_t>& corner_id = ws.mikk_corner_id;
+    if (m.has_quads()) {
+        m.derivative.resize(2 * nt);
+        corner_id.clear();
+    } else {
+        m.derivative.clear();
+        corner_id.resize(nc);
+    }
     const bool lanes = !shortcut || shortcut->lanes;
     std::size_t t = 0;
 #if TSPACE_HAVE_SSE2
-    if (lanes)
-        for (; t + 4 <= nt; t += 4) derivatives4(m, t, flags.data(), r);
+    if (lanes) {
+        if (m.has_quads())
+            for (; t + 4 <= nt; t += 4) store_derivatives4(m, t, flags.data(), r);
+        else
+            for (; t + 4 <= nt; t += 4) triangles4(m, t, flags.data(), corner_id.data(), corner_out, r);
+    }
 #endif
     for (; t < nt; ++t) {
+        if (!m.has_quads())
+            for (int k = 0; k < 3; ++k) corner_id[3 * t + std::size_t(k)] = m.id(t, k);
         const V3 p0 = m.pos(t, 0), p1 = m.pos(t, 1), p2 = m.pos(t, 2);
         if (equal(p0, p1) || equal(p0, p2) || equal(p1, p2)) { flags[t] = kDegenerate; ++r.position_degenerate; continue; }
         const TriDerivatives d = derivatives(m, t);
-        m.derivative[2 * t] = d.os;
-        m.derivative[2 * t + 1] = d.ot;
+        if (m.has_quads()) {
+            m.derivative[2 * t] = d.os;
+            m.derivative[2 * t + 1] = d.ot;
+        } else {
+            for (int k = 0; k < 3; ++k) corner_out[3 * t + std::size_t(k)] = corner_data(m, t, k, d);
+        }
         flags[t] = std::uint8_t((d.orient ? kOrientPreserving : 0) | (d.any ? kGroupWithAny : 0));
         r.uv_degenerate += d.any;
     }
@@ -887,9 +932,10 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
     std::vector<std::uint32_t>& start = ws.split_slot;
     std::vector<std::uint32_t>& incident = ws.class_of;
     start.assign(in.vertex_count + 1, 0);
+    auto id_of = [&](std::size_t t, int k) { return m.has_quads() ? m.id(t, k) : corner_id[3 * t + std::size_t(k)]; };
     for (std::size_t t = 0; t < nt; ++t)
         if (!(flags[t] & kDegenerate))
-            for (int k = 0; k < 3; ++k) ++start[m.id(t, k) + 1];
+            for (int k = 0; k < 3; ++k) ++start[id_of(t, k) + 1];
     for (std::size_t v = 0; v < in.vertex_count; ++v) start[v + 1] += start[v];
     incident.resize(start[in.vertex_count]);
     {
@@ -897,7 +943,7 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
         fill.assign(start.begin(), start.end() - 1);
         for (std::size_t t = 0; t < nt; ++t)
             if (!(flags[t] & kDegenerate))
-                for (int k = 0; k < 3; ++k) incident[fill[m.id(t, k)]++] = std::uint32_t(3 * t + k);
+                for (int k = 0; k < 3; ++k) incident[fill[id_of(t, k)]++] = std::uint32_t(3 * t + k);
     }
 
     Slots slots{corner_out, {}};
@@ -925,8 +971,8 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
         // different vertices share, so taking them out of the triangle order changes no other group.
         if (try_shortcut)
             for (std::size_t v = 0; v < in.vertex_count; ++v)
-                shortcut_vertices += one_group_vertex<false>(m, flags.data(), incident.data() + start[v], start[v + 1] - start[v],
-                                                             thres_cos, lanes, slots, slot_of, gs.tally);
+                shortcut_vertices += one_group_vertex<false>(flags.data(), corner_id.data(), incident.data() + start[v],
+                                                             start[v + 1] - start[v], thres_cos, corner_out, gs.tally);
         for (std::size_t f = 0; f < nt; ++f) {
             if (flags[f] & (kDegenerate | kGroupWithAny)) continue;
             for (int i = 0; i < 3; ++i)
@@ -941,8 +987,8 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
             GroupScratch gs;
             std::size_t count = 0;  // (a local: neighbouring counters of two threads would share a cache line)
             for (std::size_t v = v0; v < v1; ++v) {
-                if (try_shortcut && one_group_vertex<true>(m, flags.data(), incident.data() + start[v], start[v + 1] - start[v],
-                                                           thres_cos, lanes, slots, slot_of, gs.tally)) {
+                if (try_shortcut && one_group_vertex<true>(flags.data(), corner_id.data(), incident.data() + start[v],
+                                                           start[v + 1] - start[v], thres_cos, corner_out, gs.tally)) {
                     ++count;
                     continue;
                 }
