@@ -369,7 +369,7 @@ TEST_CASE("mikktspace parallel path (2 threads): bit-identical, and taken only w
         m.indices = obj.mesh.indices;
         meshes.push_back(m);
     }
-    std::size_t parallel = 0;
+    std::size_t parallel = 0, degenerate_seen = 0;
     for (const test::Mesh& m : meshes) {
         std::vector<glm::vec4> one(m.corner_count()), two(m.corner_count());
         const tspace::Report r1 = tspace::generate_mikktspace_corners(m.view(), one.data(), {}, nullptr, 1);
@@ -379,7 +379,14 @@ TEST_CASE("mikktspace parallel path (2 threads): bit-identical, and taken only w
         CHECK(r1.threads_used == 1);
         parallel += r2.threads_used == 2;
         CHECK(std::memcmp(one.data(), two.data(), one.size() * sizeof(glm::vec4)) == 0);
+        // The triangle pass runs on both threads even where the groups cannot: its counts merge.
+        CHECK(r1.position_degenerate == r2.position_degenerate);
+        CHECK(r1.uv_degenerate == r2.uv_degenerate);
+        CHECK(r1.mirrored == r2.mirrored);
+        CHECK(r1.fallback_frames == r2.fallback_frames);
+        degenerate_seen += r2.position_degenerate + r2.uv_degenerate;
     }
+    CHECK(degenerate_seen > 0);
     CHECK(parallel >= 4);  // the sphere has zero-area pole triangles (group with anything): serial there
     // A mesh with a group-with-anything triangle keeps the serial order.
     test::Mesh z = test::torus(100, 50);

@@ -35,6 +35,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <functional>
 #include <limits>
 #include <thread>
 #include <vector>
@@ -888,29 +889,48 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
         corner_id.resize(nc);
     }
     const bool lanes = !shortcut || shortcut->lanes;
-    std::size_t t = 0;
+    // Triangles t0 .. t1 (t0 a multiple of 4): each writes only its own flag, corner ids and slots.
+    auto triangle_pass = [&](std::size_t t0, std::size_t t1, Report& counts) {
+        std::size_t t = t0;
 #if TSPACE_HAVE_SSE2
-    if (lanes) {
-        if (m.has_quads())
-            for (; t + 4 <= nt; t += 4) store_derivatives4(m, t, flags.data(), r);
-        else
-            for (; t + 4 <= nt; t += 4) triangles4(m, t, flags.data(), corner_id.data(), corner_out, r);
-    }
-#endif
-    for (; t < nt; ++t) {
-        if (!m.has_quads())
-            for (int k = 0; k < 3; ++k) corner_id[3 * t + std::size_t(k)] = m.id(t, k);
-        const V3 p0 = m.pos(t, 0), p1 = m.pos(t, 1), p2 = m.pos(t, 2);
-        if (equal(p0, p1) || equal(p0, p2) || equal(p1, p2)) { flags[t] = kDegenerate; ++r.position_degenerate; continue; }
-        const TriDerivatives d = derivatives(m, t);
-        if (m.has_quads()) {
-            m.derivative[2 * t] = d.os;
-            m.derivative[2 * t + 1] = d.ot;
-        } else {
-            for (int k = 0; k < 3; ++k) corner_out[3 * t + std::size_t(k)] = corner_data(m, t, k, d);
+        if (lanes) {
+            if (m.has_quads())
+                for (; t + 4 <= t1; t += 4) store_derivatives4(m, t, flags.data(), counts);
+            else
+                for (; t + 4 <= t1; t += 4) triangles4(m, t, flags.data(), corner_id.data(), corner_out, counts);
         }
-        flags[t] = std::uint8_t((d.orient ? kOrientPreserving : 0) | (d.any ? kGroupWithAny : 0));
-        r.uv_degenerate += d.any;
+#endif
+        for (; t < t1; ++t) {
+            if (!m.has_quads())
+                for (int k = 0; k < 3; ++k) corner_id[3 * t + std::size_t(k)] = m.id(t, k);
+            const V3 p0 = m.pos(t, 0), p1 = m.pos(t, 1), p2 = m.pos(t, 2);
+            if (equal(p0, p1) || equal(p0, p2) || equal(p1, p2)) { flags[t] = kDegenerate; ++counts.position_degenerate; continue; }
+            const TriDerivatives d = derivatives(m, t);
+            if (m.has_quads()) {
+                m.derivative[2 * t] = d.os;
+                m.derivative[2 * t + 1] = d.ot;
+            } else {
+                for (int k = 0; k < 3; ++k) corner_out[3 * t + std::size_t(k)] = corner_data(m, t, k, d);
+            }
+            flags[t] = std::uint8_t((d.orient ? kOrientPreserving : 0) | (d.any ? kGroupWithAny : 0));
+            counts.uv_degenerate += d.any;
+        }
+    };
+    // Triangles are independent here, so the parallel path splits them whatever the mesh's groups need.
+    const unsigned pass_workers = (threads > 1 && !m.has_quads() && nt >= 4096) ? threads : 1;
+    if (pass_workers == 1) {
+        triangle_pass(0, nt, r);
+    } else {
+        std::vector<Report> counts(pass_workers);
+        auto bound = [&](unsigned w) { return w == pass_workers ? nt : nt * w / pass_workers / 4 * 4; };
+        std::vector<std::thread> pool;
+        for (unsigned w = 1; w < pass_workers; ++w) pool.emplace_back(triangle_pass, bound(w), bound(w + 1), std::ref(counts[w]));
+        triangle_pass(0, bound(1), counts[0]);
+        for (std::thread& th : pool) th.join();
+        for (const Report& c : counts) {
+            r.position_degenerate += c.position_degenerate;
+            r.uv_degenerate += c.uv_degenerate;
+        }
     }
     if (m.has_quads()) {
         for (std::size_t t = 0; t + 1 < nt; ++t) {
