@@ -15,11 +15,12 @@
 // Every float operation is the reference's, in its order, so the output is bit-identical wherever the
 // maths library's acos agrees (DESIGN.md §3). The data structures are tspace's own: a weld hash over
 // vertices, a corner-incidence list per welded vertex from which each vertex's edge pairing is derived
-// locally, and no per-triangle storage beyond one flag byte — scratch stays below 48 bytes per triangle.
+// locally, a flag byte per triangle and a welded id per corner (quads: derivatives per triangle instead) —
+// scratch stays below 48 bytes per triangle.
 // Most vertices need no fan at all: where every triangle has one orientation, the edge links form one path
-// or cycle and the subgroup test provably passes, the group is the whole incidence list (one_group_vertex).
-// The per-corner and per-triangle arithmetic runs four lanes at a time in SSE, each lane the scalar
-// operations in the scalar order.
+// or cycle and the subgroup test provably passes, the group is the whole incidence list (one_group_vertex),
+// from per-corner data the triangle pass leaves in each corner's output slot (corner_data). The triangle
+// pass runs four triangles at a time in SSE, each lane the scalar operations in the scalar order.
 //
 // Float contraction (FMA) would change bits: this header turns it off for its own functions.
 #pragma once
@@ -811,7 +812,7 @@ bool one_group_vertex(std::uint8_t* flags, const std::uint32_t* corner_id, const
 }  // namespace mikk
 
 // For tests: one_group_vertex can be switched off (every vertex then takes make_group) and its vertices
-// counted, and the SSE lanes (derivatives4, members4) swapped for the scalar code they reproduce.
+// counted, and the SSE lanes (triangles4, store_derivatives4) swapped for the scalar code they reproduce.
 struct MikkShortcut {
     bool enabled = true;
     bool lanes = true;
