@@ -890,6 +890,7 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
         corner_id.resize(nc);
     }
     const bool lanes = !shortcut || shortcut->lanes;
+    (void)lanes;  // (read only where SSE exists)
     // Triangles t0 .. t1 (t0 a multiple of 4): each writes only its own flag, corner ids and slots.
     auto triangle_pass = [&](std::size_t t0, std::size_t t1, Report& counts) {
         std::size_t t = t0;
