@@ -745,6 +745,115 @@ inline void triangles4(const Mesh& m, std::size_t t, std::uint8_t* flags, std::u
 }
 #endif
 
+#if TSPACE_HAVE_AVX2_DISPATCH
+// not_zero4, select4 and project4 in eight AVX2 lanes (the same operations).
+TSPACE_TARGET_AVX2 TSPACE_INLINE __m256 not_zero8(__m256 x) {
+    return _mm256_cmp_ps(_mm256_and_ps(x, _mm256_castsi256_ps(_mm256_set1_epi32(0x7fffffff))), _mm256_set1_ps(FLT_MIN), _CMP_GT_OQ);
+}
+TSPACE_TARGET_AVX2 TSPACE_INLINE __m256 select8(__m256 mask, __m256 a, __m256 b) {
+    return _mm256_or_ps(_mm256_and_ps(mask, a), _mm256_andnot_ps(mask, b));
+}
+// (Lambdas would not inherit the AVX2 target: these are functions.)
+TSPACE_TARGET_AVX2 TSPACE_INLINE __m256 same8(const Avx3& a, const Avx3& b) {  // all three coordinates equal
+    return _mm256_and_ps(_mm256_and_ps(_mm256_cmp_ps(a.x, b.x, _CMP_EQ_OQ), _mm256_cmp_ps(a.y, b.y, _CMP_EQ_OQ)),
+                         _mm256_cmp_ps(a.z, b.z, _CMP_EQ_OQ));
+}
+TSPACE_TARGET_AVX2 TSPACE_INLINE __m256 unit8(__m256 l2) {  // corner_fits' |u|^2 within 1e-4 of 1
+    return _mm256_and_ps(_mm256_cmp_ps(l2, _mm256_set1_ps(0.9999f), _CMP_GT_OQ), lt(l2, _mm256_set1_ps(1.0001f)));
+}
+TSPACE_TARGET_AVX2 TSPACE_INLINE Avx3 project8(const Avx3& v, const Avx3& n) {
+    const Avx3 p = sub3(v, scale3(n, dot3(n, v)));
+    const __m256 nonzero = _mm256_or_ps(_mm256_or_ps(not_zero8(p.x), not_zero8(p.y)), not_zero8(p.z));
+    const Avx3 q = scale3(p, _mm256_div_ps(_mm256_set1_ps(1.0f), _mm256_sqrt_ps(dot3(p, p))));
+    return {select8(nonzero, q.x, p.x), select8(nonzero, q.y, p.y), select8(nonzero, q.z, p.z)};
+}
+
+// triangles4 with triangles t .. t + 7 in AVX2 lanes: derivatives4, set_flags and the corner data, the same
+// operations lane by lane (no FMA is targeted), so the same bits. Called only where cpu_has_avx2().
+TSPACE_TARGET_AVX2 inline void triangles8(const Mesh& m, std::size_t t, std::uint8_t* flags, std::uint32_t* corner_id,
+                                          glm::vec4* out, Report& r) {
+    TSPACE_MIKK_BEGIN_EXACT
+    std::uint32_t v[24];  // v[3 l + k]: corner k of triangle t + l, as gather8_float3 reads a corner
+    for (int l = 0; l < 8; ++l)
+        for (int k = 0; k < 3; ++k) v[3 * l + k] = m.vertex(t + std::size_t(l), k);
+    const char* pos = static_cast<const char*>(m.in.positions.data);
+    const char* uv = static_cast<const char*>(m.in.uvs.data);
+    const char* nrm = static_cast<const char*>(m.in.normals.data);
+    const std::size_t ps = m.in.positions.step(), us = m.in.uvs.step(), ns = m.in.normals.step(), nv = m.in.vertex_count;
+    Avx3 p[3];
+    __m256 u[3], w[3];
+    for (int k = 0; k < 3; ++k) {
+        p[k] = gather8_float3(pos, ps, nv, v + k, false);
+        gather8_float2(uv, us, v + k, u[k], w[k]);
+    }
+    const int degenerate = _mm256_movemask_ps(_mm256_or_ps(_mm256_or_ps(same8(p[0], p[1]), same8(p[0], p[2])), same8(p[1], p[2])));
+    const __m256 t21x = _mm256_sub_ps(u[1], u[0]), t21y = _mm256_sub_ps(w[1], w[0]);
+    const __m256 t31x = _mm256_sub_ps(u[2], u[0]), t31y = _mm256_sub_ps(w[2], w[0]);
+    const Avx3 d1 = sub3(p[1], p[0]), d2 = sub3(p[2], p[0]);
+    const __m256 area = _mm256_sub_ps(_mm256_mul_ps(t21x, t31y), _mm256_mul_ps(t21y, t31x));
+    const Avx3 os = sub3(scale3(d1, t31y), scale3(d2, t21y));
+    const __m256 minus_t31x = _mm256_xor_ps(t31x, _mm256_set1_ps(-0.0f));
+    const Avx3 ot = {_mm256_add_ps(_mm256_mul_ps(minus_t31x, d1.x), _mm256_mul_ps(t21x, d2.x)),
+                     _mm256_add_ps(_mm256_mul_ps(minus_t31x, d1.y), _mm256_mul_ps(t21x, d2.y)),
+                     _mm256_add_ps(_mm256_mul_ps(minus_t31x, d1.z), _mm256_mul_ps(t21x, d2.z))};
+    const __m256 zero = _mm256_setzero_ps();
+    const __m256 orient = _mm256_cmp_ps(area, zero, _CMP_GT_OQ);
+    const __m256 has_area = not_zero8(area), abs_area = _mm256_andnot_ps(_mm256_set1_ps(-0.0f), area);
+    const __m256 len_os = _mm256_sqrt_ps(dot3(os, os)), len_ot = _mm256_sqrt_ps(dot3(ot, ot));
+    const __m256 sign = _mm256_or_ps(_mm256_set1_ps(1.0f), _mm256_andnot_ps(orient, _mm256_set1_ps(-0.0f)));
+    const __m256 use_os = _mm256_and_ps(has_area, not_zero8(len_os)), use_ot = _mm256_and_ps(has_area, not_zero8(len_ot));
+    const Avx3 os_unit = scale3(os, _mm256_div_ps(sign, len_os)), ot_unit = scale3(ot, _mm256_div_ps(sign, len_ot));
+    const Avx3 dos = {_mm256_and_ps(use_os, os_unit.x), _mm256_and_ps(use_os, os_unit.y), _mm256_and_ps(use_os, os_unit.z)};
+    const Avx3 dot_ = {_mm256_and_ps(use_ot, ot_unit.x), _mm256_and_ps(use_ot, ot_unit.y), _mm256_and_ps(use_ot, ot_unit.z)};
+    const __m256 good_mags = _mm256_and_ps(not_zero8(_mm256_div_ps(len_os, abs_area)), not_zero8(_mm256_div_ps(len_ot, abs_area)));
+    const int any = ~_mm256_movemask_ps(_mm256_and_ps(has_area, good_mags)) & 0xFF;
+    const int orient_bits = _mm256_movemask_ps(orient);
+    for (int l = 0; l < 8; ++l) {
+        const std::size_t tl = t + std::size_t(l);
+        for (int k = 0; k < 3; ++k) corner_id[3 * tl + std::size_t(k)] = m.weld[v[3 * l + k]];
+        if (degenerate >> l & 1) {
+            flags[tl] = kDegenerate;
+            ++r.position_degenerate;
+            continue;
+        }
+        flags[tl] = std::uint8_t((orient_bits >> l & 1 ? kOrientPreserving : 0) | (any >> l & 1 ? kGroupWithAny : 0));
+        r.uv_degenerate += any >> l & 1;
+    }
+    const __m256 one = _mm256_set1_ps(1.0f), minus_one = _mm256_set1_ps(-1.0f);
+    for (int k = 0; k < 3; ++k) {
+        const Avx3 n = gather8_float3(nrm, ns, nv, v + k, false);
+        const Avx3 so = project8(dos, n), st = project8(dot_, n);
+        const Avx3 e1 = project8(sub3(p[k == 0 ? 2 : k - 1], p[k]), n), e2 = project8(sub3(p[k == 2 ? 0 : k + 1], p[k]), n);
+        __m256 c = dot3(e1, e2);
+        c = select8(_mm256_cmp_ps(c, one, _CMP_GT_OQ), one, c);
+        c = select8(lt(c, minus_one), minus_one, c);
+        alignas(32) float cosine[8], angle[8];
+        _mm256_store_ps(cosine, c);
+        for (int l = 0; l < 8; ++l) angle[l] = corner_angle(cosine[l]);
+        const __m256 lso = dot3(so, so), lst = dot3(st, st), n2 = dot3(n, n), h = dot3(so, n);
+        const Avx3 rr = {_mm256_sub_ps(_mm256_mul_ps(n.y, so.z), _mm256_mul_ps(n.z, so.y)),
+                         _mm256_sub_ps(_mm256_mul_ps(n.z, so.x), _mm256_mul_ps(n.x, so.z)),
+                         _mm256_sub_ps(_mm256_mul_ps(n.x, so.y), _mm256_mul_ps(n.y, so.x))};
+        const __m256 r2 = dot3(rr, rr), rs = dot3(st, rr);
+        const __m256 fits = _mm256_and_ps(
+            _mm256_and_ps(_mm256_and_ps(unit8(lso), unit8(lst)),
+                          _mm256_and_ps(_mm256_cmp_ps(n2, _mm256_set1_ps(1e-30f), _CMP_GT_OQ), lt(n2, _mm256_set1_ps(1e30f)))),
+            _mm256_and_ps(le(_mm256_mul_ps(h, h), _mm256_mul_ps(_mm256_set1_ps(0.001f), n2)),
+                          _mm256_cmp_ps(_mm256_mul_ps(rs, rs), _mm256_mul_ps(_mm256_set1_ps(0.5869f), _mm256_mul_ps(r2, lst)), _CMP_GT_OQ)));
+        const __m256 negative_side = _mm256_andnot_ps(_mm256_cmp_ps(rs, zero, _CMP_GT_OQ), _mm256_set1_ps(-0.0f));
+        const __m256 wt = select8(fits, _mm256_xor_ps(_mm256_load_ps(angle), negative_side),
+                                  _mm256_set1_ps(std::numeric_limits<float>::quiet_NaN()));
+        // x y z w per lane: after the per-half transpose, register j holds lane j (low half) and j + 4 (high).
+        __m256 q[4];
+        transpose_halves(so.x, so.y, so.z, wt, q[0], q[1], q[2], q[3]);
+        for (int j = 0; j < 4; ++j) {
+            _mm_storeu_ps(&out[3 * (t + std::size_t(j)) + std::size_t(k)].x, _mm256_castps256_ps128(q[j]));
+            _mm_storeu_ps(&out[3 * (t + std::size_t(j + 4)) + std::size_t(k)].x, _mm256_extractf128_ps(q[j], 1));
+        }
+    }
+}
+#endif
+
 // The common vertex without a fan or a walk: when all its triangles have one orientation and none groups
 // with anything, its edges at the vertex pair one to one (each neighbouring vertex is the far end of at most
 // one outgoing and one incoming edge, so the reference's pairing has no choice to make) into a single cycle or
@@ -816,6 +925,7 @@ bool one_group_vertex(std::uint8_t* flags, const std::uint32_t* corner_id, const
 struct MikkShortcut {
     bool enabled = true;
     bool lanes = true;
+    bool avx2 = true;  // with lanes: 8-triangle AVX2 blocks where the CPU has AVX2 (else 4-triangle SSE2 ones)
     std::size_t vertices = 0;  // out: vertices whose frame one_group_vertex wrote
 };
 
@@ -891,15 +1001,23 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
     }
     const bool lanes = !shortcut || shortcut->lanes;
     (void)lanes;  // (read only where SSE exists)
-    // Triangles t0 .. t1 (t0 a multiple of 4): each writes only its own flag, corner ids and slots.
+#if TSPACE_HAVE_AVX2_DISPATCH
+    const bool use_avx2 = (!shortcut || shortcut->avx2) && cpu_has_avx2();
+#endif
+    // Triangles t0 .. t1 (t0 a multiple of 8): each writes only its own flag, corner ids and slots.
     auto triangle_pass = [&](std::size_t t0, std::size_t t1, Report& counts) {
         std::size_t t = t0;
 #if TSPACE_HAVE_SSE2
         if (lanes) {
             if (m.has_quads())
                 for (; t + 4 <= t1; t += 4) store_derivatives4(m, t, flags.data(), counts);
-            else
+            else {
+#if TSPACE_HAVE_AVX2_DISPATCH
+                if (use_avx2)
+                    for (; t + 8 <= t1; t += 8) triangles8(m, t, flags.data(), corner_id.data(), corner_out, counts);
+#endif
                 for (; t + 4 <= t1; t += 4) triangles4(m, t, flags.data(), corner_id.data(), corner_out, counts);
+            }
         }
 #endif
         for (; t < t1; ++t) {
@@ -918,13 +1036,14 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
             counts.uv_degenerate += d.any;
         }
     };
-    // Triangles are independent here, so the parallel path splits them whatever the mesh's groups need.
+    // Triangles are independent here, so the parallel path splits them (in whole blocks) whatever the mesh's
+    // groups need.
     const unsigned pass_workers = (threads > 1 && !m.has_quads() && nt >= 4096) ? threads : 1;
     if (pass_workers == 1) {
         triangle_pass(0, nt, r);
     } else {
         std::vector<Report> counts(pass_workers);
-        auto bound = [&](unsigned w) { return w == pass_workers ? nt : nt * w / pass_workers / 4 * 4; };
+        auto bound = [&](unsigned w) { return w == pass_workers ? nt : nt * w / pass_workers / 8 * 8; };
         std::vector<std::thread> pool;
         for (unsigned w = 1; w < pass_workers; ++w) pool.emplace_back(triangle_pass, bound(w), bound(w + 1), std::ref(counts[w]));
         triangle_pass(0, bound(1), counts[0]);
