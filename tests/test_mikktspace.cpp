@@ -11,6 +11,7 @@
 #include <map>
 #include <cstdlib>
 #include <random>
+#include <thread>
 #include <tuple>
 
 namespace {
@@ -296,6 +297,57 @@ std::size_t zero_corners(const std::vector<glm::vec4>& corners) {
 }
 
 }  // namespace
+
+#if TSPACE_HAVE_AVX2_DISPATCH
+// The AVX2 triangle pass's corner angles (acos4d polynomial, rounding guard, library fallback) are the scalar
+// path's float(std::acos(double(c))), checked on every float cosine there is.
+TEST_CASE("mikktspace acos lanes: every float in [-1, 1] gets the C library's float(acos)") {
+    using tspace::detail::mikk::store_corner_angle8;
+    if (!tspace::detail::cpu_has_avx2()) {
+        MESSAGE("this CPU has no AVX2: the AVX2 corner angles never run here");
+        return;
+    }
+    // Hand values: acos 1 = 0, acos -1 = pi, acos 0 = pi / 2, acos 1/2 = pi / 3, acos -1/2 = 2 pi / 3 (as
+    // floats); NaN stays NaN.
+    const std::array<float, 8> in{1.0f, -1.0f, 0.0f, 0.5f, -0.5f, NAN, 0.0f, 0.0f};
+    std::array<float, 8> r{};
+    store_corner_angle8(in.data(), r.data());
+    CHECK(std::array<float, 5>{r[0], r[1], r[2], r[3], r[4]} == std::array<float, 5>{0.0f, 3.14159274f, 1.57079637f, 1.04719758f, 2.09439516f});
+    CHECK(std::isnan(r[5]));
+    // All 2 x 1,065,353,217 floats from +-0 to +-1 in optimised builds (two threads); every 61st in
+    // unoptimised (sanitiser) builds.
+#ifdef NDEBUG
+    constexpr std::uint32_t step = 1;
+#else
+    constexpr std::uint32_t step = 61;
+#endif
+    constexpr std::uint32_t one = 0x3f800000u;  // the bits of 1.0f: bits 0 .. one are the floats 0 .. 1
+    std::size_t mismatches[2] = {0, 0}, checked[2] = {0, 0};
+    auto run = [&](int half) {
+        const std::uint32_t sign = half ? 0x80000000u : 0u;
+        for (std::uint64_t b = 0; b <= one; b += 8 * step) {
+            float x[8], angle[8];
+            for (std::uint32_t l = 0; l < 8; ++l) {
+                const std::uint32_t bits = std::uint32_t(std::min<std::uint64_t>(b + l * step, one)) | sign;
+                std::memcpy(&x[l], &bits, 4);
+            }
+            store_corner_angle8(x, angle);
+            for (int l = 0; l < 8; ++l) {
+                const float expect = float(std::acos(double(x[l])));
+                mismatches[half] += std::memcmp(&angle[l], &expect, 4) != 0;
+            }
+            checked[half] += 8;
+        }
+    };
+    std::thread other(run, 1);
+    run(0);
+    other.join();
+    CHECK(mismatches[0] == 0);
+    CHECK(mismatches[1] == 0);
+    CHECK(checked[0] >= (one + 1) / step);
+    CHECK(checked[1] == checked[0]);
+}
+#endif
 
 // The report's counts are taken as frames are written (no pass over the output unless one was non-finite).
 TEST_CASE("mikktspace report: zero frames and non-finite frames counted per corner, copies included") {

@@ -768,6 +768,57 @@ TSPACE_TARGET_AVX2 TSPACE_INLINE Avx3 project8(const Avx3& v, const Avx3& n) {
     return {select8(nonzero, q.x, p.x), select8(nonzero, q.y, p.y), select8(nonzero, q.z, p.z)};
 }
 
+// acos of four doubles in [-1, 1], to ~1e-15 relative (NaN stays NaN). |x| <= 1/2: acos x = pi/2 - asin x;
+// above, acos |x| = 2 asin sqrt((1 - |x|) / 2) (for float x, 1 - |x| and the halving are exact), and
+// acos -|x| = pi - acos |x|. asin y = y + y z P(z), z = y^2 <= 1/4, P the degree-10 interpolant at the
+// Chebyshev nodes of the asin series (tools/fit_acos.py; relative error of asin 8.7e-16).
+TSPACE_TARGET_AVX2 TSPACE_INLINE __m256d acos4d(__m256d x) {
+    static constexpr double kP[] = {0.1666666666666695,   0.07499999999726302,  0.044642857578717755, 0.030381917485400308,
+                                    0.022373010066676288, 0.017337192543712077, 0.014140941807431192, 0.0102896411236249,
+                                    0.01544513333681931,  -0.006822043980671267, 0.027871289137110147};
+    const __m256d sign = _mm256_set1_pd(-0.0), half = _mm256_set1_pd(0.5);
+    const __m256d a = _mm256_andnot_pd(sign, x);
+    const __m256d big = _mm256_cmp_pd(a, half, _CMP_GT_OQ);
+    const __m256d z_big = _mm256_mul_pd(_mm256_sub_pd(_mm256_set1_pd(1.0), a), half);
+    const __m256d z = _mm256_blendv_pd(_mm256_mul_pd(a, a), z_big, big);
+    const __m256d y = _mm256_blendv_pd(a, _mm256_sqrt_pd(z_big), big);
+    __m256d p = _mm256_set1_pd(kP[10]);
+    for (int i = 9; i >= 0; --i) p = _mm256_add_pd(_mm256_mul_pd(p, z), _mm256_set1_pd(kP[i]));
+    const __m256d asin_y = _mm256_add_pd(y, _mm256_mul_pd(_mm256_mul_pd(y, z), p));
+    const __m256d small_r = _mm256_sub_pd(_mm256_set1_pd(1.5707963267948966), _mm256_xor_pd(asin_y, _mm256_and_pd(sign, x)));
+    const __m256d twice = _mm256_add_pd(asin_y, asin_y);
+    const __m256d big_r = _mm256_blendv_pd(twice, _mm256_sub_pd(_mm256_set1_pd(3.141592653589793), twice),
+                                           _mm256_cmp_pd(x, _mm256_setzero_pd(), _CMP_LT_OQ));
+    return _mm256_blendv_pd(small_r, big_r, big);
+}
+
+// corner_angle (float(std::acos(double(c)))) of eight lanes, the same floats: acos4d's double result r is
+// within 1e-14 r of the true value, as the C library's is within an ulp, so where r (1 - 2^-40) and
+// r (1 + 2^-40) round to one float, both do. Lanes where they do not (a result within 2^-40 of a float
+// rounding boundary, and NaN) take corner_angle itself.
+TSPACE_TARGET_AVX2 TSPACE_INLINE __m256 corner_angle8(__m256 c) {
+    const __m256d r0 = acos4d(_mm256_cvtps_pd(_mm256_castps256_ps128(c))), r1 = acos4d(_mm256_cvtps_pd(_mm256_extractf128_ps(c, 1)));
+    const __m256d below = _mm256_set1_pd(1.0 - 0x1p-40), above = _mm256_set1_pd(1.0 + 0x1p-40);
+    const __m256 r = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm256_cvtpd_ps(r0)), _mm256_cvtpd_ps(r1), 1);
+    const __m256 lo = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm256_cvtpd_ps(_mm256_mul_pd(r0, below))),
+                                           _mm256_cvtpd_ps(_mm256_mul_pd(r1, below)), 1);
+    const __m256 hi = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm256_cvtpd_ps(_mm256_mul_pd(r0, above))),
+                                           _mm256_cvtpd_ps(_mm256_mul_pd(r1, above)), 1);
+    const int sure = _mm256_movemask_ps(_mm256_cmp_ps(lo, hi, _CMP_EQ_OQ));
+    if (sure == 0xFF) return r;
+    alignas(32) float lanes[8], in[8];
+    _mm256_store_ps(lanes, r);
+    _mm256_store_ps(in, c);
+    for (int l = 0; l < 8; ++l)
+        if (!(sure >> l & 1)) lanes[l] = corner_angle(in[l]);
+    return _mm256_load_ps(lanes);
+}
+
+// corner_angle8 from and to memory (for tests: an __m256 cannot cross into code built without AVX2).
+TSPACE_TARGET_AVX2 inline void store_corner_angle8(const float* cosine, float* angle) {
+    _mm256_storeu_ps(angle, corner_angle8(_mm256_loadu_ps(cosine)));
+}
+
 // triangles4 with triangles t .. t + 7 in AVX2 lanes: derivatives4, set_flags and the corner data, the same
 // operations lane by lane (no FMA is targeted), so the same bits. Called only where cpu_has_avx2().
 TSPACE_TARGET_AVX2 inline void triangles8(const Mesh& m, std::size_t t, std::uint8_t* flags, std::uint32_t* corner_id,
@@ -827,9 +878,7 @@ TSPACE_TARGET_AVX2 inline void triangles8(const Mesh& m, std::size_t t, std::uin
         __m256 c = dot3(e1, e2);
         c = select8(_mm256_cmp_ps(c, one, _CMP_GT_OQ), one, c);
         c = select8(lt(c, minus_one), minus_one, c);
-        alignas(32) float cosine[8], angle[8];
-        _mm256_store_ps(cosine, c);
-        for (int l = 0; l < 8; ++l) angle[l] = corner_angle(cosine[l]);
+        const __m256 angle = corner_angle8(c);
         const __m256 lso = dot3(so, so), lst = dot3(st, st), n2 = dot3(n, n), h = dot3(so, n);
         const Avx3 rr = {_mm256_sub_ps(_mm256_mul_ps(n.y, so.z), _mm256_mul_ps(n.z, so.y)),
                          _mm256_sub_ps(_mm256_mul_ps(n.z, so.x), _mm256_mul_ps(n.x, so.z)),
@@ -841,7 +890,7 @@ TSPACE_TARGET_AVX2 inline void triangles8(const Mesh& m, std::size_t t, std::uin
             _mm256_and_ps(le(_mm256_mul_ps(h, h), _mm256_mul_ps(_mm256_set1_ps(0.001f), n2)),
                           _mm256_cmp_ps(_mm256_mul_ps(rs, rs), _mm256_mul_ps(_mm256_set1_ps(0.5869f), _mm256_mul_ps(r2, lst)), _CMP_GT_OQ)));
         const __m256 negative_side = _mm256_andnot_ps(_mm256_cmp_ps(rs, zero, _CMP_GT_OQ), _mm256_set1_ps(-0.0f));
-        const __m256 wt = select8(fits, _mm256_xor_ps(_mm256_load_ps(angle), negative_side),
+        const __m256 wt = select8(fits, _mm256_xor_ps(angle, negative_side),
                                   _mm256_set1_ps(std::numeric_limits<float>::quiet_NaN()));
         // x y z w per lane: after the per-half transpose, register j holds lane j (low half) and j + 4 (high).
         __m256 q[4];
