@@ -20,7 +20,8 @@
 // Most vertices need no fan at all: where every triangle has one orientation, the edge links form one path
 // or cycle and the subgroup test provably passes, the group is the whole incidence list (one_group_vertex),
 // from per-corner data the triangle pass leaves in each corner's output slot (corner_data). The triangle
-// pass runs four triangles at a time in SSE, each lane the scalar operations in the scalar order.
+// pass runs eight triangles at a time in AVX2 (where the CPU has it) or four in SSE2, each lane the scalar
+// operations in the scalar order.
 //
 // Float contraction (FMA) would change bits: this header turns it off for its own functions.
 #pragma once
