@@ -676,15 +676,18 @@ TSPACE_INLINE Derivatives4 derivatives4(const Mesh& m, std::size_t t) {
     return D;
 }
 
-// The flag byte of lane l (and the report's counts) as the scalar loop sets them.
-inline void set_flags(const Derivatives4& D, int l, std::uint8_t& flag, Report& r) {
-    if (D.degenerate >> l & 1) {
-        flag = kDegenerate;
+// A triangle's flag byte from its degenerate test and derivatives(), counted in the report (every width of
+// the triangle pass sets its flags through this).
+inline std::uint8_t triangle_flags(bool degenerate, bool orient, bool any, Report& r) {
+    if (degenerate) {
         ++r.position_degenerate;
-        return;
+        return kDegenerate;
     }
-    flag = std::uint8_t((D.orient >> l & 1 ? kOrientPreserving : 0) | (D.any >> l & 1 ? kGroupWithAny : 0));
-    r.uv_degenerate += D.any >> l & 1;
+    r.uv_degenerate += any;
+    return std::uint8_t((orient ? kOrientPreserving : 0) | (any ? kGroupWithAny : 0));
+}
+inline std::uint8_t triangle_flags(const Derivatives4& D, int l, Report& r) {
+    return triangle_flags(D.degenerate >> l & 1, D.orient >> l & 1, D.any >> l & 1, r);
 }
 
 // Quads: the derivatives of triangles t .. t + 3 stored, for make_group.
@@ -695,7 +698,7 @@ inline void store_derivatives4(Mesh& m, std::size_t t, std::uint8_t* flags, Repo
     _mm_store_ps(lanes[3], D.ot.x); _mm_store_ps(lanes[4], D.ot.y); _mm_store_ps(lanes[5], D.ot.z);
     for (int l = 0; l < 4; ++l) {
         const std::size_t tl = t + std::size_t(l);
-        set_flags(D, l, flags[tl], r);
+        flags[tl] = triangle_flags(D, l, r);
         m.derivative[2 * tl] = V3{lanes[0][l], lanes[1][l], lanes[2][l]};
         m.derivative[2 * tl + 1] = V3{lanes[3][l], lanes[4][l], lanes[5][l]};
     }
@@ -709,7 +712,7 @@ inline void triangles4(const Mesh& m, std::size_t t, std::uint8_t* flags, std::u
     TSPACE_MIKK_BEGIN_EXACT
     const Derivatives4 D = derivatives4(m, t);
     for (int l = 0; l < 4; ++l) {
-        set_flags(D, l, flags[t + std::size_t(l)], r);
+        flags[t + std::size_t(l)] = triangle_flags(D, l, r);
         for (int k = 0; k < 3; ++k) corner_id[3 * (t + std::size_t(l)) + std::size_t(k)] = m.weld[D.v[k][l]];
     }
     const char* nrm = static_cast<const char*>(m.in.normals.data);
@@ -820,7 +823,7 @@ TSPACE_TARGET_AVX2 inline void store_corner_angle8(const float* cosine, float* a
     _mm256_storeu_ps(angle, corner_angle8(_mm256_loadu_ps(cosine)));
 }
 
-// triangles4 with triangles t .. t + 7 in AVX2 lanes: derivatives4, set_flags and the corner data, the same
+// triangles4 with triangles t .. t + 7 in AVX2 lanes: derivatives4, triangle_flags and the corner data, the same
 // operations lane by lane (no FMA is targeted), so the same bits. Called only where cpu_has_avx2().
 TSPACE_TARGET_AVX2 inline void triangles8(const Mesh& m, std::size_t t, std::uint8_t* flags, std::uint32_t* corner_id,
                                           glm::vec4* out, Report& r) {
@@ -863,13 +866,7 @@ TSPACE_TARGET_AVX2 inline void triangles8(const Mesh& m, std::size_t t, std::uin
     for (int l = 0; l < 8; ++l) {
         const std::size_t tl = t + std::size_t(l);
         for (int k = 0; k < 3; ++k) corner_id[3 * tl + std::size_t(k)] = m.weld[v[3 * l + k]];
-        if (degenerate >> l & 1) {
-            flags[tl] = kDegenerate;
-            ++r.position_degenerate;
-            continue;
-        }
-        flags[tl] = std::uint8_t((orient_bits >> l & 1 ? kOrientPreserving : 0) | (any >> l & 1 ? kGroupWithAny : 0));
-        r.uv_degenerate += any >> l & 1;
+        flags[tl] = triangle_flags(degenerate >> l & 1, orient_bits >> l & 1, any >> l & 1, r);
     }
     const __m256 one = _mm256_set1_ps(1.0f), minus_one = _mm256_set1_ps(-1.0f);
     for (int k = 0; k < 3; ++k) {
@@ -1074,7 +1071,10 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
             if (!m.has_quads())
                 for (int k = 0; k < 3; ++k) corner_id[3 * t + std::size_t(k)] = m.id(t, k);
             const V3 p0 = m.pos(t, 0), p1 = m.pos(t, 1), p2 = m.pos(t, 2);
-            if (equal(p0, p1) || equal(p0, p2) || equal(p1, p2)) { flags[t] = kDegenerate; ++counts.position_degenerate; continue; }
+            if (equal(p0, p1) || equal(p0, p2) || equal(p1, p2)) {
+                flags[t] = triangle_flags(true, false, false, counts);
+                continue;
+            }
             const TriDerivatives d = derivatives(m, t);
             if (m.has_quads()) {
                 m.derivative[2 * t] = d.os;
@@ -1082,8 +1082,7 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
             } else {
                 for (int k = 0; k < 3; ++k) corner_out[3 * t + std::size_t(k)] = corner_data(m, t, k, d);
             }
-            flags[t] = std::uint8_t((d.orient ? kOrientPreserving : 0) | (d.any ? kGroupWithAny : 0));
-            counts.uv_degenerate += d.any;
+            flags[t] = triangle_flags(false, d.orient, d.any, counts);
         }
     };
     // Triangles are independent here, so the parallel path splits them (in whole blocks) whatever the mesh's
