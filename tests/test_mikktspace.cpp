@@ -10,6 +10,7 @@
 #include <array>
 #include <map>
 #include <cstdlib>
+#include <limits>
 #include <random>
 #include <thread>
 #include <tuple>
@@ -350,6 +351,54 @@ TEST_CASE("mikktspace acos lanes: every float in [-1, 1] gets the C library's fl
 #endif
 
 // The report's counts are taken as frames are written (no pass over the output unless one was non-finite).
+TEST_CASE("mikktspace weld: one class per value as floats compare (+0 == -0, NaN equal to nothing), named by its lowest vertex") {
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    test::Mesh m;
+    auto add = [&](glm::vec3 p, glm::vec3 n, glm::vec2 t) { m.positions.push_back(p); m.normals.push_back(n); m.uvs.push_back(t); };
+    const glm::vec3 p(0.0f, 1.0f, 2.0f), n(0.0f, 0.0f, 1.0f);
+    const glm::vec2 t(0.0f, 0.5f);
+    add(p, n, t);                                                      // 0
+    add({-0.0f, 1.0f, 2.0f}, {-0.0f, 0.0f, 1.0f}, {-0.0f, 0.5f});      // 1: zeros of the other sign -> 0
+    add(p, {nan, 0.0f, 1.0f}, t);                                      // 2: NaN -> itself
+    add(p, {nan, 0.0f, 1.0f}, t);                                      // 3: the same bits, still itself
+    add(p, n, {0.0f, std::nextafter(0.5f, 1.0f)});                     // 4: one ulp of v -> itself
+    add(p, n, {0.0f, std::nextafter(0.5f, 1.0f)});                     // 5: -> 4
+    add(p, n, t);                                                      // 6: -> 0
+    add(p, n, {0.0f, 0.5f});                                           // 7: -> 0
+    add({0.0f, 1.0f, 2.0f}, n, {0.0f, -0.5f});                         // 8: v negated -> itself
+    std::vector<std::uint32_t> weld, table;
+    tspace::detail::mikk::weld_vertices(m.view(), weld, table);
+    CHECK(weld == std::vector<std::uint32_t>{0, 0, 2, 3, 4, 4, 0, 0, 8});
+
+    // 4,000 vertices drawn from 40 values (signs of zero flipped at random, one in 20 with a NaN): each vertex's
+    // class is the lowest vertex comparing equal, found by brute force.
+    std::mt19937 rng(77);
+    std::vector<std::array<float, 8>> palette(40);
+    for (auto& v : palette)
+        for (float& x : v) x = float(int(rng() % 3)) * 0.25f;  // many zeros, shared coordinates
+    test::Mesh r;
+    for (int i = 0; i < 4000; ++i) {
+        std::array<float, 8> v = palette[rng() % palette.size()];
+        for (float& x : v)
+            if (x == 0.0f && rng() % 2) x = -0.0f;
+        if (rng() % 20 == 0) v[rng() % 8] = nan;
+        r.positions.push_back({v[0], v[1], v[2]});
+        r.normals.push_back({v[3], v[4], v[5]});
+        r.uvs.push_back({v[6], v[7]});
+    }
+    tspace::detail::mikk::weld_vertices(r.view(), weld, table);
+    std::size_t wrong = 0, merged = 0;
+    for (std::size_t v = 0; v < r.positions.size(); ++v) {
+        std::size_t lowest = v;
+        for (std::size_t u = 0; u < v; ++u)
+            if (r.positions[u] == r.positions[v] && r.normals[u] == r.normals[v] && r.uvs[u] == r.uvs[v]) { lowest = u; break; }
+        wrong += weld[v] != lowest;
+        merged += lowest != v;
+    }
+    CHECK(wrong == 0);
+    CHECK(merged > 3000);  // the case exercises merging (4,000 draws of 40 values), not only distinct vertices
+}
+
 TEST_CASE("mikktspace report: zero frames and non-finite frames counted per corner, copies included") {
     // The lab quad with vertex 0's normal along its tangent (1, 0, 0): the projection leaves nothing, so both of
     // its corners get the reference's zero tangent; a degenerate triangle (0, 0, 3) copies vertex 0's zero

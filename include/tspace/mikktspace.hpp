@@ -129,25 +129,37 @@ struct Mesh {
 
 // Position, normal and UV equal as floats (so +0 == -0 and NaN equals nothing): one class per value, named
 // by its lowest vertex (whatever the hash, linear probing finds the class's first vertex, so the hash only
-// decides speed). Two passes: the home slot of every vertex is written into weld[] first (a streaming pass),
-// then the probes run with the table line of a vertex 16 ahead prefetched, since each probe is a cache miss.
+// decides speed). Two passes: each vertex's 32-bit hash is written into weld[] first (a streaming pass), then
+// the probes run with the table line of a vertex 16 ahead prefetched, since each probe is a cache miss. A slot
+// holds (vertex, hash): its home slot is the hash's low bits, and a probe reads the slot vertex's attributes
+// (up to three more cache misses) only where the whole hash matches, almost only for a true duplicate.
 inline void weld_vertices(const MeshInput& m, std::vector<std::uint32_t>& weld, std::vector<std::uint32_t>& table) {
     const std::size_t n = m.vertex_count;
     weld.resize(n);
     const std::size_t size = table_size_for(n), mask = size - 1;  // n < 2^30: slots fit below UINT32_MAX
-    table.assign(size, UINT32_MAX);
-    constexpr std::uint32_t kHasNan = UINT32_MAX;
+    table.assign(2 * size, UINT32_MAX);  // table[2 s]: the vertex in slot s (UINT32_MAX: empty), table[2 s + 1]: its hash
+    constexpr std::uint32_t kHasNan = UINT32_MAX;  // (no hash takes this value)
+    const char* pos = static_cast<const char*>(m.positions.data);
+    const char* nrm = static_cast<const char*>(m.normals.data);
+    const char* uv = static_cast<const char*>(m.uvs.data);
+    const std::size_t ps = m.positions.step(), ns = m.normals.step(), us = m.uvs.step();
     for (std::size_t v = 0; v < n; ++v) {
-        const glm::vec3 p = m.positions[v], q = m.normals[v];
-        const glm::vec2 t = m.uvs[v];
-        const float f[8] = {p.x, p.y, p.z, q.x, q.y, q.z, t.x, t.y};
+        // Integer tests in registers (an array of the eight floats would be reloaded as 64-bit words, a
+        // store-forwarding stall): NaN has all exponent bits and a mantissa bit; -0 hashes as +0.
         bool has_nan = false;
-        for (float x : f) has_nan |= x != x;
-        auto word = [&](int i) { return std::uint64_t(float_bits(f[i])) | std::uint64_t(float_bits(f[i + 1])) << 32; };
+        auto bits = [&](const char* base, std::size_t step, int i) {
+            std::uint32_t u;
+            std::memcpy(&u, base + v * step + 4 * std::size_t(i), sizeof u);
+            has_nan |= (u & 0x7FFFFFFFu) > 0x7F800000u;
+            return std::uint64_t((u << 1) ? u : 0u);
+        };
+        const std::uint64_t w0 = bits(pos, ps, 0) | bits(pos, ps, 1) << 32, w1 = bits(pos, ps, 2) | bits(nrm, ns, 0) << 32;
+        const std::uint64_t w2 = bits(nrm, ns, 1) | bits(nrm, ns, 2) << 32, w3 = bits(uv, us, 0) | bits(uv, us, 1) << 32;
         // Four independent odd multipliers (a bijection each), one splitmix finaliser to spread the bits.
-        const std::uint64_t h = mix64(word(0) * 0x9E3779B97F4A7C15ull + word(2) * 0xC2B2AE3D27D4EB4Full +
-                                      word(4) * 0x165667B19E3779F9ull + word(6) * 0xD6E8FEB86659FD93ull);
-        weld[v] = has_nan ? kHasNan : std::uint32_t(h & mask);
+        const std::uint64_t h = mix64(w0 * 0x9E3779B97F4A7C15ull + w1 * 0xC2B2AE3D27D4EB4Full + w2 * 0x165667B19E3779F9ull +
+                                      w3 * 0xD6E8FEB86659FD93ull);
+        const std::uint32_t h32 = std::uint32_t(h >> 32);
+        weld[v] = has_nan ? kHasNan : h32 == kHasNan ? kHasNan - 1 : h32;
     }
     auto values_equal = [&](std::size_t a, std::size_t b) {
         return m.positions[a] == m.positions[b] && m.normals[a] == m.normals[b] && m.uvs[a] == m.uvs[b];
@@ -155,14 +167,19 @@ inline void weld_vertices(const MeshInput& m, std::vector<std::uint32_t>& weld, 
     constexpr std::size_t kAhead = 16;
     for (std::size_t v = 0; v < n; ++v) {
 #if defined(__GNUC__) || defined(__clang__)
-        if (v + kAhead < n && weld[v + kAhead] != kHasNan) __builtin_prefetch(&table[weld[v + kAhead]], 1);
+        if (v + kAhead < n && weld[v + kAhead] != kHasNan) __builtin_prefetch(&table[2 * (weld[v + kAhead] & mask)], 1);
 #endif
-        const std::uint32_t home = weld[v];
+        const std::uint32_t hash = weld[v];
         weld[v] = static_cast<std::uint32_t>(v);
-        if (home == kHasNan) continue;  // never equal to anything, itself included
-        for (std::size_t i = home;; i = (i + 1) & mask) {
-            if (table[i] == UINT32_MAX) { table[i] = static_cast<std::uint32_t>(v); break; }
-            if (values_equal(table[i], v)) { weld[v] = weld[table[i]]; break; }
+        if (hash == kHasNan) continue;  // never equal to anything, itself included
+        for (std::size_t i = hash & mask;; i = (i + 1) & mask) {
+            const std::uint32_t there = table[2 * i];
+            if (there == UINT32_MAX) {
+                table[2 * i] = static_cast<std::uint32_t>(v);
+                table[2 * i + 1] = hash;
+                break;
+            }
+            if (table[2 * i + 1] == hash && values_equal(there, v)) { weld[v] = weld[there]; break; }
         }
     }
 }
