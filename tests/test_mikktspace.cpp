@@ -507,17 +507,20 @@ std::size_t shortcut_vertices_same_bits(const tspace::MeshInput& in, unsigned th
         REQUIRE(tspace::detail::mikktspace_frames(in, out.data(), {}, ws, threads, &mode).ok());
         return out;
     };
-    tspace::detail::MikkShortcut on, sse, scalar, off;
+    tspace::detail::MikkShortcut on, avx2, sse, scalar, off;
     sse.avx2 = false;
     scalar.lanes = false;
     off.enabled = false;
-    const std::vector<glm::vec4> with = frames(on), with_sse = frames(sse), with_scalar = frames(scalar), without = frames(off);
+    const std::vector<glm::vec4> with = frames(on), with_avx2 = frames(avx2), with_sse = frames(sse), with_scalar = frames(scalar),
+                                 without = frames(off);
     CHECK(off.vertices == 0);
     CHECK(scalar.vertices == on.vertices);
     CHECK(sse.vertices == on.vertices);
+    CHECK(avx2.vertices == on.vertices);
     CHECK(std::memcmp(with.data(), without.data(), with.size() * sizeof(glm::vec4)) == 0);
     CHECK(std::memcmp(with.data(), with_scalar.data(), with.size() * sizeof(glm::vec4)) == 0);
     CHECK(std::memcmp(with.data(), with_sse.data(), with.size() * sizeof(glm::vec4)) == 0);
+    CHECK(std::memcmp(with.data(), with_avx2.data(), with.size() * sizeof(glm::vec4)) == 0);
     return on.vertices;
 }
 
@@ -536,8 +539,8 @@ test::Mesh disk(int n) {
     return m;
 }
 
-// The mesh and a copy of it dz up: twice the triangles. twice(twice(m), 200) makes a 2-triangle case fill
-// one 8-lane block (AVX2), or two 4-lane ones (SSE2); fewer triangles take the scalar tail only.
+// The mesh and a copy of it dz up: twice the triangles. eight_copies makes a 2-triangle case fill one 16-lane
+// block (AVX-512), two 8-lane ones (AVX2) or four 4-lane ones (SSE2); fewer triangles take narrower blocks only.
 test::Mesh twice(const test::Mesh& m, float dz = 100) {
     test::Mesh r = m;
     const std::uint32_t base = std::uint32_t(m.positions.size());
@@ -549,6 +552,7 @@ test::Mesh twice(const test::Mesh& m, float dz = 100) {
     for (std::uint32_t i : m.indices) r.indices.push_back(base + i);
     return r;
 }
+test::Mesh eight_copies(const test::Mesh& m) { return twice(twice(twice(m), 200), 400); }
 
 }  // namespace
 
@@ -597,18 +601,23 @@ TEST_CASE("mikktspace one-group shortcut: the fan walk's bits (its SSE lanes the
     // - members on both sides of N x os: a triangle folded back over its neighbour (positions wound the other
     //   way, UVs not: same orientation, ot = (0, -1) against (0, 1)). Those ot are opposite, so the reference
     //   splits the group; the shared edge's vertices (0 and 1) are refused, the other two are single corners
-    //   (four copies: the SSE and AVX lanes see it too).
+    //   (eight copies: every lane width sees it too).
     test::Mesh fold;
     fold.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0.5f, 0.8f, 0}};
     fold.uvs = {{0, 0}, {1, 0}, {0, 1}, {0.5f, -0.8f}};
     fold.normals.assign(4, glm::vec3(0, 0, 1));
     fold.indices = {0, 1, 2, 0, 3, 1};
-    CHECK(shortcut_vertices_same_bits(twice(twice(fold), 200).view()) == 8);
+    CHECK(shortcut_vertices_same_bits(eight_copies(fold).view()) == 16);
     // - os projected out of N's plane: normals of length 10 tilted from the face leave every projected os
     //   nearly along N (|os . N| ~ |N|), so no corner fits.
     test::Mesh tilted = disk(6);
     tilted.normals.assign(tilted.positions.size(), 10.0f * glm::normalize(glm::vec3(0.3f, 0, 1)));
     CHECK(shortcut_vertices_same_bits(tilted.view()) == 0);
+    // - normals of length 1e16 (|N|^2 = 1e32, beyond corner_fits' 1e30, past which its products may overflow):
+    //   no corner fits, in any lane width (eight copies).
+    test::Mesh huge_normals = disk(6);
+    huge_normals.normals.assign(huge_normals.positions.size(), glm::vec3(0, 0, 1e16f));
+    CHECK(shortcut_vertices_same_bits(eight_copies(huge_normals).view()) == 0);
     // Zero UV area (group with anything) keeps its neighbours on the walk; the orders still agree.
     test::Mesh zero_area = test::plane_grid(4, 4);
     zero_area.uvs[6] = zero_area.uvs[7] = zero_area.uvs[12];
@@ -618,7 +627,7 @@ TEST_CASE("mikktspace one-group shortcut: the fan walk's bits (its SSE lanes the
     // sliver shares an edge with a plain triangle at its corner vertex, the origin, where the sum is checked.
     // UV = (x, s y), s the sliver's winding, and the plain triangle turned the same way: both map to UV
     // by a similarity of one orientation, so every corner fits the shortcut (without the clamp, NaN would
-    // send the origin to make_group). Four copies: the SSE and AVX lanes see it too.
+    // send the origin to make_group). Eight copies: every lane width sees it too.
     for (const auto& [a, b, nz] : {std::tuple{glm::vec3(0.766612172f, 0.380409122f, 0), glm::vec3(1.30324101f, 0.646695435f, 0), 1.0f},
                                    std::tuple{glm::vec3(-0.165390372f, -0.0855903625f, 0), glm::vec3(0.215007588f, 0.11126741f, 0), -1.0f}}) {
         {   // the premise: in float these edges' normalised dot leaves [-1, 1]
@@ -632,7 +641,7 @@ TEST_CASE("mikktspace one-group shortcut: the fan walk's bits (its SSE lanes the
         for (const glm::vec3& p : fan.positions) fan.uvs.push_back({p.x, s * p.y});
         fan.normals.assign(4, glm::vec3(0, 0, nz));
         fan.indices = {0, 1, 2, 0, 2, 3};  // the sliver (origin, b, a), then (origin, a, c)
-        CHECK(shortcut_vertices_same_bits(twice(twice(fan), 200).view()) == 16);
+        CHECK(shortcut_vertices_same_bits(eight_copies(fan).view()) == 32);
         const std::vector<glm::vec4> t = mikk_corners(fan.view());
         CHECK(glm::length(glm::vec3(t[0])) == doctest::Approx(1.0));
     }

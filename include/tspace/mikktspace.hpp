@@ -475,7 +475,8 @@ inline bool surely_all_pass(const V3* os, const V3* ot, std::size_t g, float thr
 // vertex (the reference's order: left neighbour first, then right), splits it into subgroups and writes every
 // member corner's frame.
 template <bool kShared, class SlotOf>
-void make_group(const Mesh& m, std::uint8_t* flags, const std::uint32_t* incident, const std::uint32_t* start, std::size_t f, int i,
+void make_group(const Mesh& m, std::uint8_t* flags, const std::uint32_t* incident, const std::uint32_t* start, const std::uint32_t* end,
+                std::size_t f, int i,
                 float thres_cos, GroupScratch& gs, Slots& slots, SlotOf slot_of) {
     TSPACE_MIKK_BEGIN_EXACT
     LocalFan& fan = gs.fan;
@@ -486,7 +487,7 @@ void make_group(const Mesh& m, std::uint8_t* flags, const std::uint32_t* inciden
     std::vector<Subgroup>& subgroups = gs.subgroups;
     const std::uint32_t v = m.id(f, i);
     const bool orient = load(flags[f]) & kOrientPreserving;
-    fan.build(m, incident + start[v], start[v + 1] - start[v]);
+    fan.build(m, incident + start[v], end[v] - start[v]);
     members.clear();
     member_k.clear();
     stack.clear();
@@ -630,6 +631,17 @@ inline glm::vec4 corner_data(const Mesh& m, std::size_t t, int k, const TriDeriv
     return glm::vec4(so.x, so.y, so.z, corner_weight(corner_angle(corner_cosine(m, std::uint32_t(t), k)), fits, positive));
 }
 
+// A triangle's flag byte from its degenerate test and derivatives(), counted in the report (every width of
+// the triangle pass sets its flags through this).
+inline std::uint8_t triangle_flags(bool degenerate, bool orient, bool any, Report& r) {
+    if (degenerate) {
+        ++r.position_degenerate;
+        return kDegenerate;
+    }
+    r.uv_degenerate += any;
+    return std::uint8_t((orient ? kOrientPreserving : 0) | (any ? kGroupWithAny : 0));
+}
+
 #if TSPACE_HAVE_SSE2
 // not_zero() in four lanes: |x| > FLT_MIN.
 TSPACE_INLINE __m128 not_zero4(__m128 x) {
@@ -693,16 +705,6 @@ TSPACE_INLINE Derivatives4 derivatives4(const Mesh& m, std::size_t t) {
     return D;
 }
 
-// A triangle's flag byte from its degenerate test and derivatives(), counted in the report (every width of
-// the triangle pass sets its flags through this).
-inline std::uint8_t triangle_flags(bool degenerate, bool orient, bool any, Report& r) {
-    if (degenerate) {
-        ++r.position_degenerate;
-        return kDegenerate;
-    }
-    r.uv_degenerate += any;
-    return std::uint8_t((orient ? kOrientPreserving : 0) | (any ? kGroupWithAny : 0));
-}
 inline std::uint8_t triangle_flags(const Derivatives4& D, int l, Report& r) {
     return triangle_flags(D.degenerate >> l & 1, D.orient >> l & 1, D.any >> l & 1, r);
 }
@@ -721,17 +723,13 @@ inline void store_derivatives4(Mesh& m, std::size_t t, std::uint8_t* flags, Repo
     }
 }
 
-// Triangles t .. t + 3 of a triangle mesh: flags, welded ids per corner, and each corner's corner_data() in
+// Triangles t .. t + 3 of a triangle mesh: flags and each corner's corner_data() in
 // lanes, the scalar operations lane by lane. Degenerate lanes write don't-care slots (their corners are
 // written again after the groups, as copies or the default frame).
-inline void triangles4(const Mesh& m, std::size_t t, std::uint8_t* flags, std::uint32_t* corner_id, glm::vec4* out,
-                       Report& r) {
+inline void triangles4(const Mesh& m, std::size_t t, std::uint8_t* flags, glm::vec4* out, Report& r) {
     TSPACE_MIKK_BEGIN_EXACT
     const Derivatives4 D = derivatives4(m, t);
-    for (int l = 0; l < 4; ++l) {
-        flags[t + std::size_t(l)] = triangle_flags(D, l, r);
-        for (int k = 0; k < 3; ++k) corner_id[3 * (t + std::size_t(l)) + std::size_t(k)] = m.weld[D.v[k][l]];
-    }
+    for (int l = 0; l < 4; ++l) flags[t + std::size_t(l)] = triangle_flags(D, l, r);
     const char* nrm = static_cast<const char*>(m.in.normals.data);
     const std::size_t ns = m.in.normals.step(), nv = m.in.vertex_count;
     const __m128 one = _mm_set1_ps(1.0f), minus_one = _mm_set1_ps(-1.0f);
@@ -842,8 +840,7 @@ TSPACE_TARGET_AVX2 inline void store_corner_angle8(const float* cosine, float* a
 
 // triangles4 with triangles t .. t + 7 in AVX2 lanes: derivatives4, triangle_flags and the corner data, the same
 // operations lane by lane (no FMA is targeted), so the same bits. Called only where cpu_has_avx2().
-TSPACE_TARGET_AVX2 inline void triangles8(const Mesh& m, std::size_t t, std::uint8_t* flags, std::uint32_t* corner_id,
-                                          glm::vec4* out, Report& r) {
+TSPACE_TARGET_AVX2 inline void triangles8(const Mesh& m, std::size_t t, std::uint8_t* flags, glm::vec4* out, Report& r) {
     TSPACE_MIKK_BEGIN_EXACT
     std::uint32_t v[24];  // v[3 l + k]: corner k of triangle t + l, as gather8_float3 reads a corner
     for (int l = 0; l < 8; ++l)
@@ -880,11 +877,7 @@ TSPACE_TARGET_AVX2 inline void triangles8(const Mesh& m, std::size_t t, std::uin
     const __m256 good_mags = _mm256_and_ps(not_zero8(_mm256_div_ps(len_os, abs_area)), not_zero8(_mm256_div_ps(len_ot, abs_area)));
     const int any = ~_mm256_movemask_ps(_mm256_and_ps(has_area, good_mags)) & 0xFF;
     const int orient_bits = _mm256_movemask_ps(orient);
-    for (int l = 0; l < 8; ++l) {
-        const std::size_t tl = t + std::size_t(l);
-        for (int k = 0; k < 3; ++k) corner_id[3 * tl + std::size_t(k)] = m.weld[v[3 * l + k]];
-        flags[tl] = triangle_flags(degenerate >> l & 1, orient_bits >> l & 1, any >> l & 1, r);
-    }
+    for (int l = 0; l < 8; ++l) flags[t + std::size_t(l)] = triangle_flags(degenerate >> l & 1, orient_bits >> l & 1, any >> l & 1, r);
     const __m256 one = _mm256_set1_ps(1.0f), minus_one = _mm256_set1_ps(-1.0f);
     for (int k = 0; k < 3; ++k) {
         const Avx3 n = gather8_float3(nrm, ns, nv, v + k, false);
@@ -927,57 +920,117 @@ TSPACE_TARGET_AVX2 inline void triangles8(const Mesh& m, std::size_t t, std::uin
 // tangent reaches a triangle's output. Returns false, having written nothing, for any other vertex
 // (make_group's). corners: the vertex's incidence list (3 t + k, ascending), n entries, whose output slots
 // hold corner_data(); corner_id: welded vertex per corner. Triangle meshes only.
+// Bit b set where prev[b] == x, b < n <= 16 (prev has 16 readable entries).
+inline unsigned link_matches(std::uint32_t x, const std::uint32_t* prev, std::size_t n) {
+    unsigned bits = 0;
+#if TSPACE_HAVE_SSE2
+    const __m128i k = _mm_set1_epi32(int(x));
+    for (std::size_t b = 0; b < n; b += 4) {
+        const __m128i eq = _mm_cmpeq_epi32(k, _mm_loadu_si128(reinterpret_cast<const __m128i*>(prev + b)));
+        bits |= unsigned(_mm_movemask_ps(_mm_castsi128_ps(eq))) << b;
+    }
+    return bits & ((1u << n) - 1);
+#else
+    for (std::size_t b = 0; b < n; ++b) bits |= unsigned(prev[b] == x) << b;
+    return bits;
+#endif
+}
+
 template <bool kShared>
 bool one_group_vertex(std::uint8_t* flags, const std::uint32_t* corner_id, const std::uint32_t* corners, std::size_t n,
                       float thres_cos, glm::vec4* out, FrameTally& tally) {
     TSPACE_MIKK_BEGIN_EXACT
     constexpr std::size_t kMax = 16;  // larger fans (rare) take make_group
     if (n == 0 || n > kMax || !(thres_cos <= -0.99995f)) return false;
-    std::uint32_t next[kMax], prev[kMax];
-    const bool orient = load(flags[corners[0] / 3]) & kOrientPreserving;
+    std::uint32_t next[kMax], prev[kMax] = {};  // (link_matches reads prev in blocks of four)
+    std::uint32_t tri[kMax];
+    std::uint8_t corner[kMax];
+    const std::uint8_t f0 = load(flags[corners[0] / 3]);
+    unsigned mixed = 0;  // any group-with-anything triangle or a change of orientation
     for (std::size_t a = 0; a < n; ++a) {
-        const std::uint32_t c = corners[a], k = c % 3, first = c - k;
-        const std::uint8_t f = load(flags[c / 3]);
-        if ((f & kGroupWithAny) || bool(f & kOrientPreserving) != orient) return false;
-        next[a] = corner_id[first + (k == 2 ? 0 : k + 1)];
-        prev[a] = corner_id[first + (k == 0 ? 2 : k - 1)];
+        const std::uint32_t c = corners[a], t = c / 3, k = c - 3 * t;
+        const std::uint8_t f = load(flags[t]);
+        mixed |= (f & kGroupWithAny) | ((f ^ f0) & kOrientPreserving);
+        tri[a] = t;
+        corner[a] = std::uint8_t(k);
+        next[a] = corner_id[k == 2 ? c - 2 : c + 1];
+        prev[a] = corner_id[k == 0 ? c + 2 : c - 1];
     }
+    if (mixed) return false;
+    const bool orient = f0 & kOrientPreserving;
     // Pairing: entry a's outgoing edge meets entry b's incoming one when next[a] == prev[b]. The walk below
     // accepts only if these links, followed from the lowest entry without a predecessor (entry 0 if all have
     // one), visit all n entries once and then end (a path) or return to entry 0 (a cycle). Then no two
     // entries share a next vertex (they would share a successor) or a prev vertex (both would count as
     // having the predecessor, one of them falsely), so the reference's pairing had no choice to make.
-    std::int8_t succ[kMax];
-    unsigned has_pred = 0;
-    for (std::size_t a = 0; a < n; ++a) {
-        succ[a] = -1;
-        for (std::size_t b = 0; b < n; ++b)
-            if (next[a] == prev[b]) { succ[a] = std::int8_t(b); has_pred |= 1u << b; }
+    // succ: entry a's successor (the highest b with next[a] == prev[b], if bit a of has_succ) in bits 4 a ..
+    // 4 a + 3, so the walk steps through registers, not memory.
+    std::uint64_t succ = 0;
+    unsigned has_pred = 0, has_succ = 0;
+#if TSPACE_HAVE_SSE2
+    if (n <= 8) {
+        const __m128i p0 = _mm_loadu_si128(reinterpret_cast<const __m128i*>(prev));
+        const __m128i p1 = _mm_loadu_si128(reinterpret_cast<const __m128i*>(prev + 4));
+        const unsigned valid = (1u << n) - 1;
+        for (std::size_t a = 0; a < n; ++a) {
+            const __m128i x = _mm_set1_epi32(int(next[a]));
+            const __m128i eq16 = _mm_packs_epi32(_mm_cmpeq_epi32(x, p0), _mm_cmpeq_epi32(x, p1));
+            const unsigned matches = unsigned(_mm_movemask_epi8(_mm_packs_epi16(eq16, eq16))) & valid;
+            has_pred |= matches;
+            has_succ |= unsigned(matches != 0) << a;
+            succ |= std::uint64_t(matches ? 31 - __builtin_clz(matches) : 0) << (4 * a);
+        }
+    } else
+#endif
+    {
+        for (std::size_t a = 0; a < n; ++a) {
+            const unsigned matches = link_matches(next[a], prev, n);
+            has_pred |= matches;
+            has_succ |= unsigned(matches != 0) << a;
+            succ |= std::uint64_t(matches ? 31 - __builtin_clz(matches) : 0) << (4 * a);
+        }
     }
     const unsigned starts = ((1u << n) - 1) & ~has_pred;
     std::size_t at = starts ? std::size_t(__builtin_ctz(starts)) : 0, visited = 0;
     do {
         ++visited;
-        at = std::size_t(succ[at]);
+        at = has_succ >> at & 1 ? std::size_t(succ >> (4 * at) & 15) : kMax;
     } while (at < n && visited < n && !(at == 0 && !starts));
     if (visited != n) return false;
     if (starts ? at < n : at != 0) return false;  // a path must end, a cycle must close after n steps
 
+    // The weighted sum of the members' projected os (x y z of each slot, weight |w|) in entry order, each
+    // coordinate the scalar sum's operations (SSE lanes are independent IEEE operations).
     const glm::vec4 first = out[corners[0]];
     const V3 os0{first.x, first.y, first.z};
     const bool negative = std::signbit(first.w);
     V3 sum_os{0, 0, 0};
+#if TSPACE_HAVE_SSE2
+    __m128 sum = _mm_setzero_ps();
+    for (std::size_t a = 0; a < n; ++a) {
+        const __m128 d = _mm_loadu_ps(&out[corners[a]].x);
+        const float w = _mm_cvtss_f32(_mm_shuffle_ps(d, d, _MM_SHUFFLE(3, 3, 3, 3)));
+        const __m128 m = _mm_mul_ps(d, _mm_setr_ps(os0.x, os0.y, os0.z, 0.0f));
+        const float along = _mm_cvtss_f32(_mm_add_ss(_mm_add_ss(m, _mm_shuffle_ps(m, m, 1)), _mm_movehl_ps(m, m)));
+        if (std::isnan(w) || std::signbit(w) != negative || !(along > 0.7072f)) return false;
+        sum = _mm_add_ps(sum, _mm_mul_ps(_mm_set1_ps(std::fabs(w)), d));
+    }
+    alignas(16) float lanes[4];
+    _mm_store_ps(lanes, sum);
+    sum_os = {lanes[0], lanes[1], lanes[2]};
+#else
     for (std::size_t a = 0; a < n; ++a) {
         const glm::vec4 d = out[corners[a]];
         const V3 os{d.x, d.y, d.z};
         if (std::isnan(d.w) || std::signbit(d.w) != negative || !(dot(os, os0) > 0.7072f)) return false;
         sum_os = add(sum_os, scale(std::fabs(d.w), os));
     }
+#endif
     const V3 t = not_zero(sum_os) ? normalize(sum_os) : sum_os;
     const glm::vec4 frame(t.x, t.y, t.z, orient ? 1.0f : -1.0f);
     for (std::size_t a = 0; a < n; ++a) {
         out[corners[a]] = frame;
-        set_bits<kShared>(flags[corners[a] / 3], std::uint8_t(kAssigned0 << (corners[a] % 3)));
+        set_bits<kShared>(flags[tri[a]], std::uint8_t(kAssigned0 << corner[a]));
     }
     tally.add(t, n);
     return true;
@@ -1050,9 +1103,9 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
 
     weld_vertices(in, m.weld, ws.mikk_table);
 
-    // Flags: degenerate (two equal positions), orientation, group-with-anything.
+    // Flags: degenerate (two equal positions), orientation, group-with-anything; the triangle pass writes each.
     std::vector<std::uint8_t>& flags = ws.corner_tag;
-    flags.assign(nt, 0);
+    flags.resize(nt);
     // Quads store each triangle's derivatives for make_group. Triangle meshes instead keep, per corner, its
     // welded vertex and (in its output slot) what one_group_vertex needs; make_group recomputes derivatives.
     std::vector<std::uint32_t>& corner_id = ws.mikk_corner_id;
@@ -1063,12 +1116,38 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
         m.derivative.clear();
         corner_id.resize(nc);
     }
+    auto id_of = [&](std::size_t t, int k) { return m.has_quads() ? m.id(t, k) : corner_id[3 * t + std::size_t(k)]; };
+
+    // Corner incidence per welded vertex, ascending by triangle: entry = 3 t + k. Vertex v has room for all its
+    // corners, start[v] .. start[v + 1], and its list is the corners of good triangles, start[v] .. end[v].
+    // last[v] is its highest corner: once that corner's triangle is appended, the list is complete.
+    std::vector<std::uint32_t>& start = ws.split_slot;
+    std::vector<std::uint32_t>& incident = ws.class_of;
+    const std::size_t nv = in.vertex_count;
+    start.assign(nv + 1, 0);
+    std::uint32_t* const end = ws.mikk_table.data();  // the weld table (at least 4 nv entries) is no longer needed
+    std::uint32_t* const last = end + nv;
+    for (std::size_t t = 0; t < nt; ++t)
+        for (int k = 0; k < 3; ++k) {
+            const std::uint32_t v = m.id(t, k);
+            if (!m.has_quads()) corner_id[3 * t + std::size_t(k)] = v;
+            ++start[v + 1];
+            last[v] = std::uint32_t(3 * t + std::size_t(k));
+        }
+    for (std::size_t v = 0; v < nv; ++v) start[v + 1] += start[v];
+    incident.resize(start[nv]);
+    std::copy(start.begin(), start.end() - 1, end);
+    auto append = [&](std::size_t t) {
+        if (!(flags[t] & kDegenerate))
+            for (int k = 0; k < 3; ++k) incident[end[id_of(t, k)]++] = std::uint32_t(3 * t + std::size_t(k));
+    };
+
     const bool lanes = !shortcut || shortcut->lanes;
     (void)lanes;  // (read only where SSE exists)
 #if TSPACE_HAVE_AVX2_DISPATCH
     const bool use_avx2 = (!shortcut || shortcut->avx2) && cpu_has_avx2();
 #endif
-    // Triangles t0 .. t1 (t0 a multiple of 8): each writes only its own flag, corner ids and slots.
+    // Triangles t0 .. t1 (t0 a multiple of 16): each writes only its own flag and slots.
     auto triangle_pass = [&](std::size_t t0, std::size_t t1, Report& counts) {
         std::size_t t = t0;
 #if TSPACE_HAVE_SSE2
@@ -1078,15 +1157,13 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
             else {
 #if TSPACE_HAVE_AVX2_DISPATCH
                 if (use_avx2)
-                    for (; t + 8 <= t1; t += 8) triangles8(m, t, flags.data(), corner_id.data(), corner_out, counts);
+                    for (; t + 8 <= t1; t += 8) triangles8(m, t, flags.data(), corner_out, counts);
 #endif
-                for (; t + 4 <= t1; t += 4) triangles4(m, t, flags.data(), corner_id.data(), corner_out, counts);
+                for (; t + 4 <= t1; t += 4) triangles4(m, t, flags.data(), corner_out, counts);
             }
         }
 #endif
         for (; t < t1; ++t) {
-            if (!m.has_quads())
-                for (int k = 0; k < 3; ++k) corner_id[3 * t + std::size_t(k)] = m.id(t, k);
             const V3 p0 = m.pos(t, 0), p1 = m.pos(t, 1), p2 = m.pos(t, 2);
             if (equal(p0, p1) || equal(p0, p2) || equal(p1, p2)) {
                 flags[t] = triangle_flags(true, false, false, counts);
@@ -1102,14 +1179,37 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
             flags[t] = triangle_flags(false, d.orient, d.any, counts);
         }
     };
+
+    const float thres_cos = float(std::cos(double((180.0f * float(3.1415926535897932384626433832795)) / 180.0f)));
+    const bool try_shortcut = !m.has_quads() && (!shortcut || shortcut->enabled);
+    std::size_t shortcut_vertices = 0;
+    GroupScratch gs;  // the serial path's
     // Triangles are independent here, so the parallel path splits them (in whole blocks) whatever the mesh's
     // groups need.
     const unsigned pass_workers = (threads > 1 && !m.has_quads() && nt >= 4096) ? threads : 1;
     if (pass_workers == 1) {
-        triangle_pass(0, nt, r);
+        // One thread: chunks of triangles, each followed by its incidence entries and the one-group vertices
+        // it completes, so their corner slots are read back while still in cache. Such a vertex touches no
+        // group-with-anything triangle, the only state groups at different vertices share, so taking it out
+        // of the reference's triangle order (and before every make_group) changes no other group.
+        constexpr std::size_t kChunk = 256;
+        for (std::size_t t0 = 0; t0 < nt; t0 += kChunk) {
+            const std::size_t t1 = std::min(nt, t0 + kChunk);
+            triangle_pass(t0, t1, r);
+            for (std::size_t t = t0; t < t1; ++t) {
+                append(t);
+                if (!try_shortcut) continue;
+                for (int k = 0; k < 3; ++k) {
+                    const std::uint32_t v = corner_id[3 * t + std::size_t(k)];
+                    if (last[v] == 3 * t + std::size_t(k))
+                        shortcut_vertices += one_group_vertex<false>(flags.data(), corner_id.data(), incident.data() + start[v],
+                                                                     end[v] - start[v], thres_cos, corner_out, gs.tally);
+                }
+            }
+        }
     } else {
         std::vector<Report> counts(pass_workers);
-        auto bound = [&](unsigned w) { return w == pass_workers ? nt : nt * w / pass_workers / 8 * 8; };
+        auto bound = [&](unsigned w) { return w == pass_workers ? nt : nt * w / pass_workers / 16 * 16; };
         std::vector<std::thread> pool;
         for (unsigned w = 1; w < pass_workers; ++w) pool.emplace_back(triangle_pass, bound(w), bound(w + 1), std::ref(counts[w]));
         triangle_pass(0, bound(1), counts[0]);
@@ -1118,6 +1218,7 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
             r.position_degenerate += c.position_degenerate;
             r.uv_degenerate += c.uv_degenerate;
         }
+        for (std::size_t t = 0; t < nt; ++t) append(t);
     }
     if (m.has_quads()) {
         for (std::size_t t = 0; t + 1 < nt; ++t) {
@@ -1135,24 +1236,6 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
     }
     for (std::size_t t = 0; t < nt; ++t) r.mirrored += !(flags[t] & (kDegenerate | kOrientPreserving | kGroupWithAny));
 
-    // Corner incidence per welded vertex (good triangles only), ascending by triangle: entry = 3 t + k.
-    std::vector<std::uint32_t>& start = ws.split_slot;
-    std::vector<std::uint32_t>& incident = ws.class_of;
-    start.assign(in.vertex_count + 1, 0);
-    auto id_of = [&](std::size_t t, int k) { return m.has_quads() ? m.id(t, k) : corner_id[3 * t + std::size_t(k)]; };
-    for (std::size_t t = 0; t < nt; ++t)
-        if (!(flags[t] & kDegenerate))
-            for (int k = 0; k < 3; ++k) ++start[id_of(t, k) + 1];
-    for (std::size_t v = 0; v < in.vertex_count; ++v) start[v + 1] += start[v];
-    incident.resize(start[in.vertex_count]);
-    {
-        std::vector<std::uint32_t>& fill = ws.mikk_table;  // the weld table is no longer needed
-        fill.assign(start.begin(), start.end() - 1);
-        for (std::size_t t = 0; t < nt; ++t)
-            if (!(flags[t] & kDegenerate))
-                for (int k = 0; k < 3; ++k) incident[fill[id_of(t, k)]++] = std::uint32_t(3 * t + k);
-    }
-
     Slots slots{corner_out, {}};
     // Triangle meshes: every corner is written once, by its group or by the pass after the groups.
     if (m.has_quads()) slots.full.assign(nc, TSpace{});
@@ -1164,26 +1247,21 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
     // group-with-anything triangles, which take the orientation of the first group reaching them; without
     // any (and without quads, whose corners average), every vertex's groups are independent of the others',
     // so the parallel path hands vertex ranges to threads and gives the same bits.
-    const float thres_cos = float(std::cos(double((180.0f * float(3.1415926535897932384626433832795)) / 180.0f)));
     bool any_group_with_any = false;
     for (std::size_t t = 0; t < nt && !any_group_with_any; ++t) any_group_with_any = (flags[t] & (kGroupWithAny | kDegenerate)) == kGroupWithAny;
-    const unsigned workers = (threads > 1 && !any_group_with_any && !m.has_quads() && nt >= 4096) ? threads : 1;
+    const unsigned workers = (pass_workers > 1 && !any_group_with_any) ? threads : 1;
     r.threads_used = workers;
-    const bool try_shortcut = !m.has_quads() && (!shortcut || shortcut->enabled);
-    std::size_t shortcut_vertices = 0;
     FrameTally tally;
     if (workers == 1) {
-        GroupScratch gs;
-        // Vertices of one group first: they touch no group-with-anything triangle, the only state groups at
-        // different vertices share, so taking them out of the triangle order changes no other group.
-        if (try_shortcut)
-            for (std::size_t v = 0; v < in.vertex_count; ++v)
+        // One-group vertices first (the one-thread pass above took them already), as argued there.
+        if (try_shortcut && pass_workers > 1)
+            for (std::size_t v = 0; v < nv; ++v)
                 shortcut_vertices += one_group_vertex<false>(flags.data(), corner_id.data(), incident.data() + start[v],
-                                                             start[v + 1] - start[v], thres_cos, corner_out, gs.tally);
+                                                             end[v] - start[v], thres_cos, corner_out, gs.tally);
         for (std::size_t f = 0; f < nt; ++f) {
             if (flags[f] & (kDegenerate | kGroupWithAny)) continue;
             for (int i = 0; i < 3; ++i)
-                if (!(flags[f] & (kAssigned0 << i))) make_group<false>(m, flags.data(), incident.data(), start.data(), f, i, thres_cos, gs, slots, slot_of);
+                if (!(flags[f] & (kAssigned0 << i))) make_group<false>(m, flags.data(), incident.data(), start.data(), end, f, i, thres_cos, gs, slots, slot_of);
         }
         tally = gs.tally;
     } else {
@@ -1191,26 +1269,25 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
         std::vector<std::size_t> shortcut_count(workers, 0);
         std::vector<FrameTally> tallies(workers);
         auto run = [&](unsigned w, std::size_t v0, std::size_t v1) {
-            GroupScratch gs;
+            GroupScratch local;
             std::size_t count = 0;  // (a local: neighbouring counters of two threads would share a cache line)
             for (std::size_t v = v0; v < v1; ++v) {
                 if (try_shortcut && one_group_vertex<true>(flags.data(), corner_id.data(), incident.data() + start[v],
-                                                           start[v + 1] - start[v], thres_cos, corner_out, gs.tally)) {
+                                                           end[v] - start[v], thres_cos, corner_out, local.tally)) {
                     ++count;
                     continue;
                 }
-                for (std::uint32_t e = start[v]; e < start[v + 1]; ++e) {
+                for (std::uint32_t e = start[v]; e < end[v]; ++e) {
                     const std::uint32_t tk = incident[e];
                     const std::size_t f = tk / 3;
                     const int i = int(tk % 3);
-                    if (!(load(flags[f]) & (kAssigned0 << i))) make_group<true>(m, flags.data(), incident.data(), start.data(), f, i, thres_cos, gs, slots, slot_of);
+                    if (!(load(flags[f]) & (kAssigned0 << i))) make_group<true>(m, flags.data(), incident.data(), start.data(), end, f, i, thres_cos, local, slots, slot_of);
                 }
             }
             shortcut_count[w] = count;
-            tallies[w] = gs.tally;
+            tallies[w] = local.tally;
         };
         std::vector<std::thread> pool;
-        const std::size_t nv = in.vertex_count;
         for (unsigned w = 1; w < workers; ++w) pool.emplace_back(run, w, nv * w / workers, nv * (w + 1) / workers);
         run(0, 0, nv / workers);
         for (std::thread& t : pool) t.join();
@@ -1234,7 +1311,7 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
         if (!(flags[t] & kDegenerate) || (flags[t] & kQuadOneDegen)) continue;
         for (int k = 0; k < 3; ++k) {
             const std::uint32_t v = m.id(t, k);
-            if (start[v] == start[v + 1]) {  // used by degenerate triangles only: the default frame
+            if (start[v] == end[v]) {  // used by degenerate triangles only: the default frame
                 if (!m.has_quads()) corner_out[3 * t + std::size_t(k)] = default_frame;
                 continue;
             }
