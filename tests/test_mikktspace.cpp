@@ -498,8 +498,8 @@ TEST_CASE("mikktspace parallel path (2 threads): bit-identical, and taken only w
 
 namespace {
 
-// detail::mikktspace_frames with the one-group shortcut on and off, and with its lanes (AVX2 where the CPU has
-// it) swapped for SSE2 ones or for the scalar code: the same bits; returns the shortcut's vertex count.
+// detail::mikktspace_frames with the one-group shortcut on and off, and with its lanes (AVX-512 and AVX2 where
+// the CPU has them) swapped for AVX2, SSE2 or the scalar code: the same bits; returns the shortcut's vertex count.
 std::size_t shortcut_vertices_same_bits(const tspace::MeshInput& in, unsigned threads = 1) {
     tspace::Workspace ws;
     auto frames = [&](tspace::detail::MikkShortcut& mode) {
@@ -508,6 +508,7 @@ std::size_t shortcut_vertices_same_bits(const tspace::MeshInput& in, unsigned th
         return out;
     };
     tspace::detail::MikkShortcut on, avx2, sse, scalar, off;
+    avx2.avx512 = false;
     sse.avx2 = false;
     scalar.lanes = false;
     off.enabled = false;

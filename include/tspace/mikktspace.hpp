@@ -20,8 +20,8 @@
 // Most vertices need no fan at all: where every triangle has one orientation, the edge links form one path
 // or cycle and the subgroup test provably passes, the group is the whole incidence list (one_group_vertex),
 // from per-corner data the triangle pass leaves in each corner's output slot (corner_data). The triangle
-// pass runs eight triangles at a time in AVX2 (where the CPU has it) or four in SSE2, each lane the scalar
-// operations in the scalar order.
+// pass runs sixteen triangles at a time in AVX-512, eight in AVX2 (where the CPU has them) or four in SSE2,
+// each lane the scalar operations in the scalar order.
 //
 // Float contraction (FMA) would change bits: this header turns it off for its own functions.
 #pragma once
@@ -909,6 +909,126 @@ TSPACE_TARGET_AVX2 inline void triangles8(const Mesh& m, std::size_t t, std::uin
         }
     }
 }
+
+// triangles8 with triangles t .. t + 15 in AVX-512 lanes (F and DQ; no FMA is targeted): the same operations
+// lane by lane, so the same bits. The loads, the corner angles (corner_angle8 with its rounding guard) and
+// the stores run as two 8-lane halves. Called only where cpu_has_avx512().
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wuninitialized"  // GCC 12's _mm512_undefined_ps (in sqrt, extract) initialises from itself
+#endif
+struct Avx16x3 {
+    __m512 x, y, z;
+};
+TSPACE_TARGET_AVX512 TSPACE_INLINE __m512 join16(__m256 lo, __m256 hi) { return _mm512_insertf32x8(_mm512_castps256_ps512(lo), hi, 1); }
+TSPACE_TARGET_AVX512 TSPACE_INLINE Avx16x3 join16(const Avx3& lo, const Avx3& hi) {
+    return {join16(lo.x, hi.x), join16(lo.y, hi.y), join16(lo.z, hi.z)};
+}
+TSPACE_TARGET_AVX512 TSPACE_INLINE __m256 half16(__m512 v, int h) {
+    return h ? _mm512_extractf32x8_ps(v, 1) : _mm512_castps512_ps256(v);
+}
+TSPACE_TARGET_AVX512 TSPACE_INLINE __m512 dot16(const Avx16x3& a, const Avx16x3& b) {
+    return _mm512_add_ps(_mm512_add_ps(_mm512_mul_ps(a.x, b.x), _mm512_mul_ps(a.y, b.y)), _mm512_mul_ps(a.z, b.z));
+}
+TSPACE_TARGET_AVX512 TSPACE_INLINE Avx16x3 sub16(const Avx16x3& a, const Avx16x3& b) {
+    return {_mm512_sub_ps(a.x, b.x), _mm512_sub_ps(a.y, b.y), _mm512_sub_ps(a.z, b.z)};
+}
+TSPACE_TARGET_AVX512 TSPACE_INLINE Avx16x3 scale16(const Avx16x3& a, __m512 s) {
+    return {_mm512_mul_ps(a.x, s), _mm512_mul_ps(a.y, s), _mm512_mul_ps(a.z, s)};
+}
+TSPACE_TARGET_AVX512 TSPACE_INLINE __mmask16 not_zero16(__m512 x) {
+    return _mm512_cmp_ps_mask(_mm512_abs_ps(x), _mm512_set1_ps(FLT_MIN), _CMP_GT_OQ);
+}
+TSPACE_TARGET_AVX512 TSPACE_INLINE __mmask16 same16(const Avx16x3& a, const Avx16x3& b) {
+    return _mm512_cmp_ps_mask(a.x, b.x, _CMP_EQ_OQ) & _mm512_cmp_ps_mask(a.y, b.y, _CMP_EQ_OQ) & _mm512_cmp_ps_mask(a.z, b.z, _CMP_EQ_OQ);
+}
+TSPACE_TARGET_AVX512 TSPACE_INLINE __mmask16 unit16(__m512 l2) {
+    return _mm512_cmp_ps_mask(l2, _mm512_set1_ps(0.9999f), _CMP_GT_OQ) & _mm512_cmp_ps_mask(l2, _mm512_set1_ps(1.0001f), _CMP_LT_OQ);
+}
+TSPACE_TARGET_AVX512 TSPACE_INLINE Avx16x3 project16(const Avx16x3& v, const Avx16x3& n) {
+    const Avx16x3 p = sub16(v, scale16(n, dot16(n, v)));
+    const __mmask16 nonzero = not_zero16(p.x) | not_zero16(p.y) | not_zero16(p.z);
+    const Avx16x3 q = scale16(p, _mm512_div_ps(_mm512_set1_ps(1.0f), _mm512_sqrt_ps(dot16(p, p))));
+    return {_mm512_mask_blend_ps(nonzero, p.x, q.x), _mm512_mask_blend_ps(nonzero, p.y, q.y), _mm512_mask_blend_ps(nonzero, p.z, q.z)};
+}
+
+TSPACE_TARGET_AVX512 inline void triangles16(const Mesh& m, std::size_t t, std::uint8_t* flags, glm::vec4* out, Report& r) {
+    TSPACE_MIKK_BEGIN_EXACT
+    std::uint32_t v[48];  // v[3 l + k]: corner k of triangle t + l; triangles t + 8 .. t + 15 from v + 24
+    for (int l = 0; l < 16; ++l)
+        for (int k = 0; k < 3; ++k) v[3 * l + k] = m.vertex(t + std::size_t(l), k);
+    const char* pos = static_cast<const char*>(m.in.positions.data);
+    const char* uv = static_cast<const char*>(m.in.uvs.data);
+    const char* nrm = static_cast<const char*>(m.in.normals.data);
+    const std::size_t ps = m.in.positions.step(), us = m.in.uvs.step(), ns = m.in.normals.step(), nv = m.in.vertex_count;
+    Avx16x3 p[3];
+    __m512 u[3], w[3];
+    for (int k = 0; k < 3; ++k) {
+        p[k] = join16(gather8_float3(pos, ps, nv, v + k, false), gather8_float3(pos, ps, nv, v + 24 + k, false));
+        __m256 u0, w0, u1, w1;
+        gather8_float2(uv, us, v + k, u0, w0);
+        gather8_float2(uv, us, v + 24 + k, u1, w1);
+        u[k] = join16(u0, u1);
+        w[k] = join16(w0, w1);
+    }
+    const unsigned degenerate = same16(p[0], p[1]) | same16(p[0], p[2]) | same16(p[1], p[2]);
+    const __m512 t21x = _mm512_sub_ps(u[1], u[0]), t21y = _mm512_sub_ps(w[1], w[0]);
+    const __m512 t31x = _mm512_sub_ps(u[2], u[0]), t31y = _mm512_sub_ps(w[2], w[0]);
+    const Avx16x3 d1 = sub16(p[1], p[0]), d2 = sub16(p[2], p[0]);
+    const __m512 area = _mm512_sub_ps(_mm512_mul_ps(t21x, t31y), _mm512_mul_ps(t21y, t31x));
+    const Avx16x3 os = sub16(scale16(d1, t31y), scale16(d2, t21y));
+    const __m512 minus_t31x = _mm512_xor_ps(t31x, _mm512_set1_ps(-0.0f));
+    const Avx16x3 ot = {_mm512_add_ps(_mm512_mul_ps(minus_t31x, d1.x), _mm512_mul_ps(t21x, d2.x)),
+                        _mm512_add_ps(_mm512_mul_ps(minus_t31x, d1.y), _mm512_mul_ps(t21x, d2.y)),
+                        _mm512_add_ps(_mm512_mul_ps(minus_t31x, d1.z), _mm512_mul_ps(t21x, d2.z))};
+    const __mmask16 orient = _mm512_cmp_ps_mask(area, _mm512_setzero_ps(), _CMP_GT_OQ);
+    const __mmask16 has_area = not_zero16(area);
+    const __m512 abs_area = _mm512_abs_ps(area);
+    const __m512 len_os = _mm512_sqrt_ps(dot16(os, os)), len_ot = _mm512_sqrt_ps(dot16(ot, ot));
+    const __m512 sign = _mm512_mask_blend_ps(orient, _mm512_set1_ps(-1.0f), _mm512_set1_ps(1.0f));
+    const __mmask16 use_os = has_area & not_zero16(len_os), use_ot = has_area & not_zero16(len_ot);
+    const Avx16x3 os_unit = scale16(os, _mm512_div_ps(sign, len_os)), ot_unit = scale16(ot, _mm512_div_ps(sign, len_ot));
+    const Avx16x3 dos = {_mm512_maskz_mov_ps(use_os, os_unit.x), _mm512_maskz_mov_ps(use_os, os_unit.y), _mm512_maskz_mov_ps(use_os, os_unit.z)};
+    const Avx16x3 dot_ = {_mm512_maskz_mov_ps(use_ot, ot_unit.x), _mm512_maskz_mov_ps(use_ot, ot_unit.y), _mm512_maskz_mov_ps(use_ot, ot_unit.z)};
+    const __mmask16 good_mags = not_zero16(_mm512_div_ps(len_os, abs_area)) & not_zero16(_mm512_div_ps(len_ot, abs_area));
+    const unsigned any = ~unsigned(has_area & good_mags) & 0xFFFF, orient_bits = orient;
+    for (int l = 0; l < 16; ++l) flags[t + std::size_t(l)] = triangle_flags(degenerate >> l & 1, orient_bits >> l & 1, any >> l & 1, r);
+    const __m512 one = _mm512_set1_ps(1.0f), minus_one = _mm512_set1_ps(-1.0f);
+    for (int k = 0; k < 3; ++k) {
+        const Avx16x3 n = join16(gather8_float3(nrm, ns, nv, v + k, false), gather8_float3(nrm, ns, nv, v + 24 + k, false));
+        const Avx16x3 so = project16(dos, n), st = project16(dot_, n);
+        const Avx16x3 e1 = project16(sub16(p[k == 0 ? 2 : k - 1], p[k]), n), e2 = project16(sub16(p[k == 2 ? 0 : k + 1], p[k]), n);
+        __m512 c = dot16(e1, e2);
+        c = _mm512_mask_blend_ps(_mm512_cmp_ps_mask(c, one, _CMP_GT_OQ), c, one);
+        c = _mm512_mask_blend_ps(_mm512_cmp_ps_mask(c, minus_one, _CMP_LT_OQ), c, minus_one);
+        const __m512 angle = join16(corner_angle8(half16(c, 0)), corner_angle8(half16(c, 1)));
+        const __m512 lso = dot16(so, so), lst = dot16(st, st), n2 = dot16(n, n), h = dot16(so, n);
+        const Avx16x3 rr = {_mm512_sub_ps(_mm512_mul_ps(n.y, so.z), _mm512_mul_ps(n.z, so.y)),
+                            _mm512_sub_ps(_mm512_mul_ps(n.z, so.x), _mm512_mul_ps(n.x, so.z)),
+                            _mm512_sub_ps(_mm512_mul_ps(n.x, so.y), _mm512_mul_ps(n.y, so.x))};
+        const __m512 r2 = dot16(rr, rr), rs = dot16(st, rr);
+        const __mmask16 fits =
+            unit16(lso) & unit16(lst) & _mm512_cmp_ps_mask(n2, _mm512_set1_ps(1e-30f), _CMP_GT_OQ) &
+            _mm512_cmp_ps_mask(n2, _mm512_set1_ps(1e30f), _CMP_LT_OQ) &
+            _mm512_cmp_ps_mask(_mm512_mul_ps(h, h), _mm512_mul_ps(_mm512_set1_ps(0.001f), n2), _CMP_LE_OQ) &
+            _mm512_cmp_ps_mask(_mm512_mul_ps(rs, rs), _mm512_mul_ps(_mm512_set1_ps(0.5869f), _mm512_mul_ps(r2, lst)), _CMP_GT_OQ);
+        const __mmask16 positive_side = _mm512_cmp_ps_mask(rs, _mm512_setzero_ps(), _CMP_GT_OQ);
+        const __m512 signed_angle = _mm512_mask_xor_ps(angle, __mmask16(~positive_side), angle, _mm512_set1_ps(-0.0f));
+        const __m512 wt = _mm512_mask_blend_ps(fits, _mm512_set1_ps(std::numeric_limits<float>::quiet_NaN()), signed_angle);
+        for (int half = 0; half < 2; ++half) {  // x y z w per lane, as triangles8 stores them
+            __m256 q[4];
+            transpose_halves(half16(so.x, half), half16(so.y, half), half16(so.z, half), half16(wt, half), q[0], q[1], q[2], q[3]);
+            const std::size_t tb = t + 8 * std::size_t(half);
+            for (int j = 0; j < 4; ++j) {
+                _mm_storeu_ps(&out[3 * (tb + std::size_t(j)) + std::size_t(k)].x, _mm256_castps256_ps128(q[j]));
+                _mm_storeu_ps(&out[3 * (tb + std::size_t(j + 4)) + std::size_t(k)].x, _mm256_extractf128_ps(q[j], 1));
+            }
+        }
+    }
+}
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
 #endif
 
 // The common vertex without a fan or a walk: when all its triangles have one orientation and none groups
@@ -1043,6 +1163,7 @@ struct MikkShortcut {
     bool enabled = true;
     bool lanes = true;
     bool avx2 = true;  // with lanes: 8-triangle AVX2 blocks where the CPU has AVX2 (else 4-triangle SSE2 ones)
+    bool avx512 = true;  // with avx2: 16-triangle AVX-512 blocks where the CPU has AVX-512 F and DQ
     std::size_t vertices = 0;  // out: vertices whose frame one_group_vertex wrote
 };
 
@@ -1146,6 +1267,7 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
     (void)lanes;  // (read only where SSE exists)
 #if TSPACE_HAVE_AVX2_DISPATCH
     const bool use_avx2 = (!shortcut || shortcut->avx2) && cpu_has_avx2();
+    const bool use_avx512 = use_avx2 && (!shortcut || shortcut->avx512) && cpu_has_avx512();
 #endif
     // Triangles t0 .. t1 (t0 a multiple of 16): each writes only its own flag and slots.
     auto triangle_pass = [&](std::size_t t0, std::size_t t1, Report& counts) {
@@ -1156,6 +1278,8 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
                 for (; t + 4 <= t1; t += 4) store_derivatives4(m, t, flags.data(), counts);
             else {
 #if TSPACE_HAVE_AVX2_DISPATCH
+                if (use_avx512)
+                    for (; t + 16 <= t1; t += 16) triangles16(m, t, flags.data(), corner_out, counts);
                 if (use_avx2)
                     for (; t + 8 <= t1; t += 8) triangles8(m, t, flags.data(), corner_out, counts);
 #endif

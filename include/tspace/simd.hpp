@@ -16,6 +16,7 @@
 #if (defined(__GNUC__) || defined(__clang__)) && (defined(__x86_64__) || defined(__i386__))
 #define TSPACE_HAVE_AVX2_DISPATCH 1
 #define TSPACE_TARGET_AVX2 __attribute__((target("avx2")))
+#define TSPACE_TARGET_AVX512 __attribute__((target("avx512f,avx512dq")))
 #include <immintrin.h>
 #else
 #define TSPACE_HAVE_AVX2_DISPATCH 0
@@ -164,6 +165,15 @@ inline bool cpu_has_avx2() {
     static const bool has = [] {
         __builtin_cpu_init();
         return __builtin_cpu_supports("avx2") != 0;
+    }();
+    return has;
+}
+
+// Whether this CPU (and OS) runs AVX-512 F and DQ; asked once.
+inline bool cpu_has_avx512() {
+    static const bool has = [] {
+        __builtin_cpu_init();
+        return __builtin_cpu_supports("avx512f") != 0 && __builtin_cpu_supports("avx512dq") != 0;
     }();
     return has;
 }
