@@ -12,6 +12,7 @@
 using tspace::Method;
 using tspace::Weighting;
 
+#if !defined(TSPACE_NO_SIMD)  // (a build with TSPACE_NO_SIMD has only the scalar passes: nothing to compare)
 namespace {
 
 struct Output {
@@ -188,3 +189,4 @@ TEST_CASE("fast's and flat's vector blocks give the scalar passes' bits") {
         CHECK(std::memcmp(r.tangents.data(), vec.tangents.data(), r.tangents.size() * 16) == 0);
     }
 }
+#endif

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Every test: the suite built with g++ (Release, -O2) and clang++ (Release, -O3; warnings as errors both), the suite again under
+# Every test: the suite built with g++ (Release, -O2) and clang++ (Release, -O3; warnings as errors both), with g++
+# on the scalar code alone (TSPACE_NO_SIMD), the suite again under
 # AddressSanitizer + UndefinedBehaviorSanitizer (Debug), and a short benchmark run so bench/ cannot rot
 # (it asserts no speed).
 set -euo pipefail
@@ -16,6 +17,9 @@ run_suite() {  # name, cmake args...
 # differently from -O3), clang++ at -O3.
 run_suite gcc -DCMAKE_CXX_COMPILER=g++ -DCMAKE_BUILD_TYPE=Release "-DCMAKE_CXX_FLAGS_RELEASE=-O2 -DNDEBUG" -DTSPACE_BUILD_BENCH=ON
 run_suite clang -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=Release
+# The portable scalar code (TSPACE_NO_SIMD: what a CPU without SSE2 runs), compiled nowhere else on x86-64.
+run_suite scalar -DCMAKE_CXX_COMPILER=g++ -DCMAKE_BUILD_TYPE=Release "-DCMAKE_CXX_FLAGS_RELEASE=-O2 -DNDEBUG" \
+  -DCMAKE_CXX_FLAGS=-DTSPACE_NO_SIMD -DTSPACE_BUILD_EXAMPLES=OFF
 ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
   run_suite asan -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=Debug -DTSPACE_SANITIZE=ON
 echo "== fuzzing: each libFuzzer target for ${TSPACE_FUZZ_SECONDS:-60} s under ASan + UBSan (any finding fails)"

@@ -30,7 +30,9 @@
 // builds with -fno-math-errno, GCC calls libm's sqrtf from every site it cannot prove non-negative, and
 // every vector register is spilled around the call (the fast loop spent a quarter of its time there).
 // sqrtss/sqrtsd give the same correctly rounded IEEE root (and NaN for a negative or NaN argument).
-#if defined(__SSE2__) || defined(_M_X64) || (defined(_M_IX86_FP) && _M_IX86_FP >= 2)
+// TSPACE_NO_SIMD (defined by the caller) selects the portable scalar code everywhere, as on a CPU without
+// SSE2; CI runs the suite so, since those branches are otherwise only compiled on other architectures.
+#if !defined(TSPACE_NO_SIMD) && (defined(__SSE2__) || defined(_M_X64) || (defined(_M_IX86_FP) && _M_IX86_FP >= 2))
 #define TSPACE_HAVE_SSE2 1
 #include <emmintrin.h>
 namespace tspace::detail {
