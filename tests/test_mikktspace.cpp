@@ -397,6 +397,22 @@ TEST_CASE("mikktspace weld: one class per value as floats compare (+0 == -0, NaN
     }
     CHECK(wrong == 0);
     CHECK(merged > 3000);  // the case exercises merging (4,000 draws of 40 values), not only distinct vertices
+
+    // Two threads hash halves of a mesh with at least 65,536 vertices: the same classes as one thread.
+    test::Mesh big;
+    for (int i = 0; i < 70000; ++i) {
+        const std::size_t v = rng() % r.positions.size();
+        big.positions.push_back(r.positions[v]);
+        big.normals.push_back(r.normals[v]);
+        big.uvs.push_back(i % 3 ? r.uvs[v] : glm::vec2(float(i), 0.5f));  // a third distinct, the rest from 4,000
+    }
+    std::vector<std::uint32_t> weld_two;
+    tspace::detail::mikk::weld_vertices(big.view(), weld, table, 1);
+    tspace::detail::mikk::weld_vertices(big.view(), weld_two, table, 2);
+    CHECK(weld_two == weld);
+    std::size_t big_merged = 0;
+    for (std::size_t v = 0; v < weld.size(); ++v) big_merged += weld[v] != v;
+    CHECK(big_merged > 40000);
 }
 
 TEST_CASE("mikktspace report: zero frames and non-finite frames counted per corner, copies included") {
@@ -459,7 +475,8 @@ TEST_CASE("mikktspace report: zero frames and non-finite frames counted per corn
 }
 
 TEST_CASE("mikktspace parallel path (2 threads): bit-identical, and taken only where the order cannot matter") {
-    std::vector<test::Mesh> meshes = {test::torus(200, 100, 0.3), test::sphere(160, 80)};
+    // (The 300 x 230 torus has 69,531 vertices: the weld hashes on both threads too.)
+    std::vector<test::Mesh> meshes = {test::torus(200, 100, 0.3), test::torus(300, 230, 0.3), test::sphere(160, 80)};
     for (const char* path : {TSPACE_SOURCE_DIR "/data/spot.obj", TSPACE_TEST_DATA "/bob.obj", TSPACE_TEST_DATA "/NormalTangentTest.obj"}) {
         const tspace::ObjResult obj = tspace::load_obj(path);
         REQUIRE(obj.ok);

@@ -22,6 +22,12 @@ run_suite scalar -DCMAKE_CXX_COMPILER=g++ -DCMAKE_BUILD_TYPE=Release "-DCMAKE_CX
   -DCMAKE_CXX_FLAGS=-DTSPACE_NO_SIMD -DTSPACE_BUILD_EXAMPLES=OFF
 ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
   run_suite asan -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=Debug -DTSPACE_SANITIZE=ON
+echo "== ThreadSanitizer: mikktspace's parallel path (2 threads) and the threaded weld"
+tsan="$root/build-tsan"; mkdir -p "$tsan"
+clang++ -std=c++17 -O1 -g -fsanitize=thread -Wall -Wextra -Wpedantic -Werror -I"$root/include" -I"$root/tests" -I"$root/examples" \
+  -DTSPACE_SOURCE_DIR="\"$root\"" -DTSPACE_TEST_DATA="\"$root/tests/data\"" -DTSPACE_CLI="\"$root/build-gcc/cli/tspace\"" \
+  "$root/tests/main.cpp" "$root/tests/test_mikktspace.cpp" -ltinyobjloader -pthread -o "$tsan/mikktspace_tests"
+TSAN_OPTIONS=halt_on_error=1 "$tsan/mikktspace_tests" -tc='*parallel path*,*weld:*'
 echo "== fuzzing: each libFuzzer target for ${TSPACE_FUZZ_SECONDS:-60} s under ASan + UBSan (any finding fails)"
 cmake -S "$root" -B "$root/build-fuzz" -G Ninja -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DTSPACE_BUILD_FUZZ=ON -DTSPACE_BUILD_TESTS=OFF -DTSPACE_BUILD_CLI=OFF >/dev/null

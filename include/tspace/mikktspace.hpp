@@ -133,33 +133,46 @@ struct Mesh {
 // the probes run with the table line of a vertex 16 ahead prefetched, since each probe is a cache miss. A slot
 // holds (vertex, hash): its home slot is the hash's low bits, and a probe reads the slot vertex's attributes
 // (up to three more cache misses) only where the whole hash matches, almost only for a true duplicate.
-inline void weld_vertices(const MeshInput& m, std::vector<std::uint32_t>& weld, std::vector<std::uint32_t>& table) {
+// With threads > 1 (and many vertices) a second thread hashes half the vertices while the table is cleared.
+inline void weld_vertices(const MeshInput& m, std::vector<std::uint32_t>& weld, std::vector<std::uint32_t>& table,
+                          unsigned threads = 1) {
     const std::size_t n = m.vertex_count;
     weld.resize(n);
     const std::size_t size = table_size_for(n), mask = size - 1;  // n < 2^30: slots fit below UINT32_MAX
-    table.assign(2 * size, UINT32_MAX);  // table[2 s]: the vertex in slot s (UINT32_MAX: empty), table[2 s + 1]: its hash
     constexpr std::uint32_t kHasNan = UINT32_MAX;  // (no hash takes this value)
     const char* pos = static_cast<const char*>(m.positions.data);
     const char* nrm = static_cast<const char*>(m.normals.data);
     const char* uv = static_cast<const char*>(m.uvs.data);
     const std::size_t ps = m.positions.step(), ns = m.normals.step(), us = m.uvs.step();
-    for (std::size_t v = 0; v < n; ++v) {
-        // Integer tests in registers (an array of the eight floats would be reloaded as 64-bit words, a
-        // store-forwarding stall): NaN has all exponent bits and a mantissa bit; -0 hashes as +0.
-        bool has_nan = false;
-        auto bits = [&](const char* base, std::size_t step, int i) {
-            std::uint32_t u;
-            std::memcpy(&u, base + v * step + 4 * std::size_t(i), sizeof u);
-            has_nan |= (u & 0x7FFFFFFFu) > 0x7F800000u;
-            return std::uint64_t((u << 1) ? u : 0u);
-        };
-        const std::uint64_t w0 = bits(pos, ps, 0) | bits(pos, ps, 1) << 32, w1 = bits(pos, ps, 2) | bits(nrm, ns, 0) << 32;
-        const std::uint64_t w2 = bits(nrm, ns, 1) | bits(nrm, ns, 2) << 32, w3 = bits(uv, us, 0) | bits(uv, us, 1) << 32;
-        // Four independent odd multipliers (a bijection each), one splitmix finaliser to spread the bits.
-        const std::uint64_t h = mix64(w0 * 0x9E3779B97F4A7C15ull + w1 * 0xC2B2AE3D27D4EB4Full + w2 * 0x165667B19E3779F9ull +
-                                      w3 * 0xD6E8FEB86659FD93ull);
-        const std::uint32_t h32 = std::uint32_t(h >> 32);
-        weld[v] = has_nan ? kHasNan : h32 == kHasNan ? kHasNan - 1 : h32;
+    auto hash_range = [&](std::size_t v0, std::size_t v1) {
+        for (std::size_t v = v0; v < v1; ++v) {
+            // Integer tests in registers (an array of the eight floats would be reloaded as 64-bit words, a
+            // store-forwarding stall): NaN has all exponent bits and a mantissa bit; -0 hashes as +0.
+            bool has_nan = false;
+            auto bits = [&](const char* base, std::size_t step, int i) {
+                std::uint32_t u;
+                std::memcpy(&u, base + v * step + 4 * std::size_t(i), sizeof u);
+                has_nan |= (u & 0x7FFFFFFFu) > 0x7F800000u;
+                return std::uint64_t((u << 1) ? u : 0u);
+            };
+            const std::uint64_t w0 = bits(pos, ps, 0) | bits(pos, ps, 1) << 32, w1 = bits(pos, ps, 2) | bits(nrm, ns, 0) << 32;
+            const std::uint64_t w2 = bits(nrm, ns, 1) | bits(nrm, ns, 2) << 32, w3 = bits(uv, us, 0) | bits(uv, us, 1) << 32;
+            // Four independent odd multipliers (a bijection each), one splitmix finaliser to spread the bits.
+            const std::uint64_t h = mix64(w0 * 0x9E3779B97F4A7C15ull + w1 * 0xC2B2AE3D27D4EB4Full + w2 * 0x165667B19E3779F9ull +
+                                          w3 * 0xD6E8FEB86659FD93ull);
+            const std::uint32_t h32 = std::uint32_t(h >> 32);
+            weld[v] = has_nan ? kHasNan : h32 == kHasNan ? kHasNan - 1 : h32;
+        }
+    };
+    // table[2 s]: the vertex in slot s (UINT32_MAX: empty), table[2 s + 1]: its hash
+    if (threads > 1 && n >= 65536) {
+        std::thread helper(hash_range, n / 2, n);
+        table.assign(2 * size, UINT32_MAX);
+        hash_range(0, n / 2);
+        helper.join();
+    } else {
+        table.assign(2 * size, UINT32_MAX);
+        hash_range(0, n);
     }
     auto values_equal = [&](std::size_t a, std::size_t b) {
         return m.positions[a] == m.positions[b] && m.normals[a] == m.normals[b] && m.uvs[a] == m.uvs[b];
@@ -1058,7 +1071,7 @@ inline unsigned link_matches(std::uint32_t x, const std::uint32_t* prev, std::si
 
 template <bool kShared>
 bool one_group_vertex(std::uint8_t* flags, const std::uint32_t* corner_id, const std::uint32_t* corners, std::size_t n,
-                      float thres_cos, glm::vec4* out, FrameTally& tally) {
+                      float thres_cos, glm::vec4* out, FrameTally& tally, std::uint32_t own_lo = 0, std::uint32_t own_hi = 0) {
     TSPACE_MIKK_BEGIN_EXACT
     constexpr std::size_t kMax = 16;  // larger fans (rare) take make_group
     if (n == 0 || n > kMax || !(thres_cos <= -0.99995f)) return false;
@@ -1067,6 +1080,7 @@ bool one_group_vertex(std::uint8_t* flags, const std::uint32_t* corner_id, const
     std::uint8_t corner[kMax];
     const std::uint8_t f0 = load(flags[corners[0] / 3]);
     unsigned mixed = 0;  // any group-with-anything triangle or a change of orientation
+    unsigned own = 0;    // kShared: bit a set where all three vertices of entry a's triangle are this thread's
     for (std::size_t a = 0; a < n; ++a) {
         const std::uint32_t c = corners[a], t = c / 3, k = c - 3 * t;
         const std::uint8_t f = load(flags[t]);
@@ -1075,6 +1089,7 @@ bool one_group_vertex(std::uint8_t* flags, const std::uint32_t* corner_id, const
         corner[a] = std::uint8_t(k);
         next[a] = corner_id[k == 2 ? c - 2 : c + 1];
         prev[a] = corner_id[k == 0 ? c + 2 : c - 1];
+        if (kShared) own |= unsigned(next[a] - own_lo < own_hi - own_lo && prev[a] - own_lo < own_hi - own_lo) << a;
     }
     if (mixed) return false;
     const bool orient = f0 & kOrientPreserving;
@@ -1148,9 +1163,12 @@ bool one_group_vertex(std::uint8_t* flags, const std::uint32_t* corner_id, const
 #endif
     const V3 t = not_zero(sum_os) ? normalize(sum_os) : sum_os;
     const glm::vec4 frame(t.x, t.y, t.z, orient ? 1.0f : -1.0f);
+    // A flag byte only this thread's vertices use needs no atomic update (a locked OR costs more than the rest).
     for (std::size_t a = 0; a < n; ++a) {
         out[corners[a]] = frame;
-        set_bits<kShared>(flags[tri[a]], std::uint8_t(kAssigned0 << corner[a]));
+        const std::uint8_t bit = std::uint8_t(kAssigned0 << corner[a]);
+        if (kShared && !(own >> a & 1)) set_bits<true>(flags[tri[a]], bit);
+        else flags[tri[a]] = std::uint8_t(load(flags[tri[a]]) | bit);
     }
     tally.add(t, n);
     return true;
@@ -1222,7 +1240,7 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
     r.triangle_count = nt;
     r.vertex_count = nc;
 
-    weld_vertices(in, m.weld, ws.mikk_table);
+    weld_vertices(in, m.weld, ws.mikk_table, threads);
 
     // Flags: degenerate (two equal positions), orientation, group-with-anything; the triangle pass writes each.
     std::vector<std::uint8_t>& flags = ws.corner_tag;
@@ -1396,8 +1414,8 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
             GroupScratch local;
             std::size_t count = 0;  // (a local: neighbouring counters of two threads would share a cache line)
             for (std::size_t v = v0; v < v1; ++v) {
-                if (try_shortcut && one_group_vertex<true>(flags.data(), corner_id.data(), incident.data() + start[v],
-                                                           end[v] - start[v], thres_cos, corner_out, local.tally)) {
+                if (try_shortcut && one_group_vertex<true>(flags.data(), corner_id.data(), incident.data() + start[v], end[v] - start[v],
+                                                           thres_cos, corner_out, local.tally, std::uint32_t(v0), std::uint32_t(v1))) {
                     ++count;
                     continue;
                 }
