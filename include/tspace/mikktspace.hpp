@@ -37,7 +37,6 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
-#include <functional>
 #include <limits>
 #include <thread>
 #include <vector>
@@ -1102,28 +1101,11 @@ bool one_group_vertex(std::uint8_t* flags, const std::uint32_t* corner_id, const
     // 4 a + 3, so the walk steps through registers, not memory.
     std::uint64_t succ = 0;
     unsigned has_pred = 0, has_succ = 0;
-#if TSPACE_HAVE_SSE2
-    if (n <= 8) {
-        const __m128i p0 = _mm_loadu_si128(reinterpret_cast<const __m128i*>(prev));
-        const __m128i p1 = _mm_loadu_si128(reinterpret_cast<const __m128i*>(prev + 4));
-        const unsigned valid = (1u << n) - 1;
-        for (std::size_t a = 0; a < n; ++a) {
-            const __m128i x = _mm_set1_epi32(int(next[a]));
-            const __m128i eq16 = _mm_packs_epi32(_mm_cmpeq_epi32(x, p0), _mm_cmpeq_epi32(x, p1));
-            const unsigned matches = unsigned(_mm_movemask_epi8(_mm_packs_epi16(eq16, eq16))) & valid;
-            has_pred |= matches;
-            has_succ |= unsigned(matches != 0) << a;
-            succ |= std::uint64_t(matches ? 31 - __builtin_clz(matches) : 0) << (4 * a);
-        }
-    } else
-#endif
-    {
-        for (std::size_t a = 0; a < n; ++a) {
-            const unsigned matches = link_matches(next[a], prev, n);
-            has_pred |= matches;
-            has_succ |= unsigned(matches != 0) << a;
-            succ |= std::uint64_t(matches ? 31 - __builtin_clz(matches) : 0) << (4 * a);
-        }
+    for (std::size_t a = 0; a < n; ++a) {
+        const unsigned matches = link_matches(next[a], prev, n);
+        has_pred |= matches;
+        has_succ |= unsigned(matches != 0) << a;
+        succ |= std::uint64_t(matches ? 31 - __builtin_clz(matches) : 0) << (4 * a);
     }
     const unsigned starts = ((1u << n) - 1) & ~has_pred;
     std::size_t at = starts ? std::size_t(__builtin_ctz(starts)) : 0, visited = 0;
@@ -1173,6 +1155,15 @@ bool one_group_vertex(std::uint8_t* flags, const std::uint32_t* corner_id, const
     tally.add(t, n);
     return true;
 }
+// work(w) for every w < workers, w = 0 on the calling thread and the others on std::threads, joined.
+template <class Work>
+void on_workers(unsigned workers, Work&& work) {
+    std::vector<std::thread> pool;
+    for (unsigned w = 1; w < workers; ++w) pool.emplace_back([&work, w] { work(w); });
+    work(0u);
+    for (std::thread& t : pool) t.join();
+}
+
 }  // namespace mikk
 
 // For tests: one_group_vertex can be switched off (every vertex then takes make_group) and its vertices
@@ -1352,10 +1343,7 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
     } else {
         std::vector<Report> counts(pass_workers);
         auto bound = [&](unsigned w) { return w == pass_workers ? nt : nt * w / pass_workers / 16 * 16; };
-        std::vector<std::thread> pool;
-        for (unsigned w = 1; w < pass_workers; ++w) pool.emplace_back(triangle_pass, bound(w), bound(w + 1), std::ref(counts[w]));
-        triangle_pass(0, bound(1), counts[0]);
-        for (std::thread& th : pool) th.join();
+        on_workers(pass_workers, [&](unsigned w) { triangle_pass(bound(w), bound(w + 1), counts[w]); });
         for (const Report& c : counts) {
             r.position_degenerate += c.position_degenerate;
             r.uv_degenerate += c.uv_degenerate;
@@ -1429,10 +1417,7 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
             shortcut_count[w] = count;
             tallies[w] = local.tally;
         };
-        std::vector<std::thread> pool;
-        for (unsigned w = 1; w < workers; ++w) pool.emplace_back(run, w, nv * w / workers, nv * (w + 1) / workers);
-        run(0, 0, nv / workers);
-        for (std::thread& t : pool) t.join();
+        on_workers(workers, [&](unsigned w) { run(w, nv * w / workers, nv * (w + 1) / workers); });
         for (std::size_t c : shortcut_count) shortcut_vertices += c;
         for (const FrameTally& t : tallies) {
             tally.zeros += t.zeros;
