@@ -678,3 +678,94 @@ TEST_CASE("mikktspace one-group shortcut: the fan walk's bits (its SSE lanes the
         shortcut_vertices_same_bits(random_mesh(seed).view());
     }
 }
+
+#if TSPACE_HAVE_AVX2_DISPATCH
+// one_group_vertex8 replaces one_group_vertex's walk by a set test (no shared next or prev vertex, one
+// component): synthetic fans of 1-8 entries, most a cycle or a path around the vertex in shuffled entry
+// order, then broken by a shared vertex, a second ring, a flipped or group-with-anything triangle, a NaN,
+// flipped or turned slot. Both functions must agree on every case: the answer, every slot and flag bit.
+TEST_CASE("mikktspace one_group_vertex8: the walk's answer, slots and flag bits on 20,000 synthetic fans") {
+    using namespace tspace::detail::mikk;
+    if (!tspace::detail::cpu_has_avx512()) {
+        MESSAGE("this CPU has no AVX-512 F/DQ/CD/VL: one_group_vertex8 is on no path it takes");
+        return;
+    }
+    std::mt19937 rng(12345);
+    auto chance = [&](double p) { return std::uniform_real_distribution<double>(0, 1)(rng) < p; };
+    auto pick = [&](int lo, int hi) { return std::uniform_int_distribution<int>(lo, hi)(rng); };
+    const float thres_cos = -1.0f;
+    std::size_t accepted = 0, refused = 0, refused_topology = 0;
+    for (int trial = 0; trial < 20000; ++trial) {
+        const std::size_t n = std::size_t(pick(1, 8));
+        const bool shared = trial % 2;
+        // Triangles ascending (t_a = 2a or 2a + 1), corner k_a of each at the vertex (id 0).
+        std::vector<std::uint32_t> corners(n), corner_id(3 * 18, 99);
+        std::vector<std::uint32_t> next(n), prev(n);
+        // A ring of ids 1..n (a cycle) or 1..n+1 (a path), entries in shuffled order; sometimes two rings.
+        std::vector<std::size_t> order(n);
+        for (std::size_t a = 0; a < n; ++a) order[a] = a;
+        std::shuffle(order.begin(), order.end(), rng);
+        const bool path = chance(0.4);
+        const std::size_t split = chance(0.15) && n >= 2 ? std::size_t(pick(1, int(n) - 1)) : n;  // entries >= split: a second ring
+        for (std::size_t a = 0; a < n; ++a) {
+            const std::size_t p = order[a];
+            const bool second = p >= split;
+            const std::size_t len = second ? n - split : split, base = second ? split : 0, i = p - base;
+            next[a] = std::uint32_t(1 + base + i + (second ? 20 : 0));
+            prev[a] = std::uint32_t(1 + base + (path ? i + 1 : (i + 1) % len) + (second ? 20 : 0));
+        }
+        if (chance(0.35)) (chance(0.5) ? next : prev)[std::size_t(pick(0, int(n) - 1))] = std::uint32_t(pick(1, int(n) + 1));
+        std::vector<std::uint8_t> flags(18, 0);
+        const std::uint8_t orient = chance(0.5) ? kOrientPreserving : 0;
+        std::vector<glm::vec4> out(3 * 18, glm::vec4(-7.0f));
+        const float spread = std::array<float, 3>{0.05f, 0.4f, 1.2f}[std::size_t(pick(0, 2))];
+        const glm::vec3 base_dir = glm::normalize(glm::vec3(std::normal_distribution<float>()(rng), std::normal_distribution<float>()(rng), 1.0f));
+        const bool negative = chance(0.5);
+        for (std::size_t a = 0; a < n; ++a) {
+            const std::uint32_t t = std::uint32_t(2 * a + std::size_t(pick(0, 1))), k = std::uint32_t(pick(0, 2));
+            corners[a] = 3 * t + k;
+            corner_id[3 * t + k] = 0;
+            corner_id[3 * t + (k + 1) % 3] = next[a];
+            corner_id[3 * t + (k + 2) % 3] = prev[a];
+            flags[t] = std::uint8_t(orient ^ (chance(0.03) ? kOrientPreserving : 0)) | (chance(0.02) ? kGroupWithAny : 0);
+            glm::vec3 os = base_dir + spread * glm::vec3(std::normal_distribution<float>()(rng), std::normal_distribution<float>()(rng),
+                                                         std::normal_distribution<float>()(rng));
+            os = glm::normalize(os);
+            float w = std::uniform_real_distribution<float>(0.01f, 3.1f)(rng);
+            if (negative != chance(0.03)) w = -w;
+            if (chance(0.02)) w = std::numeric_limits<float>::quiet_NaN();
+            out[corners[a]] = glm::vec4(os, w);
+        }
+        const std::uint32_t own_lo = std::uint32_t(pick(0, 3)), own_hi = std::uint32_t(pick(4, 30));
+        std::vector<glm::vec4> out_walk = out, out_lanes = out;
+        std::vector<std::uint8_t> flags_walk = flags, flags_lanes = flags;
+        FrameTally tally_walk, tally_lanes;
+        const bool walk = shared ? one_group_vertex<true>(flags_walk.data(), corner_id.data(), corners.data(), n, thres_cos, out_walk.data(),
+                                                           tally_walk, own_lo, own_hi)
+                                 : one_group_vertex<false>(flags_walk.data(), corner_id.data(), corners.data(), n, thres_cos, out_walk.data(), tally_walk);
+        const bool lanes = shared ? one_group_vertex8<true>(flags_lanes.data(), corner_id.data(), corners.data(), n, out_lanes.data(),
+                                                            tally_lanes, own_lo, own_hi)
+                                  : one_group_vertex8<false>(flags_lanes.data(), corner_id.data(), corners.data(), n, out_lanes.data(), tally_lanes);
+        CAPTURE(trial);
+        REQUIRE(walk == lanes);
+        REQUIRE(std::memcmp(out_walk.data(), out_lanes.data(), out.size() * sizeof(glm::vec4)) == 0);
+        REQUIRE(flags_walk == flags_lanes);
+        CHECK(tally_walk.zeros == tally_lanes.zeros);
+        CHECK(tally_walk.non_finite == tally_lanes.non_finite);
+        accepted += walk;
+        refused += !walk;
+        // Refused although every slot and flag passes: the topology refused it.
+        bool slots_pass = true;
+        for (std::size_t a = 0; a < n; ++a) {
+            const glm::vec4 d = out[corners[a]], d0 = out[corners[0]];
+            slots_pass &= !std::isnan(d.w) && std::signbit(d.w) == std::signbit(d0.w) && glm::dot(glm::vec3(d), glm::vec3(d0)) > 0.71f &&
+                          (flags[corners[a] / 3] & (kOrientPreserving | kGroupWithAny)) == orient;
+        }
+        refused_topology += !walk && slots_pass;
+    }
+    // Both answers and the topology's refusals are all well represented.
+    CHECK(accepted > 4000);
+    CHECK(refused > 4000);
+    CHECK(refused_topology > 1000);
+}
+#endif

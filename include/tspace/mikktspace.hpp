@@ -1155,6 +1155,130 @@ bool one_group_vertex(std::uint8_t* flags, const std::uint32_t* corner_id, const
     tally.add(t, n);
     return true;
 }
+#if TSPACE_HAVE_AVX2_DISPATCH
+// one_group_vertex for n <= 8 entries, one AVX-512 lane (F, DQ, CD, VL) per entry: the same acceptance and the
+// same sum in the same order, so the same bits and the same vertices. Called only where cpu_has_avx512().
+// The walk's acceptance as a set test: the walk accepts exactly when no two entries share a next vertex or a
+// prev vertex and the links next[a] == prev[b] join all n entries into one path or one cycle (a shared next
+// or prev vertex makes it revisit an entry, see a second start or stop early). vpconflictd over the 16 lanes
+// (next, prev) finds the shared vertices and each entry's predecessor at once; pointer doubling (three
+// rounds reach 2^3 = 8 entries back) then gives each entry the set of entries on its backward chain, and
+// one component holds all n exactly when some entry's chain does.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wuninitialized"  // as for triangles16 (_mm512_undefined_epi32 in insert, extract)
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+template <bool kShared>
+TSPACE_TARGET_AVX512 bool one_group_vertex8(std::uint8_t* flags, const std::uint32_t* corner_id, const std::uint32_t* corners,
+                                            std::size_t n, glm::vec4* out, FrameTally& tally, std::uint32_t own_lo = 0,
+                                            std::uint32_t own_hi = 0) {
+    TSPACE_MIKK_BEGIN_EXACT
+    assert(n >= 1 && n <= 8);
+    const __mmask8 valid = __mmask8((1u << n) - 1);
+    const __m256i one = _mm256_set1_epi32(1), two = _mm256_set1_epi32(2);
+    // Lanes >= n repeat entry 0: a slot only this vertex writes (the parallel path's other thread writes others).
+    const __m256i c = _mm256_mask_loadu_epi32(_mm256_set1_epi32(int(corners[0])), valid, corners);
+    // t = c / 3 = (c * 0xAAAAAAAB) >> 33, from the 64-bit products of the even and the odd lanes.
+    const __m256i magic = _mm256_set1_epi32(int(0xAAAAAAABu));
+    const __m256i t_even = _mm256_srli_epi64(_mm256_mul_epu32(c, magic), 33);
+    const __m256i t_odd = _mm256_srli_epi64(_mm256_mul_epu32(_mm256_srli_epi64(c, 32), magic), 33);
+    const __m256i t = _mm256_or_si256(t_even, _mm256_slli_epi64(t_odd, 32));
+    const __m256i k = _mm256_sub_epi32(c, _mm256_add_epi32(t, _mm256_add_epi32(t, t)));
+    const __mmask8 k0 = _mm256_cmpeq_epi32_mask(k, _mm256_setzero_si256()), k2 = _mm256_cmpeq_epi32_mask(k, two);
+    const __m256i next_c = _mm256_mask_sub_epi32(_mm256_add_epi32(c, one), k2, c, two);
+    const __m256i prev_c = _mm256_mask_add_epi32(_mm256_sub_epi32(c, one), k0, c, two);
+    const int* ids = reinterpret_cast<const int*>(corner_id);
+    const __m256i next = _mm256_mmask_i32gather_epi32(_mm256_setzero_si256(), valid, next_c, ids, 4);
+    const __m256i prev = _mm256_mmask_i32gather_epi32(_mm256_setzero_si256(), valid, prev_c, ids, 4);
+
+    // Lane j of conflict() has bit i set where lane i < j holds the same value: bits 0-7 of a next lane are
+    // earlier next lanes, of a prev lane b the entries a with next[a] == prev[b] (lanes >= n masked off).
+    const __m512i conflicts = _mm512_conflict_epi32(_mm512_inserti64x4(_mm512_castsi256_si512(next), prev, 1));
+    const __m512i same_stream = _mm512_inserti64x4(_mm512_set1_epi32(0xFF), _mm256_set1_epi32(0xFF00), 1);
+    const __mmask16 shared = _mm512_test_epi32_mask(conflicts, same_stream) & __mmask16(valid | valid << 8);
+    const __m256i links = _mm256_and_si256(_mm512_extracti64x4_epi64(conflicts, 1), _mm256_set1_epi32(valid));
+    const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+    const __mmask8 has_pred = _mm256_test_epi32_mask(links, links);
+    __m256i pred = _mm256_mask_sub_epi32(lane, has_pred, _mm256_set1_epi32(31), _mm256_lzcnt_epi32(links));  // else itself
+    __m256i chain = _mm256_sllv_epi32(one, lane);
+    for (int round = 0; round < 3; ++round) {
+        chain = _mm256_or_si256(chain, _mm256_permutexvar_epi32(pred, chain));
+        pred = _mm256_permutexvar_epi32(pred, pred);
+    }
+    const bool one_component = (_mm256_cmpeq_epi32_mask(chain, _mm256_set1_epi32(valid)) & valid) != 0;
+
+    alignas(32) std::uint32_t slot[8], tri[8], kk[8];
+    _mm256_store_si256(reinterpret_cast<__m256i*>(slot), c);
+    _mm256_store_si256(reinterpret_cast<__m256i*>(tri), t);
+    _mm256_store_si256(reinterpret_cast<__m256i*>(kk), k);
+    // Flag bytes one per byte of a word (lanes >= n read entry 0's): any group-with-anything triangle or a
+    // change of orientation refuses the vertex.
+    std::uint64_t f = 0;
+    for (int a = 0; a < 8; ++a) f |= std::uint64_t(load(flags[tri[a]])) << (8 * a);
+    constexpr std::uint64_t kBytes = 0x0101010101010101ull;
+    const std::uint64_t mixed = ((f & (kGroupWithAny * kBytes)) | ((f ^ (f & 0xFF) * kBytes) & (kOrientPreserving * kBytes))) &
+                                (~std::uint64_t(0) >> (64 - 8 * n));
+
+    // The slots (x y z w each) and their columns: every member fits, has member 0's side and os within 45
+    // degrees of member 0's (one_group_vertex's tests, the same float operations).
+    __m128 d[8];
+    for (int a = 0; a < 8; ++a) d[a] = _mm_loadu_ps(&out[slot[a]].x);
+    __m256 x, y, z, w;
+    transpose_halves(_mm256_set_m128(d[4], d[0]), _mm256_set_m128(d[5], d[1]), _mm256_set_m128(d[6], d[2]),
+                     _mm256_set_m128(d[7], d[3]), x, y, z, w);
+    const __m256 along = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(x, _mm256_broadcastss_ps(_mm_set_ss(_mm_cvtss_f32(d[0])))),
+                                                     _mm256_mul_ps(y, _mm256_broadcastss_ps(_mm_shuffle_ps(d[0], d[0], 1)))),
+                                       _mm256_mul_ps(z, _mm256_broadcastss_ps(_mm_movehl_ps(d[0], d[0]))));
+    const __m256i w_bits = _mm256_castps_si256(w);
+    const __mmask8 refused = (_mm256_cmp_ps_mask(along, _mm256_set1_ps(0.7072f), _CMP_NGT_UQ) | _mm256_cmp_ps_mask(w, w, _CMP_UNORD_Q) |
+                              _mm256_movepi32_mask(_mm256_xor_si256(w_bits, _mm256_broadcastd_epi32(_mm256_castsi256_si128(w_bits))))) &
+                             valid;
+    if (mixed || shared || !one_component || refused) return false;
+
+    // The weighted sum in entry order, each coordinate the scalar sum's operations (SSE lanes are IEEE).
+    alignas(32) float weight[8];
+    _mm256_store_ps(weight, _mm256_andnot_ps(_mm256_set1_ps(-0.0f), w));
+    __m128 sum = _mm_setzero_ps();
+    for (std::size_t a = 0; a < n; ++a) sum = _mm_add_ps(sum, _mm_mul_ps(_mm_set1_ps(weight[a]), d[a]));
+    alignas(16) float lanes[4];
+    _mm_store_ps(lanes, sum);
+    const V3 sum_os{lanes[0], lanes[1], lanes[2]};
+    const V3 tangent = not_zero(sum_os) ? normalize(sum_os) : sum_os;
+    const glm::vec4 frame(tangent.x, tangent.y, tangent.z, load(flags[tri[0]]) & kOrientPreserving ? 1.0f : -1.0f);
+    // kShared: a flag byte whose triangle's three vertices are this thread's needs no atomic update.
+    const unsigned own = kShared ? unsigned(_mm256_cmplt_epu32_mask(_mm256_sub_epi32(next, _mm256_set1_epi32(int(own_lo))),
+                                                                   _mm256_set1_epi32(int(own_hi - own_lo))) &
+                                            _mm256_cmplt_epu32_mask(_mm256_sub_epi32(prev, _mm256_set1_epi32(int(own_lo))),
+                                                                   _mm256_set1_epi32(int(own_hi - own_lo))))
+                                 : 0u;
+    for (std::size_t a = 0; a < n; ++a) {
+        out[slot[a]] = frame;
+        const std::uint8_t bit = std::uint8_t(kAssigned0 << kk[a]);
+        if (kShared && !(own >> a & 1)) set_bits<true>(flags[tri[a]], bit);
+        else flags[tri[a]] = std::uint8_t(load(flags[tri[a]]) | bit);
+    }
+    tally.add(tangent, n);
+    return true;
+}
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
+#endif
+
+// one_group_vertex8 where the caller has checked the CPU (avx512) and the fan fits its lanes, else one_group_vertex.
+template <bool kShared>
+inline bool one_group_vertex_lanes(bool avx512, std::uint8_t* flags, const std::uint32_t* corner_id, const std::uint32_t* corners,
+                                   std::size_t n, float thres_cos, glm::vec4* out, FrameTally& tally, std::uint32_t own_lo = 0,
+                                   std::uint32_t own_hi = 0) {
+#if TSPACE_HAVE_AVX2_DISPATCH
+    if (avx512 && n - 1 < 8 && thres_cos <= -0.99995f) return one_group_vertex8<kShared>(flags, corner_id, corners, n, out, tally, own_lo, own_hi);
+#else
+    (void)avx512;
+#endif
+    return one_group_vertex<kShared>(flags, corner_id, corners, n, thres_cos, out, tally, own_lo, own_hi);
+}
+
 // work(w) for every w < workers, w = 0 on the calling thread and the others on std::threads, joined.
 template <class Work>
 void on_workers(unsigned workers, Work&& work) {
@@ -1172,7 +1296,8 @@ struct MikkShortcut {
     bool enabled = true;
     bool lanes = true;
     bool avx2 = true;  // with lanes: 8-triangle AVX2 blocks where the CPU has AVX2 (else 4-triangle SSE2 ones)
-    bool avx512 = true;  // with avx2: 16-triangle AVX-512 blocks where the CPU has AVX-512 F and DQ
+    bool avx512 = true;  // with avx2: 16-triangle AVX-512 blocks, and one_group_vertex8 for fans of up to 8
+                         // corners, where the CPU has AVX-512 F, DQ, CD and VL
     std::size_t vertices = 0;  // out: vertices whose frame one_group_vertex wrote
 };
 
@@ -1277,6 +1402,9 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
 #if TSPACE_HAVE_AVX2_DISPATCH
     const bool use_avx2 = (!shortcut || shortcut->avx2) && cpu_has_avx2();
     const bool use_avx512 = use_avx2 && (!shortcut || shortcut->avx512) && cpu_has_avx512();
+    const bool wide_vertices = lanes && use_avx512;  // one_group_vertex8 for fans of up to 8 corners
+#else
+    const bool wide_vertices = false;
 #endif
     // Triangles t0 .. t1 (t0 a multiple of 16): each writes only its own flag and slots.
     auto triangle_pass = [&](std::size_t t0, std::size_t t1, Report& counts) {
@@ -1335,8 +1463,8 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
                 for (int k = 0; k < 3; ++k) {
                     const std::uint32_t v = corner_id[3 * t + std::size_t(k)];
                     if (last[v] == 3 * t + std::size_t(k))
-                        shortcut_vertices += one_group_vertex<false>(flags.data(), corner_id.data(), incident.data() + start[v],
-                                                                     end[v] - start[v], thres_cos, corner_out, gs.tally);
+                        shortcut_vertices += one_group_vertex_lanes<false>(wide_vertices, flags.data(), corner_id.data(), incident.data() + start[v],
+                                                                           end[v] - start[v], thres_cos, corner_out, gs.tally);
                 }
             }
         }
@@ -1386,8 +1514,8 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
         // One-group vertices first (the one-thread pass above took them already), as argued there.
         if (try_shortcut && pass_workers > 1)
             for (std::size_t v = 0; v < nv; ++v)
-                shortcut_vertices += one_group_vertex<false>(flags.data(), corner_id.data(), incident.data() + start[v],
-                                                             end[v] - start[v], thres_cos, corner_out, gs.tally);
+                shortcut_vertices += one_group_vertex_lanes<false>(wide_vertices, flags.data(), corner_id.data(), incident.data() + start[v],
+                                                                   end[v] - start[v], thres_cos, corner_out, gs.tally);
         for (std::size_t f = 0; f < nt; ++f) {
             if (flags[f] & (kDegenerate | kGroupWithAny)) continue;
             for (int i = 0; i < 3; ++i)
@@ -1402,8 +1530,9 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
             GroupScratch local;
             std::size_t count = 0;  // (a local: neighbouring counters of two threads would share a cache line)
             for (std::size_t v = v0; v < v1; ++v) {
-                if (try_shortcut && one_group_vertex<true>(flags.data(), corner_id.data(), incident.data() + start[v], end[v] - start[v],
-                                                           thres_cos, corner_out, local.tally, std::uint32_t(v0), std::uint32_t(v1))) {
+                if (try_shortcut && one_group_vertex_lanes<true>(wide_vertices, flags.data(), corner_id.data(), incident.data() + start[v],
+                                                                 end[v] - start[v], thres_cos, corner_out, local.tally, std::uint32_t(v0),
+                                                                 std::uint32_t(v1))) {
                     ++count;
                     continue;
                 }

@@ -16,7 +16,7 @@
 #if (defined(__GNUC__) || defined(__clang__)) && (defined(__x86_64__) || defined(__i386__))
 #define TSPACE_HAVE_AVX2_DISPATCH 1
 #define TSPACE_TARGET_AVX2 __attribute__((target("avx2")))
-#define TSPACE_TARGET_AVX512 __attribute__((target("avx512f,avx512dq")))
+#define TSPACE_TARGET_AVX512 __attribute__((target("avx512f,avx512dq,avx512cd,avx512vl")))
 #include <immintrin.h>
 #else
 #define TSPACE_HAVE_AVX2_DISPATCH 0
@@ -169,11 +169,12 @@ inline bool cpu_has_avx2() {
     return has;
 }
 
-// Whether this CPU (and OS) runs AVX-512 F and DQ; asked once.
+// Whether this CPU (and OS) runs AVX-512 F, DQ, CD and VL (every AVX-512 CPU but the Xeon Phi); asked once.
 inline bool cpu_has_avx512() {
     static const bool has = [] {
         __builtin_cpu_init();
-        return __builtin_cpu_supports("avx512f") != 0 && __builtin_cpu_supports("avx512dq") != 0;
+        return __builtin_cpu_supports("avx512f") != 0 && __builtin_cpu_supports("avx512dq") != 0 &&
+               __builtin_cpu_supports("avx512cd") != 0 && __builtin_cpu_supports("avx512vl") != 0;
     }();
     return has;
 }
