@@ -7,6 +7,7 @@
 
 #include <tspace/obj.hpp>
 
+#include <algorithm>
 #include <array>
 #include <map>
 #include <cstdlib>
@@ -304,6 +305,7 @@ std::size_t zero_corners(const std::vector<glm::vec4>& corners) {
 // path's float(std::acos(double(c))), checked on every float cosine there is.
 TEST_CASE("mikktspace acos lanes: every float in [-1, 1] gets the C library's float(acos)") {
     using tspace::detail::mikk::store_corner_angle8;
+    using tspace::detail::mikk::store_corner_angle16;
     if (!tspace::detail::cpu_has_avx2()) {
         MESSAGE("this CPU has no AVX2: the AVX2 corner angles never run here");
         return;
@@ -323,7 +325,21 @@ TEST_CASE("mikktspace acos lanes: every float in [-1, 1] gets the C library's fl
     constexpr std::uint32_t step = 61;
 #endif
     constexpr std::uint32_t one = 0x3f800000u;  // the bits of 1.0f: bits 0 .. one are the floats 0 .. 1
-    std::size_t mismatches[2] = {0, 0}, checked[2] = {0, 0};
+    std::size_t mismatches[2] = {0, 0}, checked[2] = {0, 0}, wide_mismatches[2] = {0, 0};
+    // corner_angle16 (AVX-512) against corner_angle8's checked floats, where the CPU has AVX-512.
+    const bool wide = tspace::detail::cpu_has_avx512();
+    if (wide) {
+        const std::array<float, 16> in16{1.0f, -1.0f, 0.0f, 0.5f, -0.5f, NAN, 0.0f, 0.0f, -0.5f, 0.5f, 0.0f, -1.0f, 1.0f, 0, 0, 0};
+        std::array<float, 16> r16{};
+        store_corner_angle16(in16.data(), r16.data());
+        CHECK(std::array<float, 5>{r16[0], r16[1], r16[2], r16[3], r16[4]} ==
+              std::array<float, 5>{0.0f, 3.14159274f, 1.57079637f, 1.04719758f, 2.09439516f});
+        CHECK(std::array<float, 5>{r16[12], r16[11], r16[10], r16[9], r16[8]} ==
+              std::array<float, 5>{0.0f, 3.14159274f, 1.57079637f, 1.04719758f, 2.09439516f});
+        CHECK(std::isnan(r16[5]));
+    } else {
+        MESSAGE("this CPU has no AVX-512: corner_angle16 never runs here");
+    }
     auto run = [&](int half) {
         const std::uint32_t sign = half ? 0x80000000u : 0u;
         for (std::uint64_t b = 0; b <= one; b += 8 * step) {
@@ -338,6 +354,16 @@ TEST_CASE("mikktspace acos lanes: every float in [-1, 1] gets the C library's fl
                 mismatches[half] += std::memcmp(&angle[l], &expect, 4) != 0;
             }
             checked[half] += 8;
+            if (wide) {  // the same floats in the 16 lanes, each 8 of them in both halves
+                float x16[16], angle16[16];
+                std::memcpy(x16, x, sizeof x);
+                std::memcpy(x16 + 8, x, sizeof x);
+                std::reverse(x16 + 8, x16 + 16);
+                store_corner_angle16(x16, angle16);
+                std::reverse(angle16 + 8, angle16 + 16);
+                wide_mismatches[half] += std::memcmp(angle16, angle, sizeof angle) != 0;
+                wide_mismatches[half] += std::memcmp(angle16 + 8, angle, sizeof angle) != 0;
+            }
         }
     };
     std::thread other(run, 1);
@@ -345,6 +371,8 @@ TEST_CASE("mikktspace acos lanes: every float in [-1, 1] gets the C library's fl
     other.join();
     CHECK(mismatches[0] == 0);
     CHECK(mismatches[1] == 0);
+    CHECK(wide_mismatches[0] == 0);
+    CHECK(wide_mismatches[1] == 0);
     CHECK(checked[0] >= (one + 1) / step);
     CHECK(checked[1] == checked[0]);
 }
@@ -519,9 +547,11 @@ namespace {
 // the CPU has them) swapped for AVX2, SSE2 or the scalar code: the same bits; returns the shortcut's vertex count.
 std::size_t shortcut_vertices_same_bits(const tspace::MeshInput& in, unsigned threads = 1) {
     tspace::Workspace ws;
+    std::vector<tspace::Report> reports;
     auto frames = [&](tspace::detail::MikkShortcut& mode) {
         std::vector<glm::vec4> out(in.corner_count(), glm::vec4(-7.0f));
-        REQUIRE(tspace::detail::mikktspace_frames(in, out.data(), {}, ws, threads, &mode).ok());
+        reports.push_back(tspace::detail::mikktspace_frames(in, out.data(), {}, ws, threads, &mode));
+        REQUIRE(reports.back().ok());
         return out;
     };
     tspace::detail::MikkShortcut on, avx2, sse, scalar, off;
@@ -539,6 +569,12 @@ std::size_t shortcut_vertices_same_bits(const tspace::MeshInput& in, unsigned th
     CHECK(std::memcmp(with.data(), with_scalar.data(), with.size() * sizeof(glm::vec4)) == 0);
     CHECK(std::memcmp(with.data(), with_sse.data(), with.size() * sizeof(glm::vec4)) == 0);
     CHECK(std::memcmp(with.data(), with_avx2.data(), with.size() * sizeof(glm::vec4)) == 0);
+    for (const tspace::Report& r : reports) {  // and the same counts
+        CHECK(r.position_degenerate == reports[0].position_degenerate);
+        CHECK(r.uv_degenerate == reports[0].uv_degenerate);
+        CHECK(r.mirrored == reports[0].mirrored);
+        CHECK(r.fallback_frames == reports[0].fallback_frames);
+    }
     return on.vertices;
 }
 

@@ -644,7 +644,7 @@ inline glm::vec4 corner_data(const Mesh& m, std::size_t t, int k, const TriDeriv
 }
 
 // A triangle's flag byte from its degenerate test and derivatives(), counted in the report (every width of
-// the triangle pass sets its flags through this).
+// the triangle pass sets its flags through this but the 16-lane one, which sets the same bytes in lanes).
 inline std::uint8_t triangle_flags(bool degenerate, bool orient, bool any, Report& r) {
     if (degenerate) {
         ++r.position_degenerate;
@@ -922,9 +922,9 @@ TSPACE_TARGET_AVX2 inline void triangles8(const Mesh& m, std::size_t t, std::uin
     }
 }
 
-// triangles8 with triangles t .. t + 15 in AVX-512 lanes (F and DQ; no FMA is targeted): the same operations
-// lane by lane, so the same bits. The loads, the corner angles (corner_angle8 with its rounding guard) and
-// the stores run as two 8-lane halves. Called only where cpu_has_avx512().
+// triangles8 with triangles t .. t + 15 in AVX-512 lanes (F, DQ, CD, VL; no FMA is targeted): the same
+// operations lane by lane, so the same bits. The loads and the stores run as two 8-lane halves, the corner
+// angles in double lanes of eight (corner_angle16). Called only where cpu_has_avx512().
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wuninitialized"  // GCC 12's _mm512_undefined_ps (in sqrt, extract) initialises from itself
@@ -962,6 +962,49 @@ TSPACE_TARGET_AVX512 TSPACE_INLINE Avx16x3 project16(const Avx16x3& v, const Avx
     const __mmask16 nonzero = not_zero16(p.x) | not_zero16(p.y) | not_zero16(p.z);
     const Avx16x3 q = scale16(p, _mm512_div_ps(_mm512_set1_ps(1.0f), _mm512_sqrt_ps(dot16(p, p))));
     return {_mm512_mask_blend_ps(nonzero, p.x, q.x), _mm512_mask_blend_ps(nonzero, p.y, q.y), _mm512_mask_blend_ps(nonzero, p.z, q.z)};
+}
+
+// acos4d in eight lanes: the same operations in the same order, so the same doubles.
+TSPACE_TARGET_AVX512 TSPACE_INLINE __m512d acos8d(__m512d x) {
+    static constexpr double kP[] = {0.1666666666666695,   0.07499999999726302,  0.044642857578717755, 0.030381917485400308,
+                                    0.022373010066676288, 0.017337192543712077, 0.014140941807431192, 0.0102896411236249,
+                                    0.01544513333681931,  -0.006822043980671267, 0.027871289137110147};
+    const __m512d half = _mm512_set1_pd(0.5);
+    const __m512d a = _mm512_abs_pd(x);
+    const __mmask8 big = _mm512_cmp_pd_mask(a, half, _CMP_GT_OQ);
+    const __m512d z_big = _mm512_mul_pd(_mm512_sub_pd(_mm512_set1_pd(1.0), a), half);
+    const __m512d z = _mm512_mask_blend_pd(big, _mm512_mul_pd(a, a), z_big);
+    const __m512d y = _mm512_mask_blend_pd(big, a, _mm512_sqrt_pd(z_big));
+    __m512d p = _mm512_set1_pd(kP[10]);
+    for (int i = 9; i >= 0; --i) p = _mm512_add_pd(_mm512_mul_pd(p, z), _mm512_set1_pd(kP[i]));
+    const __m512d asin_y = _mm512_add_pd(y, _mm512_mul_pd(_mm512_mul_pd(y, z), p));
+    const __m512d small_r = _mm512_sub_pd(_mm512_set1_pd(1.5707963267948966), _mm512_xor_pd(asin_y, _mm512_and_pd(_mm512_set1_pd(-0.0), x)));
+    const __m512d twice = _mm512_add_pd(asin_y, asin_y);
+    const __m512d big_r = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(x, _mm512_setzero_pd(), _CMP_LT_OQ), twice,
+                                               _mm512_sub_pd(_mm512_set1_pd(3.141592653589793), twice));
+    return _mm512_mask_blend_pd(big, small_r, big_r);
+}
+
+// corner_angle8 in sixteen lanes (acos8d, the same rounding guard): the same floats.
+TSPACE_TARGET_AVX512 TSPACE_INLINE __m512 corner_angle16(__m512 c) {
+    const __m512d r0 = acos8d(_mm512_cvtps_pd(half16(c, 0))), r1 = acos8d(_mm512_cvtps_pd(half16(c, 1)));
+    const __m512d below = _mm512_set1_pd(1.0 - 0x1p-40), above = _mm512_set1_pd(1.0 + 0x1p-40);
+    const __m512 r = join16(_mm512_cvtpd_ps(r0), _mm512_cvtpd_ps(r1));
+    const __m512 lo = join16(_mm512_cvtpd_ps(_mm512_mul_pd(r0, below)), _mm512_cvtpd_ps(_mm512_mul_pd(r1, below)));
+    const __m512 hi = join16(_mm512_cvtpd_ps(_mm512_mul_pd(r0, above)), _mm512_cvtpd_ps(_mm512_mul_pd(r1, above)));
+    const __mmask16 sure = _mm512_cmp_ps_mask(lo, hi, _CMP_EQ_OQ);
+    if (sure == 0xFFFF) return r;
+    alignas(64) float lanes[16], in[16];
+    _mm512_store_ps(lanes, r);
+    _mm512_store_ps(in, c);
+    for (int l = 0; l < 16; ++l)
+        if (!(sure >> l & 1)) lanes[l] = corner_angle(in[l]);
+    return _mm512_load_ps(lanes);
+}
+
+// corner_angle16 from and to memory (for tests).
+TSPACE_TARGET_AVX512 inline void store_corner_angle16(const float* cosine, float* angle) {
+    _mm512_storeu_ps(angle, corner_angle16(_mm512_loadu_ps(cosine)));
 }
 
 TSPACE_TARGET_AVX512 inline void triangles16(const Mesh& m, std::size_t t, std::uint8_t* flags, glm::vec4* out, Report& r) {
@@ -1003,8 +1046,15 @@ TSPACE_TARGET_AVX512 inline void triangles16(const Mesh& m, std::size_t t, std::
     const Avx16x3 dos = {_mm512_maskz_mov_ps(use_os, os_unit.x), _mm512_maskz_mov_ps(use_os, os_unit.y), _mm512_maskz_mov_ps(use_os, os_unit.z)};
     const Avx16x3 dot_ = {_mm512_maskz_mov_ps(use_ot, ot_unit.x), _mm512_maskz_mov_ps(use_ot, ot_unit.y), _mm512_maskz_mov_ps(use_ot, ot_unit.z)};
     const __mmask16 good_mags = not_zero16(_mm512_div_ps(len_os, abs_area)) & not_zero16(_mm512_div_ps(len_ot, abs_area));
-    const unsigned any = ~unsigned(has_area & good_mags) & 0xFFFF, orient_bits = orient;
-    for (int l = 0; l < 16; ++l) flags[t + std::size_t(l)] = triangle_flags(degenerate >> l & 1, orient_bits >> l & 1, any >> l & 1, r);
+    // triangle_flags for the 16 lanes at once: the same bytes and counts.
+    const __mmask16 any = __mmask16(~(has_area & good_mags)), healthy = __mmask16(~degenerate);
+    const __m512i flag_words = _mm512_or_epi32(
+        _mm512_or_epi32(_mm512_maskz_mov_epi32(__mmask16(degenerate), _mm512_set1_epi32(kDegenerate)),
+                        _mm512_maskz_mov_epi32(healthy & any, _mm512_set1_epi32(kGroupWithAny))),
+        _mm512_maskz_mov_epi32(healthy & orient, _mm512_set1_epi32(kOrientPreserving)));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(flags + t), _mm512_cvtepi32_epi8(flag_words));
+    r.position_degenerate += std::size_t(__builtin_popcount(degenerate & 0xFFFF));
+    r.uv_degenerate += std::size_t(__builtin_popcount(unsigned(healthy & any)));
     const __m512 one = _mm512_set1_ps(1.0f), minus_one = _mm512_set1_ps(-1.0f);
     for (int k = 0; k < 3; ++k) {
         const Avx16x3 n = join16(gather8_float3(nrm, ns, nv, v + k, false), gather8_float3(nrm, ns, nv, v + 24 + k, false));
@@ -1013,7 +1063,7 @@ TSPACE_TARGET_AVX512 inline void triangles16(const Mesh& m, std::size_t t, std::
         __m512 c = dot16(e1, e2);
         c = _mm512_mask_blend_ps(_mm512_cmp_ps_mask(c, one, _CMP_GT_OQ), c, one);
         c = _mm512_mask_blend_ps(_mm512_cmp_ps_mask(c, minus_one, _CMP_LT_OQ), c, minus_one);
-        const __m512 angle = join16(corner_angle8(half16(c, 0)), corner_angle8(half16(c, 1)));
+        const __m512 angle = corner_angle16(c);
         const __m512 lso = dot16(so, so), lst = dot16(st, st), n2 = dot16(n, n), h = dot16(so, n);
         const Avx16x3 rr = {_mm512_sub_ps(_mm512_mul_ps(n.y, so.z), _mm512_mul_ps(n.z, so.y)),
                             _mm512_sub_ps(_mm512_mul_ps(n.z, so.x), _mm512_mul_ps(n.x, so.z)),
