@@ -1205,6 +1205,21 @@ bool one_group_vertex(std::uint8_t* flags, const std::uint32_t* corner_id, const
     tally.add(t, n);
     return true;
 }
+// The writes of an accepted one-group vertex (one_group_vertex8, flush_one_groups): its frame in each entry's
+// slot and the entry's assigned bit (kShared: atomically unless bit a of own says the triangle is this thread's).
+template <bool kShared>
+inline void write_one_group(const V3& tangent, std::uint8_t* flags, const std::uint32_t* corners, std::size_t n, glm::vec4* out, unsigned own) {
+    const std::uint32_t t0 = corners[0] / 3;
+    const glm::vec4 frame(tangent.x, tangent.y, tangent.z, load(flags[t0]) & kOrientPreserving ? 1.0f : -1.0f);
+    for (std::size_t a = 0; a < n; ++a) {
+        const std::uint32_t c = corners[a], t = c / 3;
+        out[c] = frame;
+        const std::uint8_t bit = std::uint8_t(kAssigned0 << (c - 3 * t));
+        if (kShared && !(own >> a & 1)) set_bits<true>(flags[t], bit);
+        else flags[t] = std::uint8_t(load(flags[t]) | bit);
+    }
+}
+
 #if TSPACE_HAVE_AVX2_DISPATCH
 // one_group_vertex for n <= 8 entries, one AVX-512 lane (F, DQ, CD, VL) per entry: the same acceptance and the
 // same sum in the same order, so the same bits and the same vertices. Called only where cpu_has_avx512().
@@ -1219,10 +1234,12 @@ bool one_group_vertex(std::uint8_t* flags, const std::uint32_t* corner_id, const
 #pragma GCC diagnostic ignored "-Wuninitialized"  // as for triangles16 (_mm512_undefined_epi32 in insert, extract)
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #endif
+// one_group_sum8 is the test and the sum (x y z of `sum`; kShared: `own`, as one_group_vertex's); the
+// frame is written by one_group_vertex8 at once, or by flush_one_groups for 16 vertices at a time.
 template <bool kShared>
-TSPACE_TARGET_AVX512 bool one_group_vertex8(std::uint8_t* flags, const std::uint32_t* corner_id, const std::uint32_t* corners,
-                                            std::size_t n, glm::vec4* out, FrameTally& tally, std::uint32_t own_lo = 0,
-                                            std::uint32_t own_hi = 0) {
+TSPACE_TARGET_AVX512 TSPACE_INLINE bool one_group_sum8(const std::uint8_t* flags, const std::uint32_t* corner_id, const std::uint32_t* corners,
+                                         std::size_t n, const glm::vec4* out, __m128& sum, unsigned& own, std::uint32_t own_lo = 0,
+                                         std::uint32_t own_hi = 0) {
     TSPACE_MIKK_BEGIN_EXACT
     assert(n >= 1 && n <= 8);
     const __mmask8 valid = __mmask8((1u << n) - 1);
@@ -1258,10 +1275,9 @@ TSPACE_TARGET_AVX512 bool one_group_vertex8(std::uint8_t* flags, const std::uint
     }
     const bool one_component = (_mm256_cmpeq_epi32_mask(chain, _mm256_set1_epi32(valid)) & valid) != 0;
 
-    alignas(32) std::uint32_t slot[8], tri[8], kk[8];
+    alignas(32) std::uint32_t slot[8], tri[8];
     _mm256_store_si256(reinterpret_cast<__m256i*>(slot), c);
     _mm256_store_si256(reinterpret_cast<__m256i*>(tri), t);
-    _mm256_store_si256(reinterpret_cast<__m256i*>(kk), k);
     // Flag bytes one per byte of a word (lanes >= n read entry 0's): any group-with-anything triangle or a
     // change of orientation refuses the vertex.
     std::uint64_t f = 0;
@@ -1289,27 +1305,73 @@ TSPACE_TARGET_AVX512 bool one_group_vertex8(std::uint8_t* flags, const std::uint
     // The weighted sum in entry order, each coordinate the scalar sum's operations (SSE lanes are IEEE).
     alignas(32) float weight[8];
     _mm256_store_ps(weight, _mm256_andnot_ps(_mm256_set1_ps(-0.0f), w));
-    __m128 sum = _mm_setzero_ps();
+    sum = _mm_setzero_ps();
     for (std::size_t a = 0; a < n; ++a) sum = _mm_add_ps(sum, _mm_mul_ps(_mm_set1_ps(weight[a]), d[a]));
+    // kShared: a flag byte whose triangle's three vertices are this thread's needs no atomic update.
+    own = kShared ? unsigned(_mm256_cmplt_epu32_mask(_mm256_sub_epi32(next, _mm256_set1_epi32(int(own_lo))), _mm256_set1_epi32(int(own_hi - own_lo))) &
+                             _mm256_cmplt_epu32_mask(_mm256_sub_epi32(prev, _mm256_set1_epi32(int(own_lo))), _mm256_set1_epi32(int(own_hi - own_lo))))
+                  : 0u;
+    return true;
+}
+
+template <bool kShared>
+TSPACE_TARGET_AVX512 bool one_group_vertex8(std::uint8_t* flags, const std::uint32_t* corner_id, const std::uint32_t* corners,
+                                            std::size_t n, glm::vec4* out, FrameTally& tally, std::uint32_t own_lo = 0,
+                                            std::uint32_t own_hi = 0) {
+    TSPACE_MIKK_BEGIN_EXACT
+    __m128 sum;
+    unsigned own = 0;
+    if (!one_group_sum8<kShared>(flags, corner_id, corners, n, out, sum, own, own_lo, own_hi)) return false;
     alignas(16) float lanes[4];
     _mm_store_ps(lanes, sum);
     const V3 sum_os{lanes[0], lanes[1], lanes[2]};
     const V3 tangent = not_zero(sum_os) ? normalize(sum_os) : sum_os;
-    const glm::vec4 frame(tangent.x, tangent.y, tangent.z, load(flags[tri[0]]) & kOrientPreserving ? 1.0f : -1.0f);
-    // kShared: a flag byte whose triangle's three vertices are this thread's needs no atomic update.
-    const unsigned own = kShared ? unsigned(_mm256_cmplt_epu32_mask(_mm256_sub_epi32(next, _mm256_set1_epi32(int(own_lo))),
-                                                                   _mm256_set1_epi32(int(own_hi - own_lo))) &
-                                            _mm256_cmplt_epu32_mask(_mm256_sub_epi32(prev, _mm256_set1_epi32(int(own_lo))),
-                                                                   _mm256_set1_epi32(int(own_hi - own_lo))))
-                                 : 0u;
-    for (std::size_t a = 0; a < n; ++a) {
-        out[slot[a]] = frame;
-        const std::uint8_t bit = std::uint8_t(kAssigned0 << kk[a]);
-        if (kShared && !(own >> a & 1)) set_bits<true>(flags[tri[a]], bit);
-        else flags[tri[a]] = std::uint8_t(load(flags[tri[a]]) | bit);
-    }
+    write_one_group<kShared>(tangent, flags, corners, n, out, own);
     tally.add(tangent, n);
     return true;
+}
+
+// one_group_sum8 for code built without AVX-512 (it cannot inline an AVX-512 function).
+TSPACE_TARGET_AVX512 inline bool one_group_sum8_call(const std::uint8_t* flags, const std::uint32_t* corner_id, const std::uint32_t* corners,
+                                                     std::size_t n, const glm::vec4* out, __m128& sum) {
+    unsigned own = 0;
+    return one_group_sum8<false>(flags, corner_id, corners, n, out, sum, own);
+}
+
+// One-group vertices accepted by one_group_sum8 whose frames are not written yet (one thread only): 16 sums
+// normalised in lanes (normalize()'s operations, as project16 does them) take the latency of the square root
+// and division off each vertex. Nothing reads a pending vertex's slots or assigned bits before the flush (its
+// slots are its own; assigned bits are read only after the triangle pass).
+struct OneGroupBatch {
+    __m128 sum[16];
+    const std::uint32_t* corners[16];
+    std::uint32_t n[16];
+    unsigned count = 0;
+};
+TSPACE_TARGET_AVX512 inline void flush_one_groups(OneGroupBatch& b, std::uint8_t* flags, glm::vec4* out, FrameTally& tally) {
+    TSPACE_MIKK_BEGIN_EXACT
+    for (unsigned i = b.count; i < 16; ++i) b.sum[i] = _mm_setzero_ps();
+    // Rows j: sums j, 4 + j, 8 + j, 12 + j; the 4 x 4 transpose in each 128-bit lane gives lane i = sum i.
+    __m512 r[4];
+    for (int j = 0; j < 4; ++j)
+        r[j] = _mm512_insertf32x4(_mm512_insertf32x4(_mm512_insertf32x4(_mm512_castps128_ps512(b.sum[j]), b.sum[4 + j], 1), b.sum[8 + j], 2),
+                                  b.sum[12 + j], 3);
+    const __m512 t0 = _mm512_unpacklo_ps(r[0], r[1]), t1 = _mm512_unpacklo_ps(r[2], r[3]);
+    const __m512 t2 = _mm512_unpackhi_ps(r[0], r[1]), t3 = _mm512_unpackhi_ps(r[2], r[3]);
+    const Avx16x3 s{_mm512_shuffle_ps(t0, t1, _MM_SHUFFLE(1, 0, 1, 0)), _mm512_shuffle_ps(t0, t1, _MM_SHUFFLE(3, 2, 3, 2)),
+                    _mm512_shuffle_ps(t2, t3, _MM_SHUFFLE(1, 0, 1, 0))};
+    const __mmask16 nonzero = not_zero16(s.x) | not_zero16(s.y) | not_zero16(s.z);
+    const Avx16x3 q = scale16(s, _mm512_div_ps(_mm512_set1_ps(1.0f), _mm512_sqrt_ps(dot16(s, s))));
+    alignas(64) float x[16], y[16], z[16];
+    _mm512_store_ps(x, _mm512_mask_blend_ps(nonzero, s.x, q.x));
+    _mm512_store_ps(y, _mm512_mask_blend_ps(nonzero, s.y, q.y));
+    _mm512_store_ps(z, _mm512_mask_blend_ps(nonzero, s.z, q.z));
+    for (unsigned i = 0; i < b.count; ++i) {
+        const V3 tangent{x[i], y[i], z[i]};
+        write_one_group<false>(tangent, flags, b.corners[i], b.n[i], out, 0);
+        tally.add(tangent, b.n[i]);
+    }
+    b.count = 0;
 }
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic pop
@@ -1504,6 +1566,9 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
         // group-with-anything triangle, the only state groups at different vertices share, so taking it out
         // of the reference's triangle order (and before every make_group) changes no other group.
         constexpr std::size_t kChunk = 256;
+#if TSPACE_HAVE_AVX2_DISPATCH
+        OneGroupBatch pending;
+#endif
         for (std::size_t t0 = 0; t0 < nt; t0 += kChunk) {
             const std::size_t t1 = std::min(nt, t0 + kChunk);
             triangle_pass(t0, t1, r);
@@ -1512,12 +1577,28 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
                 if (!try_shortcut) continue;
                 for (int k = 0; k < 3; ++k) {
                     const std::uint32_t v = corner_id[3 * t + std::size_t(k)];
-                    if (last[v] == 3 * t + std::size_t(k))
-                        shortcut_vertices += one_group_vertex_lanes<false>(wide_vertices, flags.data(), corner_id.data(), incident.data() + start[v],
-                                                                           end[v] - start[v], thres_cos, corner_out, gs.tally);
+                    if (last[v] != 3 * t + std::size_t(k)) continue;
+                    const std::uint32_t* list = incident.data() + start[v];
+                    const std::size_t n = end[v] - start[v];
+#if TSPACE_HAVE_AVX2_DISPATCH
+                    if (wide_vertices && n - 1 < 8 && thres_cos <= -0.99995f) {
+                        if (one_group_sum8_call(flags.data(), corner_id.data(), list, n, corner_out, pending.sum[pending.count])) {
+                            pending.corners[pending.count] = list;
+                            pending.n[pending.count] = std::uint32_t(n);
+                            ++shortcut_vertices;
+                            if (++pending.count == 16) flush_one_groups(pending, flags.data(), corner_out, gs.tally);
+                        }
+                        continue;
+                    }
+#endif
+                    shortcut_vertices += one_group_vertex_lanes<false>(wide_vertices, flags.data(), corner_id.data(), list, n, thres_cos,
+                                                                       corner_out, gs.tally);
                 }
             }
         }
+#if TSPACE_HAVE_AVX2_DISPATCH
+        if (pending.count) flush_one_groups(pending, flags.data(), corner_out, gs.tally);
+#endif
     } else {
         std::vector<Report> counts(pass_workers);
         auto bound = [&](unsigned w) { return w == pass_workers ? nt : nt * w / pass_workers / 16 * 16; };
