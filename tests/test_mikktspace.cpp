@@ -466,6 +466,44 @@ TEST_CASE("mikktspace report: zero frames and non-finite frames counted per corn
     CHECK(out == std::vector<glm::vec4>{zero, x, x, zero, x, x, zero, zero, x});
     CHECK(r.non_finite_triangles == 4);
     CHECK(r.fallback_frames == 4);
+    // Mirrored triangles: a 7 x 3 grid (42 triangles: five 8-byte flag words and a tail) whose UVs are mirrored
+    // in u on every quad column from x = 3 on (each column its own copy of the grid's vertices there), and a
+    // degenerate and a zero-UV-area triangle that count as neither: the count is the triangles whose UV area
+    // (computed here in double) is negative: 4 columns x 3 rows x 2.
+    {
+        test::Mesh g = test::plane_grid(7, 3);
+        std::vector<std::uint32_t> idx;
+        for (std::size_t c = 0; c < g.indices.size(); c += 3) {
+            const std::uint32_t* tri = &g.indices[c];
+            const bool right = g.positions[tri[0]].x + g.positions[tri[1]].x + g.positions[tri[2]].x > 9.0f;  // centroid x > 3
+            for (int k = 0; k < 3; ++k) {
+                std::uint32_t v = tri[k];
+                if (right) {  // a mirrored copy of the vertex
+                    g.positions.push_back(g.positions[v]);
+                    g.normals.push_back(g.normals[v]);
+                    g.uvs.push_back({1.0f - g.uvs[v].x, g.uvs[v].y});
+                    v = std::uint32_t(g.positions.size() - 1);
+                }
+                idx.push_back(v);
+            }
+        }
+        idx.insert(idx.end(), {0, 0, 1, 0, 1, 2});
+        g.uvs[2] = g.uvs[1];  // (0, 1, 2) has zero UV area now, and so may (0, 1, 8) of the grid
+        g.indices = idx;
+        std::size_t negative = 0;
+        for (std::size_t c = 0; c < g.indices.size(); c += 3) {
+            const glm::dvec2 a(g.uvs[g.indices[c]]), b(g.uvs[g.indices[c + 1]]), d(g.uvs[g.indices[c + 2]]);
+            const bool degenerate = g.positions[g.indices[c]] == g.positions[g.indices[c + 1]];
+            negative += !degenerate && (b.x - a.x) * (d.y - a.y) - (b.y - a.y) * (d.x - a.x) < 0.0;
+        }
+        CHECK(negative == 24);
+        std::vector<glm::vec4> t(g.corner_count());
+        for (unsigned threads : {1u, 2u}) {
+            const tspace::Report rg = tspace::generate_mikktspace_corners(g.view(), t.data(), {}, nullptr, threads);
+            CHECK(rg.mirrored == negative);
+            CHECK(rg.position_degenerate == 1);
+        }
+    }
     // Everywhere else: the count is the output's zero corners, none non-finite, on one thread and two.
     std::vector<std::pair<std::string, test::Mesh>> meshes = test::hard_cases();
     for (std::uint32_t seed = 1; seed <= 300; ++seed) meshes.emplace_back("random " + std::to_string(seed), random_mesh(seed));

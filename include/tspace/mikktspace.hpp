@@ -1623,7 +1623,18 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
             ++t;
         }
     }
-    for (std::size_t t = 0; t < nt; ++t) r.mirrored += !(flags[t] & (kDegenerate | kOrientPreserving | kGroupWithAny));
+    {   // mirrored: flag bytes with none of kDegenerate (bit 0), kGroupWithAny (2), kOrientPreserving (3), 8 at a time
+        static_assert(kDegenerate == 1 && kGroupWithAny == 4 && kOrientPreserving == 8, "the shifts below");
+        constexpr std::uint64_t kLow = 0x0101010101010101ull;
+        std::size_t t = 0;
+        for (; t + 8 <= nt; t += 8) {
+            std::uint64_t w;
+            std::memcpy(&w, &flags[t], 8);
+            const std::uint64_t m8 = w & ((kDegenerate | kGroupWithAny | kOrientPreserving) * kLow);
+            r.mirrored += std::size_t(__builtin_popcountll(~(m8 | m8 >> 2 | m8 >> 3) & kLow));
+        }
+        for (; t < nt; ++t) r.mirrored += !(flags[t] & (kDegenerate | kOrientPreserving | kGroupWithAny));
+    }
 
     Slots slots{corner_out, {}};
     // Triangle meshes: every corner is written once, by its group or by the pass after the groups.
@@ -1636,8 +1647,7 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
     // group-with-anything triangles, which take the orientation of the first group reaching them; without
     // any (and without quads, whose corners average), every vertex's groups are independent of the others',
     // so the parallel path hands vertex ranges to threads and gives the same bits.
-    bool any_group_with_any = false;
-    for (std::size_t t = 0; t < nt && !any_group_with_any; ++t) any_group_with_any = (flags[t] & (kGroupWithAny | kDegenerate)) == kGroupWithAny;
+    const bool any_group_with_any = r.uv_degenerate != 0;  // (triangle_flags counts exactly the good ones)
     const unsigned workers = (pass_workers > 1 && !any_group_with_any) ? threads : 1;
     r.threads_used = workers;
     FrameTally tally;
@@ -1648,6 +1658,21 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
                 shortcut_vertices += one_group_vertex_lanes<false>(wide_vertices, flags.data(), corner_id.data(), incident.data() + start[v],
                                                                    end[v] - start[v], thres_cos, corner_out, gs.tally);
         for (std::size_t f = 0; f < nt; ++f) {
+            // Eight flag bytes at a time past triangles with nothing to do (degenerate, group with anything, or
+            // all three corners assigned, as the shortcut leaves most): bit 0 of each byte of `work` is set
+            // where none of kDegenerate, kGroupWithAny is and an assigned bit is missing. (Bits are only ever
+            // set, so a byte found done stays done.)
+            if ((f & 7) == 0 && f + 8 <= nt) {
+                std::uint64_t w;
+                std::memcpy(&w, &flags[f], 8);
+                constexpr std::uint64_t kLow = 0x0101010101010101ull;
+                const std::uint64_t skip = w & ((kDegenerate | kGroupWithAny) * kLow), open = ~w & (7 * kAssigned0 * kLow);
+                const std::uint64_t work = ~(skip | skip >> 2) & ((open >> 4) | (open >> 5) | (open >> 6)) & kLow;
+                if (!work) {
+                    f += 7;
+                    continue;
+                }
+            }
             if (flags[f] & (kDegenerate | kGroupWithAny)) continue;
             for (int i = 0; i < 3; ++i)
                 if (!(flags[f] & (kAssigned0 << i))) make_group<false>(m, flags.data(), incident.data(), start.data(), end, f, i, thres_cos, gs, slots, slot_of);
@@ -1688,13 +1713,13 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
 
     // A corner no group reached (of a group-with-anything triangle) keeps the reference's default frame.
     const glm::vec4 default_frame(1.0f, 0.0f, 0.0f, -1.0f);
-    if (!m.has_quads())
+    if (!m.has_quads() && any_group_with_any)  // (groups assign every corner of the other good triangles)
         for (std::size_t t = 0; t < nt; ++t)
             if (!(flags[t] & kDegenerate))
                 for (int k = 0; k < 3; ++k)
                     if (!(flags[t] & (kAssigned0 << k))) corner_out[3 * t + std::size_t(k)] = default_frame;
     // Degenerate triangles copy the frame of the first good corner with the same welded vertex.
-    for (std::size_t t = 0; t < nt; ++t) {
+    for (std::size_t t = 0; t < nt && r.position_degenerate; ++t) {
         if (!(flags[t] & kDegenerate) || (flags[t] & kQuadOneDegen)) continue;
         for (int k = 0; k < 3; ++k) {
             const std::uint32_t v = m.id(t, k);
