@@ -1566,34 +1566,42 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
         // group-with-anything triangle, the only state groups at different vertices share, so taking it out
         // of the reference's triangle order (and before every make_group) changes no other group.
         constexpr std::size_t kChunk = 256;
+        std::uint32_t done[3 * kChunk];  // the vertices a chunk completes
 #if TSPACE_HAVE_AVX2_DISPATCH
         OneGroupBatch pending;
 #endif
         for (std::size_t t0 = 0; t0 < nt; t0 += kChunk) {
             const std::size_t t1 = std::min(nt, t0 + kChunk);
             triangle_pass(t0, t1, r);
+            // The chunk's entries first, then the vertices they complete (last[v] is their corner): a vector
+            // load of a list right after its newest entry's store would wait for the store to retire.
+            std::size_t completed = 0;
             for (std::size_t t = t0; t < t1; ++t) {
                 append(t);
-                if (!try_shortcut) continue;
+                if (!try_shortcut) continue;  // (quads keep no corner_id)
                 for (int k = 0; k < 3; ++k) {
                     const std::uint32_t v = corner_id[3 * t + std::size_t(k)];
-                    if (last[v] != 3 * t + std::size_t(k)) continue;
-                    const std::uint32_t* list = incident.data() + start[v];
-                    const std::size_t n = end[v] - start[v];
-#if TSPACE_HAVE_AVX2_DISPATCH
-                    if (wide_vertices && n - 1 < 8 && thres_cos <= -0.99995f) {
-                        if (one_group_sum8_call(flags.data(), corner_id.data(), list, n, corner_out, pending.sum[pending.count])) {
-                            pending.corners[pending.count] = list;
-                            pending.n[pending.count] = std::uint32_t(n);
-                            ++shortcut_vertices;
-                            if (++pending.count == 16) flush_one_groups(pending, flags.data(), corner_out, gs.tally);
-                        }
-                        continue;
-                    }
-#endif
-                    shortcut_vertices += one_group_vertex_lanes<false>(wide_vertices, flags.data(), corner_id.data(), list, n, thres_cos,
-                                                                       corner_out, gs.tally);
+                    done[completed] = v;
+                    completed += last[v] == 3 * t + std::size_t(k);
                 }
+            }
+            for (std::size_t i = 0; i < completed; ++i) {
+                const std::uint32_t v = done[i];
+                const std::uint32_t* list = incident.data() + start[v];
+                const std::size_t n = end[v] - start[v];
+#if TSPACE_HAVE_AVX2_DISPATCH
+                if (wide_vertices && n - 1 < 8 && thres_cos <= -0.99995f) {
+                    if (one_group_sum8_call(flags.data(), corner_id.data(), list, n, corner_out, pending.sum[pending.count])) {
+                        pending.corners[pending.count] = list;
+                        pending.n[pending.count] = std::uint32_t(n);
+                        ++shortcut_vertices;
+                        if (++pending.count == 16) flush_one_groups(pending, flags.data(), corner_out, gs.tally);
+                    }
+                    continue;
+                }
+#endif
+                shortcut_vertices += one_group_vertex_lanes<false>(wide_vertices, flags.data(), corner_id.data(), list, n, thres_cos,
+                                                                   corner_out, gs.tally);
             }
         }
 #if TSPACE_HAVE_AVX2_DISPATCH
