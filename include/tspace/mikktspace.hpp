@@ -1009,17 +1009,20 @@ TSPACE_TARGET_AVX512 inline void store_corner_angle16(const float* cosine, float
 
 TSPACE_TARGET_AVX512 inline void triangles16(const Mesh& m, std::size_t t, std::uint8_t* flags, glm::vec4* out, Report& r) {
     TSPACE_MIKK_BEGIN_EXACT
-    std::uint32_t v[48];  // v[3 l + k]: corner k of triangle t + l; triangles t + 8 .. t + 15 from v + 24
+    alignas(64) std::uint32_t v[48];  // v[3 l + k]: corner k of triangle t + l; triangles t + 8 .. t + 15 from v + 24
     for (int l = 0; l < 16; ++l)
         for (int k = 0; k < 3; ++k) v[3 * l + k] = m.vertex(t + std::size_t(l), k);
     const char* pos = static_cast<const char*>(m.in.positions.data);
     const char* uv = static_cast<const char*>(m.in.uvs.data);
     const char* nrm = static_cast<const char*>(m.in.normals.data);
     const std::size_t ps = m.in.positions.step(), us = m.in.uvs.step(), ns = m.in.normals.step(), nv = m.in.vertex_count;
+    // No vertex of the block is a stream's last (the common case): every float3 is one 16-byte load.
+    const __m512i highest = _mm512_max_epu32(_mm512_max_epu32(_mm512_load_si512(v), _mm512_load_si512(v + 16)), _mm512_load_si512(v + 32));
+    const bool overread = std::size_t(_mm512_reduce_max_epu32(highest)) + 1 < nv;
     Avx16x3 p[3];
     __m512 u[3], w[3];
     for (int k = 0; k < 3; ++k) {
-        p[k] = join16(gather8_float3(pos, ps, nv, v + k, false), gather8_float3(pos, ps, nv, v + 24 + k, false));
+        p[k] = join16(gather8_float3(pos, ps, nv, v + k, overread), gather8_float3(pos, ps, nv, v + 24 + k, overread));
         __m256 u0, w0, u1, w1;
         gather8_float2(uv, us, v + k, u0, w0);
         gather8_float2(uv, us, v + 24 + k, u1, w1);
@@ -1057,7 +1060,7 @@ TSPACE_TARGET_AVX512 inline void triangles16(const Mesh& m, std::size_t t, std::
     r.uv_degenerate += std::size_t(__builtin_popcount(unsigned(healthy & any)));
     const __m512 one = _mm512_set1_ps(1.0f), minus_one = _mm512_set1_ps(-1.0f);
     for (int k = 0; k < 3; ++k) {
-        const Avx16x3 n = join16(gather8_float3(nrm, ns, nv, v + k, false), gather8_float3(nrm, ns, nv, v + 24 + k, false));
+        const Avx16x3 n = join16(gather8_float3(nrm, ns, nv, v + k, overread), gather8_float3(nrm, ns, nv, v + 24 + k, overread));
         const Avx16x3 so = project16(dos, n), st = project16(dot_, n);
         const Avx16x3 e1 = project16(sub16(p[k == 0 ? 2 : k - 1], p[k]), n), e2 = project16(sub16(p[k == 2 ? 0 : k + 1], p[k]), n);
         __m512 c = dot16(e1, e2);
