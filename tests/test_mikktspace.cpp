@@ -843,3 +843,32 @@ TEST_CASE("mikktspace one_group_vertex8: the walk's answer, slots and flag bits 
     CHECK(refused_topology > 1000);
 }
 #endif
+
+// The reference welds whatever indexing it is handed: 32-bit indices (the passes' fast path reads them
+// directly), 16-bit ones and none (every corner its own vertex) give the same frames, bit for bit.
+TEST_CASE("mikktspace input layouts: 32-bit, 16-bit and no indices give the same corners") {
+    std::vector<std::pair<std::string, test::Mesh>> meshes = {{"torus", test::torus(60, 30, 0.3)}, {"random 7", random_mesh(7)},
+                                                              {"random 8", random_mesh(8)}};
+    for (const auto& named : test::hard_cases()) meshes.push_back(named);
+    for (const auto& [name, m] : meshes) {
+        CAPTURE(name);
+        if (m.indices.empty() || m.positions.size() > 65535) continue;
+        const std::vector<std::uint16_t> idx16(m.indices.begin(), m.indices.end());
+        test::Mesh flat;  // every corner its own vertex
+        for (std::uint32_t i : m.indices) {
+            flat.positions.push_back(m.positions[i]);
+            flat.normals.push_back(m.normals[i]);
+            flat.uvs.push_back(m.uvs[i]);
+        }
+        for (unsigned threads : {1u, 2u}) {
+            std::vector<glm::vec4> a(m.corner_count(), glm::vec4(-7.0f)), b = a, c = a;
+            tspace::MeshInput in16 = m.view();
+            in16.indices = {idx16.data(), tspace::IndexType::u16, idx16.size()};
+            REQUIRE(tspace::generate_mikktspace_corners(m.view(), a.data(), {}, nullptr, threads).ok());
+            REQUIRE(tspace::generate_mikktspace_corners(in16, b.data(), {}, nullptr, threads).ok());
+            REQUIRE(tspace::generate_mikktspace_corners(flat.view(), c.data(), {}, nullptr, threads).ok());
+            CHECK(std::memcmp(a.data(), b.data(), a.size() * sizeof(glm::vec4)) == 0);
+            CHECK(std::memcmp(a.data(), c.data(), a.size() * sizeof(glm::vec4)) == 0);
+        }
+    }
+}

@@ -120,6 +120,10 @@ struct Mesh {
     }
     std::uint32_t face(std::size_t t) const { return has_quads() ? tri_face[t] : std::uint32_t(t); }
     std::uint32_t vertex(std::size_t t, int k) const { return in.corner_vertex(corner(t, k)); }
+    // Where triangle t's corner k is vertex u32_vertices()[3 t + k] (no quads, 32-bit indices), else null.
+    const std::uint32_t* u32_vertices() const {
+        return !has_quads() && in.indices.type == IndexType::u32 ? static_cast<const std::uint32_t*>(in.indices.data) : nullptr;
+    }
     std::uint32_t id(std::size_t t, int k) const { return weld[vertex(t, k)]; }
     V3 pos(std::size_t t, int k) const { return v3(in.positions[vertex(t, k)]); }
     V3 nrm(std::size_t t, int k) const { return v3(in.normals[vertex(t, k)]); }
@@ -1010,8 +1014,11 @@ TSPACE_TARGET_AVX512 inline void store_corner_angle16(const float* cosine, float
 TSPACE_TARGET_AVX512 inline void triangles16(const Mesh& m, std::size_t t, std::uint8_t* flags, glm::vec4* out, Report& r) {
     TSPACE_MIKK_BEGIN_EXACT
     alignas(64) std::uint32_t v[48];  // v[3 l + k]: corner k of triangle t + l; triangles t + 8 .. t + 15 from v + 24
-    for (int l = 0; l < 16; ++l)
-        for (int k = 0; k < 3; ++k) v[3 * l + k] = m.vertex(t + std::size_t(l), k);
+    if (const std::uint32_t* u32 = m.u32_vertices())
+        std::memcpy(v, u32 + 3 * t, sizeof v);  // (the common layout: no per-element index dispatch)
+    else
+        for (int l = 0; l < 16; ++l)
+            for (int k = 0; k < 3; ++k) v[3 * l + k] = m.vertex(t + std::size_t(l), k);
     const char* pos = static_cast<const char*>(m.in.positions.data);
     const char* uv = static_cast<const char*>(m.in.uvs.data);
     const char* nrm = static_cast<const char*>(m.in.normals.data);
@@ -1497,13 +1504,23 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
     start.assign(nv + 1, 0);
     std::uint32_t* const end = ws.mikk_table.data();  // the weld table (at least 4 nv entries) is no longer needed
     std::uint32_t* const last = end + nv;
-    for (std::size_t t = 0; t < nt; ++t)
-        for (int k = 0; k < 3; ++k) {
-            const std::uint32_t v = m.id(t, k);
-            if (!m.has_quads()) corner_id[3 * t + std::size_t(k)] = v;
+    if (const std::uint32_t* u32 = m.u32_vertices()) {  // (the common layout: no per-corner index dispatch)
+        const std::uint32_t* weld = m.weld.data();
+        for (std::size_t c = 0; c < 3 * nt; ++c) {
+            const std::uint32_t v = weld[u32[c]];
+            corner_id[c] = v;
             ++start[v + 1];
-            last[v] = std::uint32_t(3 * t + std::size_t(k));
+            last[v] = std::uint32_t(c);
         }
+    } else {
+        for (std::size_t t = 0; t < nt; ++t)
+            for (int k = 0; k < 3; ++k) {
+                const std::uint32_t v = m.id(t, k);
+                if (!m.has_quads()) corner_id[3 * t + std::size_t(k)] = v;
+                ++start[v + 1];
+                last[v] = std::uint32_t(3 * t + std::size_t(k));
+            }
+    }
     for (std::size_t v = 0; v < nv; ++v) start[v + 1] += start[v];
     incident.resize(start[nv]);
     std::copy(start.begin(), start.end() - 1, end);
