@@ -653,6 +653,12 @@ TEST_CASE("mikktspace one-group shortcut: the fan walk's bits (its SSE lanes the
     const test::Mesh torus = test::torus(60, 30, 0.3);
     CHECK(shortcut_vertices_same_bits(torus.view()) == torus.positions.size());
     CHECK(shortcut_vertices_same_bits(torus.view(), 2) == torus.positions.size());
+    // A degenerate triangle (two equal positions) takes no part in any list, and its vertices' lists
+    // (complete only at the end of the pass) are still one group each.
+    test::Mesh with_degenerate = torus;
+    with_degenerate.indices.insert(with_degenerate.indices.begin() + 300, {7, 7, 8});
+    CHECK(shortcut_vertices_same_bits(with_degenerate.view()) == torus.positions.size());
+    CHECK(shortcut_vertices_same_bits(with_degenerate.view(), 2) == torus.positions.size());
     // A mirror seam: columns right of x = 4 mirror u, so the 5 vertices on the seam meet both orientations.
     test::Mesh mirrored = test::plane_grid(8, 4);
     for (std::size_t v = 0; v < mirrored.positions.size(); ++v)
