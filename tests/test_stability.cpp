@@ -206,6 +206,20 @@ TEST_CASE("stability: out-of-range indices and a corner count not a multiple of 
         tspace::MeshInput in = quad.view();
         in.indices = {i16.data(), tspace::IndexType::u16, i16.size()};
         CHECK(test::run(in, {method}).report.status == tspace::Status::index_out_of_range);
+        // 32-bit indices are checked 16 at a time: the first bad one is found anywhere in a block, in the
+        // tail, with one index just out of range (= vertex count) or at the top of the unsigned range.
+        const test::Mesh grid = test::plane_grid(10, 10);  // 600 corners, 121 vertices
+        for (const auto& [corner, value] : {std::pair<std::size_t, std::uint32_t>{17, 121}, {300, 0xFFFFFFFFu}, {591, 0x80000000u},
+                                            {599, 121}, {0, 122}}) {
+            CAPTURE(corner);
+            test::Mesh bad = grid;
+            bad.indices[corner] = value;
+            bad.indices[598] = 1000;  // a later bad one is not the one reported
+            const test::Result rb = test::run(bad, {method});
+            CHECK(rb.report.status == tspace::Status::index_out_of_range);
+            CHECK(rb.report.bad_triangle == std::min<std::size_t>(corner, 598) / 3);
+        }
+        CHECK(test::run(grid, {method}).report.status == tspace::Status::ok);
     }
 }
 

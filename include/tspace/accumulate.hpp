@@ -75,11 +75,31 @@ inline bool streams_present(const MeshInput& m) {
            m.vertex_count <= UINT32_MAX - 1;
 }
 
-// The first corner whose index is not a vertex, or SIZE_MAX.
+// The first corner whose index is not a vertex, or SIZE_MAX. 32-bit indices are tested 16 at a time (a
+// block with a bad one is then searched corner by corner); 16-bit ones cannot be bad with 65,536 vertices or more.
 inline std::size_t first_bad_corner(const MeshInput& m) {
-    if (m.indexed())
-        for (std::size_t c = 0; c < m.indices.count; ++c)
-            if (m.indices[c] >= m.vertex_count) return c;
+    if (!m.indexed()) return SIZE_MAX;
+    const std::size_t count = m.indices.count, n = m.vertex_count;
+    std::size_t c = 0;
+    if (m.indices.type == IndexType::u16) {
+        if (n > 0xFFFF) return SIZE_MAX;
+    } else {
+#if TSPACE_HAVE_SSE2
+        // Unsigned x > n - 1 as a signed compare of both with the sign bit flipped (n >= 1 here).
+        const std::uint32_t* idx = static_cast<const std::uint32_t*>(m.indices.data);
+        const __m128i flip = _mm_set1_epi32(INT32_MIN), limit = _mm_set1_epi32(int(std::uint32_t(n - 1) ^ 0x80000000u));
+        for (; n && c + 16 <= count; c += 16) {
+            __m128i bad = _mm_setzero_si128();
+            for (int i = 0; i < 16; i += 4) {
+                const __m128i x = _mm_loadu_si128(reinterpret_cast<const __m128i*>(idx + c + i));
+                bad = _mm_or_si128(bad, _mm_cmpgt_epi32(_mm_xor_si128(x, flip), limit));
+            }
+            if (_mm_movemask_epi8(bad)) break;
+        }
+#endif
+    }
+    for (; c < count; ++c)
+        if (m.indices[c] >= n) return c;
     return SIZE_MAX;
 }
 
