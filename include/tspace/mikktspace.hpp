@@ -827,6 +827,12 @@ TSPACE_TARGET_AVX2 TSPACE_INLINE __m256d acos4d(__m256d x) {
     return _mm256_blendv_pd(small_r, big_r, big);
 }
 
+// The lanes the rounding guard could not settle (bit l of `sure` clear) take corner_angle itself.
+inline void settle_angles(const float* cosine, float* angle, unsigned sure, int lanes) {
+    for (int l = 0; l < lanes; ++l)
+        if (!(sure >> l & 1)) angle[l] = corner_angle(cosine[l]);
+}
+
 // corner_angle (float(std::acos(double(c)))) of eight lanes, the same floats: acos4d's double result r is
 // within 1e-14 r of the true value, as the C library's is within an ulp, so where r (1 - 2^-40) and
 // r (1 + 2^-40) round to one float, both do. Lanes where they do not (a result within 2^-40 of a float
@@ -844,8 +850,7 @@ TSPACE_TARGET_AVX2 TSPACE_INLINE __m256 corner_angle8(__m256 c) {
     alignas(32) float lanes[8], in[8];
     _mm256_store_ps(lanes, r);
     _mm256_store_ps(in, c);
-    for (int l = 0; l < 8; ++l)
-        if (!(sure >> l & 1)) lanes[l] = corner_angle(in[l]);
+    settle_angles(in, lanes, unsigned(sure), 8);
     return _mm256_load_ps(lanes);
 }
 
@@ -1001,8 +1006,7 @@ TSPACE_TARGET_AVX512 TSPACE_INLINE __m512 corner_angle16(__m512 c) {
     alignas(64) float lanes[16], in[16];
     _mm512_store_ps(lanes, r);
     _mm512_store_ps(in, c);
-    for (int l = 0; l < 16; ++l)
-        if (!(sure >> l & 1)) lanes[l] = corner_angle(in[l]);
+    settle_angles(in, lanes, sure, 16);
     return _mm512_load_ps(lanes);
 }
 
