@@ -856,8 +856,9 @@ TEST_CASE("mikktspace input layouts: 32-bit, 16-bit and no indices give the same
     std::vector<std::pair<std::string, test::Mesh>> meshes = {{"torus", test::torus(60, 30, 0.3)}, {"random 7", random_mesh(7)},
                                                               {"random 8", random_mesh(8)}};
     for (const auto& named : test::hard_cases()) meshes.push_back(named);
-    for (const auto& [name, m] : meshes) {
-        CAPTURE(name);
+    for (const auto& named : meshes) {
+        CAPTURE(named.first);
+        const test::Mesh& m = named.second;
         if (m.indices.empty() || m.positions.size() > 65535) continue;
         const std::vector<std::uint16_t> idx16(m.indices.begin(), m.indices.end());
         test::Mesh flat;  // every corner its own vertex

@@ -209,11 +209,12 @@ TEST_CASE("stability: out-of-range indices and a corner count not a multiple of 
         // 32-bit indices are checked 16 at a time: the first bad one is found anywhere in a block, in the
         // tail, with one index just out of range (= vertex count) or at the top of the unsigned range.
         const test::Mesh grid = test::plane_grid(10, 10);  // 600 corners, 121 vertices
-        for (const auto& [corner, value] : {std::pair<std::size_t, std::uint32_t>{17, 121}, {300, 0xFFFFFFFFu}, {591, 0x80000000u},
-                                            {599, 121}, {0, 122}}) {
+        for (const auto& bad_index : {std::pair<std::size_t, std::uint32_t>{17, 121}, {300, 0xFFFFFFFFu}, {591, 0x80000000u},
+                                      {599, 121}, {0, 122}}) {
+            const std::size_t corner = bad_index.first;
             CAPTURE(corner);
             test::Mesh bad = grid;
-            bad.indices[corner] = value;
+            bad.indices[corner] = bad_index.second;
             bad.indices[598] = 1000;  // a later bad one is not the one reported
             const test::Result rb = test::run(bad, {method});
             CHECK(rb.report.status == tspace::Status::index_out_of_range);
