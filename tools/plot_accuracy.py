@@ -83,7 +83,8 @@ speedup = f', {wasm["ns_per_tri"] / mikk["ns_per_tri"]:.0f}x faster than its Web
 out.append('- Baking for a renderer that uses MikkTSpace: `mikktspace` (identical to the reference'
            f'{speedup}; the C code\'s own speed is in docs/benchmarks.md).')
 fast_rows = [r for r in (on_target('tspace fast (area)'), on_target('tspace fast (none)')) if r]
-fast_ns = f', {min(r["ns_per_tri"] for r in fast_rows):.0f}-{max(r["ns_per_tri"] for r in fast_rows):.0f} ns/triangle here' if fast_rows else ''
+fast_lo, fast_hi = (f'{min(r["ns_per_tri"] for r in fast_rows):.0f}', f'{max(r["ns_per_tri"] for r in fast_rows):.0f}') if fast_rows else ('', '')
+fast_ns = f', {fast_lo if fast_lo == fast_hi else fast_lo + "-" + fast_hi} ns/triangle here' if fast_rows else ''
 out.append(f'- Runtime import where speed matters: `fast (area)` or `fast (none)`{fast_ns}.')
 out.append('- The most accurate frames: `quality (angle)`, lowest mean error everywhere; on the regular sphere '
            'and torus it also removes the seam error MikkTSpace keeps (max 0.0005 vs 0.18 degrees at 1M). On '
