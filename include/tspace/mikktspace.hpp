@@ -803,22 +803,24 @@ TSPACE_TARGET_AVX2 TSPACE_INLINE Avx3 project8(const Avx3& v, const Avx3& n) {
     return {select8(nonzero, q.x, p.x), select8(nonzero, q.y, p.y), select8(nonzero, q.z, p.z)};
 }
 
+// P of asin(y) = y + y z P(z) (see acos4d), shared by acos4d and acos8d.
+inline constexpr double kAcosP[] = {0.1666666666666695,   0.07499999999726302,  0.044642857578717755, 0.030381917485400308,
+                                    0.022373010066676288, 0.017337192543712077, 0.014140941807431192, 0.0102896411236249,
+                                    0.01544513333681931,  -0.006822043980671267, 0.027871289137110147};
+
 // acos of four doubles in [-1, 1], to ~1e-15 relative (NaN stays NaN). |x| <= 1/2: acos x = pi/2 - asin x;
 // above, acos |x| = 2 asin sqrt((1 - |x|) / 2) (for float x, 1 - |x| and the halving are exact), and
 // acos -|x| = pi - acos |x|. asin y = y + y z P(z), z = y^2 <= 1/4, P the degree-10 interpolant at the
 // Chebyshev nodes of the asin series (tools/fit_acos.py; relative error of asin 8.7e-16).
 TSPACE_TARGET_AVX2 TSPACE_INLINE __m256d acos4d(__m256d x) {
-    static constexpr double kP[] = {0.1666666666666695,   0.07499999999726302,  0.044642857578717755, 0.030381917485400308,
-                                    0.022373010066676288, 0.017337192543712077, 0.014140941807431192, 0.0102896411236249,
-                                    0.01544513333681931,  -0.006822043980671267, 0.027871289137110147};
     const __m256d sign = _mm256_set1_pd(-0.0), half = _mm256_set1_pd(0.5);
     const __m256d a = _mm256_andnot_pd(sign, x);
     const __m256d big = _mm256_cmp_pd(a, half, _CMP_GT_OQ);
     const __m256d z_big = _mm256_mul_pd(_mm256_sub_pd(_mm256_set1_pd(1.0), a), half);
     const __m256d z = _mm256_blendv_pd(_mm256_mul_pd(a, a), z_big, big);
     const __m256d y = _mm256_blendv_pd(a, _mm256_sqrt_pd(z_big), big);
-    __m256d p = _mm256_set1_pd(kP[10]);
-    for (int i = 9; i >= 0; --i) p = _mm256_add_pd(_mm256_mul_pd(p, z), _mm256_set1_pd(kP[i]));
+    __m256d p = _mm256_set1_pd(kAcosP[10]);
+    for (int i = 9; i >= 0; --i) p = _mm256_add_pd(_mm256_mul_pd(p, z), _mm256_set1_pd(kAcosP[i]));
     const __m256d asin_y = _mm256_add_pd(y, _mm256_mul_pd(_mm256_mul_pd(y, z), p));
     const __m256d small_r = _mm256_sub_pd(_mm256_set1_pd(1.5707963267948966), _mm256_xor_pd(asin_y, _mm256_and_pd(sign, x)));
     const __m256d twice = _mm256_add_pd(asin_y, asin_y);
@@ -975,17 +977,14 @@ TSPACE_TARGET_AVX512 TSPACE_INLINE Avx16x3 project16(const Avx16x3& v, const Avx
 
 // acos4d in eight lanes: the same operations in the same order, so the same doubles.
 TSPACE_TARGET_AVX512 TSPACE_INLINE __m512d acos8d(__m512d x) {
-    static constexpr double kP[] = {0.1666666666666695,   0.07499999999726302,  0.044642857578717755, 0.030381917485400308,
-                                    0.022373010066676288, 0.017337192543712077, 0.014140941807431192, 0.0102896411236249,
-                                    0.01544513333681931,  -0.006822043980671267, 0.027871289137110147};
     const __m512d half = _mm512_set1_pd(0.5);
     const __m512d a = _mm512_abs_pd(x);
     const __mmask8 big = _mm512_cmp_pd_mask(a, half, _CMP_GT_OQ);
     const __m512d z_big = _mm512_mul_pd(_mm512_sub_pd(_mm512_set1_pd(1.0), a), half);
     const __m512d z = _mm512_mask_blend_pd(big, _mm512_mul_pd(a, a), z_big);
     const __m512d y = _mm512_mask_blend_pd(big, a, _mm512_sqrt_pd(z_big));
-    __m512d p = _mm512_set1_pd(kP[10]);
-    for (int i = 9; i >= 0; --i) p = _mm512_add_pd(_mm512_mul_pd(p, z), _mm512_set1_pd(kP[i]));
+    __m512d p = _mm512_set1_pd(kAcosP[10]);
+    for (int i = 9; i >= 0; --i) p = _mm512_add_pd(_mm512_mul_pd(p, z), _mm512_set1_pd(kAcosP[i]));
     const __m512d asin_y = _mm512_add_pd(y, _mm512_mul_pd(_mm512_mul_pd(y, z), p));
     const __m512d small_r = _mm512_sub_pd(_mm512_set1_pd(1.5707963267948966), _mm512_xor_pd(asin_y, _mm512_and_pd(_mm512_set1_pd(-0.0), x)));
     const __m512d twice = _mm512_add_pd(asin_y, asin_y);
@@ -1392,13 +1391,16 @@ TSPACE_TARGET_AVX512 inline void flush_one_groups(OneGroupBatch& b, std::uint8_t
 #endif
 #endif
 
+// Whether one_group_vertex8 takes a fan of n entries (1 to 8, under one_group_vertex's threshold condition).
+inline bool fits_vertex_lanes(std::size_t n, float thres_cos) { return n - 1 < 8 && thres_cos <= -0.99995f; }
+
 // one_group_vertex8 where the caller has checked the CPU (avx512) and the fan fits its lanes, else one_group_vertex.
 template <bool kShared>
 inline bool one_group_vertex_lanes(bool avx512, std::uint8_t* flags, const std::uint32_t* corner_id, const std::uint32_t* corners,
                                    std::size_t n, float thres_cos, glm::vec4* out, FrameTally& tally, std::uint32_t own_lo = 0,
                                    std::uint32_t own_hi = 0) {
 #if TSPACE_HAVE_AVX2_DISPATCH
-    if (avx512 && n - 1 < 8 && thres_cos <= -0.99995f) return one_group_vertex8<kShared>(flags, corner_id, corners, n, out, tally, own_lo, own_hi);
+    if (avx512 && fits_vertex_lanes(n, thres_cos)) return one_group_vertex8<kShared>(flags, corner_id, corners, n, out, tally, own_lo, own_hi);
 #else
     (void)avx512;
 #endif
@@ -1614,7 +1616,7 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
                 const std::uint32_t* list = incident.data() + start[v];
                 const std::size_t n = end[v] - start[v];
 #if TSPACE_HAVE_AVX2_DISPATCH
-                if (wide_vertices && n - 1 < 8 && thres_cos <= -0.99995f) {
+                if (wide_vertices && fits_vertex_lanes(n, thres_cos)) {
                     if (one_group_sum8_call(flags.data(), corner_id.data(), list, n, corner_out, pending.sum[pending.count])) {
                         pending.corners[pending.count] = list;
                         pending.n[pending.count] = std::uint32_t(n);
