@@ -1,8 +1,8 @@
 // tspace: the fast method: float sums of area- (or un-) weighted unit tangents, one pass over the triangles
 // and one over the vertices, mirror seams split (accumulate.hpp has the shared parts and the method's
-// description). The passes run 8 triangles (AVX2, where the CPU has it) or 4 (SSE2) at a time with the scalar
-// pass's operations lane by lane, so the output is the same bits whichever runs; tests/test_simd.cpp holds
-// them to it.
+// description). The triangle pass runs 16 triangles (AVX-512, where the CPU has it), 8 (AVX2) or 4 (SSE2) at a
+// time and the vertex pass 8 or 4, with the scalar pass's operations lane by lane, so the output is the same
+// bits whichever runs; tests/test_simd.cpp holds them to it.
 #pragma once
 
 #include <tspace/accumulate.hpp>
@@ -375,12 +375,181 @@ TSPACE_TARGET_AVX2 std::size_t fast_blocks8(const MeshInput& m, const Corners co
     }
     return t;
 }
+
+// fast_block8 with sixteen triangles in AVX-512 lanes (F, DQ, CD, VL; contraction off): the same operations
+// lane by lane, so the same bits. The corners' elements are 16-byte loads put together in quarters and
+// transposed (vgatherdps, tried, was ~40 % slower per triangle on Zen 5). Called only where cpu_has_avx512().
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC push_options
+#pragma GCC optimize("fp-contract=off")
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wuninitialized"  // GCC 12's _mm512_undefined_* (in gathers, sqrt, extract) initialise from themselves
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+// _MM_TRANSPOSE4_PS of each 128-bit quarter: rows a b c d in, columns x y z w out.
+TSPACE_TARGET_AVX512 TSPACE_INLINE void transpose_quarters(__m512 a, __m512 b, __m512 c, __m512 d, __m512& x, __m512& y,
+                                                           __m512& z, __m512& w) {
+    const __m512 t0 = _mm512_unpacklo_ps(a, b), t1 = _mm512_unpacklo_ps(c, d);
+    const __m512 t2 = _mm512_unpackhi_ps(a, b), t3 = _mm512_unpackhi_ps(c, d);
+    x = _mm512_shuffle_ps(t0, t1, _MM_SHUFFLE(1, 0, 1, 0));
+    y = _mm512_shuffle_ps(t0, t1, _MM_SHUFFLE(3, 2, 3, 2));
+    z = _mm512_shuffle_ps(t2, t3, _MM_SHUFFLE(1, 0, 1, 0));
+    w = _mm512_shuffle_ps(t2, t3, _MM_SHUFFLE(3, 2, 3, 2));
+}
+
+// Four 128-bit rows as the quarters of one register.
+TSPACE_TARGET_AVX512 TSPACE_INLINE __m512 quarters16(__m128 a, __m128 b, __m128 c, __m128 d) {
+    return _mm512_insertf32x4(_mm512_insertf32x4(_mm512_insertf32x4(_mm512_castps128_ps512(a), b, 1), c, 2), d, 3);
+}
+TSPACE_TARGET_AVX512 TSPACE_INLINE __mmask16 lt16(__m512 a, __m512 b) { return _mm512_cmp_ps_mask(a, b, _CMP_LT_OQ); }
+
+// Elements v[0], v[3], ..., v[45] (one corner of sixteen triangles) in lanes 0-15; `overread` as in
+// gather_float3. Register i holds elements i, i + 4, i + 8, i + 12 in its quarters before the transpose.
+TSPACE_TARGET_AVX512 TSPACE_INLINE Avx16x3 gather16_float3(const char* base, std::size_t step, std::size_t nv,
+                                                           const std::uint32_t* v, bool overread) {
+    const auto load = [&](int k) TSPACE_LAMBDA_INLINE {
+        const std::uint32_t e = v[3 * k];
+        return overread ? _mm_loadu_ps(reinterpret_cast<const float*>(base + e * step)) : load_float3(base + e * step, e + 1 < nv);
+    };
+    // (Written out: GCC -O2 keeps arrays of vectors written in loops in memory. No lambda here or below
+    // handles 512-bit values: Clang gives lambdas no target attribute.)
+    const __m512 r0 = quarters16(load(0), load(4), load(8), load(12)), r1 = quarters16(load(1), load(5), load(9), load(13));
+    const __m512 r2 = quarters16(load(2), load(6), load(10), load(14)), r3 = quarters16(load(3), load(7), load(11), load(15));
+    Avx16x3 out;
+    __m512 unused;
+    transpose_quarters(r0, r1, r2, r3, out.x, out.y, out.z, unused);
+    return out;
+}
+
+// The UVs of v[0], v[3], ..., v[45] as u and v lanes.
+TSPACE_TARGET_AVX512 TSPACE_INLINE void gather16_float2(const char* base, std::size_t step, const std::uint32_t* v, __m512& u,
+                                                        __m512& w) {
+    const auto pair = [&](int k) TSPACE_LAMBDA_INLINE {  // elements k and k + 1 as one 128-bit row
+        const __m128i lo = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(base + v[3 * k] * step));
+        return _mm_castsi128_ps(_mm_unpacklo_epi64(lo, _mm_loadl_epi64(reinterpret_cast<const __m128i*>(base + v[3 * k + 3] * step))));
+    };
+    // lo: pairs (0 1) (4 5) (8 9) (12 13), hi: (2 3) (6 7) (10 11) (14 15); the shuffle keeps quarter order.
+    const __m512 lo = quarters16(pair(0), pair(4), pair(8), pair(12)), hi = quarters16(pair(2), pair(6), pair(10), pair(14));
+    u = _mm512_shuffle_ps(lo, hi, _MM_SHUFFLE(2, 0, 2, 0));
+    w = _mm512_shuffle_ps(lo, hi, _MM_SHUFFLE(3, 1, 3, 1));
+}
+
+template <Weighting W, class Steps>
+TSPACE_TARGET_AVX512 TSPACE_INLINE void fast_block16(const MeshInput& m, const BlockStreams<Steps>& s, const std::uint32_t* v,
+                                                     bool overread, std::size_t t, const FastLoopArgs& a, FastCounts& n) {
+    TSPACE_EXACT_FP  // the arithmetic is written with operators, so that this (and GCC's region) governs it
+    static_assert(W == Weighting::none || W == Weighting::area, "angle weights take the scalar pass");
+    const __m512 ps = _mm512_set1_ps(a.ps);
+    const Avx16x3 p0 = scale16(gather16_float3(s.pos, s.step.pos, s.nv, v, overread), ps);
+    const Avx16x3 p1 = scale16(gather16_float3(s.pos, s.step.pos, s.nv, v + 1, overread), ps);
+    const Avx16x3 p2 = scale16(gather16_float3(s.pos, s.step.pos, s.nv, v + 2, overread), ps);
+    __m512 u0, u1, u2, w0, w1, w2;
+    gather16_float2(s.uv, s.step.uv, v, u0, w0);
+    gather16_float2(s.uv, s.step.uv, v + 1, u1, w1);
+    gather16_float2(s.uv, s.step.uv, v + 2, u2, w2);
+    const Avx16x3 e1 = sub16(p1, p0), e2 = sub16(p2, p0);
+    const __m512 d1u = u1 - u0, d1v = w1 - w0;
+    const __m512 d2u = u2 - u0, d2v = w2 - w0;
+    const __m512 det = d1u * d2v - d2u * d1v;
+    const Avx16x3 fn = {e1.y * e2.z - e2.y * e1.z, e1.z * e2.x - e2.z * e1.x, e1.x * e2.y - e2.x * e1.y};
+    const __m512 zero = _mm512_setzero_ps();
+    const __mmask16 mirrored = _mm512_cmp_ps_mask(det, zero, _CMP_LT_OQ);
+    const __m512 flip = _mm512_maskz_mov_ps(mirrored, _mm512_set1_ps(-0.0f));
+    const Avx16x3 dir = {_mm512_xor_ps(e1.x * d2v - e2.x * d1v, flip), _mm512_xor_ps(e1.y * d2v - e2.y * d1v, flip),
+                         _mm512_xor_ps(e1.z * d2v - e2.z * d1v, flip)};
+    const __m512 det2 = det * det, fn2 = dot16(fn, fn), dir2 = dot16(dir, dir);
+    const __m512 eps2 = _mm512_set1_ps(float(4.0 * kDegenerateSine * kDegenerateSine)), huge = _mm512_set1_ps(3.0e38f);
+    const __m512 duv1 = d1u * d1u + d1v * d1v;
+    const __m512 duv2 = d2u * d2u + d2v * d2v;
+    const __m512 uvq = eps2 * duv1 * duv2;
+    const __m512 pq = eps2 * dot16(e1, e1) * dot16(e2, e2);
+    const __mmask16 ok = lt16(uvq, det2) & lt16(det2, huge) & lt16(pq, fn2) & lt16(fn2, huge) & lt16(zero, dir2) & lt16(dir2, huge);
+    const unsigned ok_bits = a.float_ok ? unsigned(ok) : 0u;
+    const __m512 weight = W == Weighting::area ? _mm512_sqrt_ps(fn2 / dir2) : _mm512_set1_ps(1.0f) / _mm512_sqrt_ps(dir2);
+    // Corner c's lanes in the w = -1 group: mirrored != (N . (E1 x E2) < 0).
+    const unsigned g0 = mirrored ^ lt16(dot16(gather16_float3(s.nrm, s.step.nrm, s.nv, v, overread), fn), zero);
+    const unsigned g1 = mirrored ^ lt16(dot16(gather16_float3(s.nrm, s.step.nrm, s.nv, v + 1, overread), fn), zero);
+    const unsigned g2 = mirrored ^ lt16(dot16(gather16_float3(s.nrm, s.step.nrm, s.nv, v + 2, overread), fn), zero);
+    // The sixteen tags, one byte per triangle (a lane the scalar triangle takes overwrites its own).
+    const __m512i tag = _mm512_or_si512(_mm512_or_si512(_mm512_maskz_mov_epi32(__mmask16(g0), _mm512_set1_epi32(1)),
+                                                        _mm512_maskz_mov_epi32(__mmask16(g1), _mm512_set1_epi32(2))),
+                                        _mm512_maskz_mov_epi32(__mmask16(g2), _mm512_set1_epi32(4)));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(a.tags + t), _mm512_cvtepi32_epi8(tag));
+    unsigned mirrored_ok = unsigned(mirrored) & ok_bits;  // popcount without the popcnt target
+    mirrored_ok = mirrored_ok - (mirrored_ok >> 1 & 0x5555u);
+    mirrored_ok = (mirrored_ok & 0x3333u) + (mirrored_ok >> 2 & 0x3333u);
+    mirrored_ok = (mirrored_ok + (mirrored_ok >> 4)) & 0x0f0fu;
+    n.mirrored += (mirrored_ok & 0xffu) + (mirrored_ok >> 8);
+    // The updates x y z 1: after the per-quarter transpose, register j holds triangles j, j + 4, j + 8, j + 12.
+    const __m512 d0 = dir.x * weight, d1 = dir.y * weight, d2 = dir.z * weight;
+    const __m512 d3 = _mm512_set1_ps(1.0f);
+    __m512 r0, r1, r2, r3;
+    transpose_quarters(d0, d1, d2, d3, r0, r1, r2, r3);
+    float* const sums = a.sums.sum;
+    const auto lane = [&](int k, __m128 update) TSPACE_LAMBDA_INLINE {
+        if (!(ok_bits >> k & 1)) {
+            fast_triangle_out_of_line<W>(m, v + 3 * k, t + std::size_t(k), a, n);
+            return;
+        }
+        float* const s0 = sums + 8 * std::size_t(v[3 * k]) + 4 * (g0 >> k & 1);
+        _mm_storeu_ps(s0, _mm_add_ps(_mm_loadu_ps(s0), update));
+        float* const s1 = sums + 8 * std::size_t(v[3 * k + 1]) + 4 * (g1 >> k & 1);
+        _mm_storeu_ps(s1, _mm_add_ps(_mm_loadu_ps(s1), update));
+        float* const s2 = sums + 8 * std::size_t(v[3 * k + 2]) + 4 * (g2 >> k & 1);
+        _mm_storeu_ps(s2, _mm_add_ps(_mm_loadu_ps(s2), update));
+    };
+    lane(0, _mm512_castps512_ps128(r0));
+    lane(1, _mm512_castps512_ps128(r1));
+    lane(2, _mm512_castps512_ps128(r2));
+    lane(3, _mm512_castps512_ps128(r3));
+    lane(4, _mm512_extractf32x4_ps(r0, 1));
+    lane(5, _mm512_extractf32x4_ps(r1, 1));
+    lane(6, _mm512_extractf32x4_ps(r2, 1));
+    lane(7, _mm512_extractf32x4_ps(r3, 1));
+    lane(8, _mm512_extractf32x4_ps(r0, 2));
+    lane(9, _mm512_extractf32x4_ps(r1, 2));
+    lane(10, _mm512_extractf32x4_ps(r2, 2));
+    lane(11, _mm512_extractf32x4_ps(r3, 2));
+    lane(12, _mm512_extractf32x4_ps(r0, 3));
+    lane(13, _mm512_extractf32x4_ps(r1, 3));
+    lane(14, _mm512_extractf32x4_ps(r2, 3));
+    lane(15, _mm512_extractf32x4_ps(r3, 3));
+}
+
+// fast_blocks8 with groups of sixteen (called only where cpu_has_avx512()).
+template <Weighting W, class Corners, class Steps>
+TSPACE_TARGET_AVX512 std::size_t fast_blocks16(const MeshInput& m, const Corners corners, const BlockStreams<Steps> streams,
+                                               std::size_t t, const FastLoopArgs& a, FastCounts& n) {
+    const std::size_t nt = m.triangle_count();
+    const std::uint32_t nv = std::uint32_t(m.vertex_count);
+    for (; t + 16 <= nt; t += 16) {
+        // 32-bit indices are read where they are (a copy's vector stores read back as scalars would wait on
+        // store forwarding); others are widened into a local array first.
+        std::uint32_t local[48];
+        const std::uint32_t* v = local;
+        if constexpr (std::is_same_v<Corners, U32Corners>)
+            v = corners.p + 3 * t;
+        else
+            for (int c = 0; c < 48; ++c) local[c] = corners(3 * t + std::size_t(c));
+        const __m512i i0 = _mm512_loadu_si512(v), i1 = _mm512_loadu_si512(v + 16), i2 = _mm512_loadu_si512(v + 32);
+        const __m512i max_index = _mm512_max_epu32(_mm512_max_epu32(i0, i1), i2);
+        if (_mm512_cmpge_epu32_mask(max_index, _mm512_set1_epi32(int(nv))) != 0) break;
+        const bool overread = _mm512_cmpge_epu32_mask(max_index, _mm512_set1_epi32(int(nv - 1))) == 0;
+        fast_block16<W>(m, streams, v, overread, t, a, n);
+    }
+    return t;
+}
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#pragma GCC pop_options
+#endif
 #endif
 
 // The fast method's triangle pass. The mesh comes by value and the outputs as raw pointers: byte stores
 // (tags) may alias anything, so with references the compiler would reload every stream's pointer and stride
 // after each one. Returns the first triangle with an out-of-range index, or SIZE_MAX. kLanes: 1 the scalar
-// pass alone, 4 SSE2 blocks, 8 AVX2 blocks where the CPU has AVX2 (the tests hold each to the scalar pass).
+// pass alone, 4 SSE2 blocks, 8 AVX2 blocks where the CPU has AVX2, 16 AVX-512 ones where it has that (the
+// tests hold each to the scalar pass).
 template <Weighting W, int kLanes, class Corners>
 std::size_t fast_triangle_loop(const MeshInput m, const Corners corners, const FastLoopArgs a, Report& report) {
     const std::size_t nv = m.vertex_count, nt = m.triangle_count();
@@ -396,6 +565,7 @@ std::size_t fast_triangle_loop(const MeshInput m, const Corners corners, const F
         const char* uv = static_cast<const char*>(m.uvs.data);
         const auto blocks = [&](const auto& streams) {
 #if TSPACE_HAVE_AVX2_DISPATCH
+            if (kLanes >= 16 && cpu_has_avx512()) t = fast_blocks16<W>(m, corners, streams, t, a, n);
             if (kLanes >= 8 && cpu_has_avx2()) t = fast_blocks8<W>(m, corners, streams, t, a, n);
 #endif
             t = fast_blocks<W>(m, corners, streams, t, a, n);  // a last group of four, or all without AVX2
@@ -418,7 +588,7 @@ std::size_t fast_triangle_loop(const MeshInput m, const Corners corners, const F
     return SIZE_MAX;
 }
 
-template <Weighting W, int kLanes = 8>
+template <Weighting W, int kLanes = 16>
 Report fast_frames(const MeshInput& m, const TangentOutput& out, Workspace& ws) {
     Report r;
     if (empty_mesh(m)) return r;

@@ -940,24 +940,12 @@ TSPACE_TARGET_AVX2 inline void triangles8(const Mesh& m, std::size_t t, std::uin
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wuninitialized"  // GCC 12's _mm512_undefined_ps (in sqrt, extract) initialises from itself
 #endif
-struct Avx16x3 {
-    __m512 x, y, z;
-};
 TSPACE_TARGET_AVX512 TSPACE_INLINE __m512 join16(__m256 lo, __m256 hi) { return _mm512_insertf32x8(_mm512_castps256_ps512(lo), hi, 1); }
 TSPACE_TARGET_AVX512 TSPACE_INLINE Avx16x3 join16(const Avx3& lo, const Avx3& hi) {
     return {join16(lo.x, hi.x), join16(lo.y, hi.y), join16(lo.z, hi.z)};
 }
 TSPACE_TARGET_AVX512 TSPACE_INLINE __m256 half16(__m512 v, int h) {
     return h ? _mm512_extractf32x8_ps(v, 1) : _mm512_castps512_ps256(v);
-}
-TSPACE_TARGET_AVX512 TSPACE_INLINE __m512 dot16(const Avx16x3& a, const Avx16x3& b) {
-    return _mm512_add_ps(_mm512_add_ps(_mm512_mul_ps(a.x, b.x), _mm512_mul_ps(a.y, b.y)), _mm512_mul_ps(a.z, b.z));
-}
-TSPACE_TARGET_AVX512 TSPACE_INLINE Avx16x3 sub16(const Avx16x3& a, const Avx16x3& b) {
-    return {_mm512_sub_ps(a.x, b.x), _mm512_sub_ps(a.y, b.y), _mm512_sub_ps(a.z, b.z)};
-}
-TSPACE_TARGET_AVX512 TSPACE_INLINE Avx16x3 scale16(const Avx16x3& a, __m512 s) {
-    return {_mm512_mul_ps(a.x, s), _mm512_mul_ps(a.y, s), _mm512_mul_ps(a.z, s)};
 }
 TSPACE_TARGET_AVX512 TSPACE_INLINE __mmask16 not_zero16(__m512 x) {
     return _mm512_cmp_ps_mask(_mm512_abs_ps(x), _mm512_set1_ps(FLT_MIN), _CMP_GT_OQ);
