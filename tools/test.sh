@@ -2,7 +2,7 @@
 # Every test: the suite built with g++ (Release, -O2) and clang++ (Release, -O3; warnings as errors both), with g++
 # on the scalar code alone (TSPACE_NO_SIMD), the suite again under
 # AddressSanitizer + UndefinedBehaviorSanitizer (Debug), and a short benchmark run so bench/ cannot rot
-# (it asserts no speed).
+# (it asserts no speed). The width and MikkTSpace tests run once more built with -march=native.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 jobs="$(nproc)"
@@ -28,6 +28,17 @@ clang++ -std=c++17 -O1 -g -fsanitize=thread -Wall -Wextra -Wpedantic -Werror -I"
   -DTSPACE_SOURCE_DIR="\"$root\"" -DTSPACE_TEST_DATA="\"$root/tests/data\"" -DTSPACE_CLI="\"$root/build-gcc/cli/tspace\"" \
   "$root/tests/main.cpp" "$root/tests/test_mikktspace.cpp" -ltinyobjloader -pthread -o "$tsan/mikktspace_tests"
 TSAN_OPTIONS=halt_on_error=1 "$tsan/mikktspace_tests" -tc='*parallel path*,*weld:*'
+echo "== -march=native (FMA where the CPU has it): the vector passes still give the scalar passes' bits"
+# The suites above build for baseline x86-64, where no FMA can be formed. Engines often build with
+# -march=x86-64-v3 or native, where compilers contract a * b + c unless told not to (TSPACE_EXACT_FP_BEGIN):
+# the width comparisons and the MikkTSpace oracle tests must hold there too, with both compilers.
+native="$root/build-native"; mkdir -p "$native"
+for cxx in g++ clang++; do
+  "$cxx" -std=gnu++17 -O2 -march=native -Wall -Wextra -Wpedantic -Werror -I"$root/include" -I"$root/tests" -I"$root/examples" \
+    -DTSPACE_SOURCE_DIR="\"$root\"" -DTSPACE_TEST_DATA="\"$root/tests/data\"" -DTSPACE_CLI="\"$root/build-gcc/cli/tspace\"" \
+    "$root/tests/main.cpp" "$root/tests/test_simd.cpp" "$root/tests/test_mikktspace.cpp" -ltinyobjloader -pthread -o "$native/tests-$cxx"
+  "$native/tests-$cxx"
+done
 echo "== fuzzing: each libFuzzer target for ${TSPACE_FUZZ_SECONDS:-60} s under ASan + UBSan (any finding fails)"
 cmake -S "$root" -B "$root/build-fuzz" -G Ninja -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DTSPACE_BUILD_FUZZ=ON -DTSPACE_BUILD_TESTS=OFF -DTSPACE_BUILD_CLI=OFF >/dev/null

@@ -26,6 +26,8 @@
 #include <cstdint>
 #include <vector>
 
+TSPACE_EXACT_FP_BEGIN
+
 namespace tspace {
 
 // Upper bound of output vertices for a method: what TangentOutput::capacity must be to never fail.
@@ -367,15 +369,15 @@ inline Report quality_frames(const MeshInput& m, const TangentOutput& out, Weigh
 struct FloatFrameWriter {
     const TangentOutput& out;
     TSPACE_INLINE unsigned operator()(std::size_t slot, const glm::vec3& t, const glm::vec3& normal, float sign) const {
-        const float n2 = glm::dot(normal, normal), t2 = glm::dot(t, t);
+        const float n2 = dot_exact(normal, normal), t2 = dot_exact(t, t);
         if (n2 >= 1e-20f && n2 <= 1e20f && t2 >= 1e-30f && t2 <= 1e30f) {
             const glm::vec3 n = normal * (1.0f / root(n2));
-            const glm::vec3 p = t - glm::dot(n, t) * n;
-            const float p2 = glm::dot(p, p);
+            const glm::vec3 p = t - dot_exact(n, t) * n;
+            const float p2 = dot_exact(p, p);
             if (p2 > 0.25f * t2) {
                 const glm::vec3 T = p * (1.0f / root(p2));
                 out.write_tangent(slot, glm::vec4(T, sign));
-                if (out.bitangents) out.write_bitangent(slot, sign * glm::cross(n, T));
+                if (out.bitangents) out.write_bitangent(slot, sign * cross_exact(n, T));
                 return 0;
             }
         }
@@ -408,13 +410,13 @@ TSPACE_INLINE FloatSolve float_solve(bool float_ok, const glm::vec3& p0, const g
     f.e2 = p2 - p0;
     const glm::vec2 d1 = t1 - t0, d2 = t2 - t0;
     f.det = d1.x * d2.y - d2.x * d1.y;
-    f.fn = glm::cross(f.e1, f.e2);
+    f.fn = cross_exact(f.e1, f.e2);
     const float sign = f.det < 0.0f ? -1.0f : 1.0f;
     f.dir = (f.e1 * d2.y - f.e2 * d1.y) * sign;
     const float det2 = f.det * f.det;
-    f.fn2 = glm::dot(f.fn, f.fn);
-    f.dir2 = glm::dot(f.dir, f.dir);
-    const float uvq = eps2 * glm::dot(d1, d1) * glm::dot(d2, d2), pq = eps2 * glm::dot(f.e1, f.e1) * glm::dot(f.e2, f.e2);
+    f.fn2 = dot_exact(f.fn, f.fn);
+    f.dir2 = dot_exact(f.dir, f.dir);
+    const float uvq = eps2 * dot_exact(d1, d1) * dot_exact(d2, d2), pq = eps2 * dot_exact(f.e1, f.e1) * dot_exact(f.e2, f.e2);
     f.ok = float_ok && uvq < det2 && det2 < kHuge && pq < f.fn2 && f.fn2 < kHuge && 0.0f < f.dir2 && f.dir2 < kHuge;
     return f;
 }
@@ -438,3 +440,5 @@ inline Prescale prescale_of(const MeshInput& m) {
 
 }  // namespace detail
 }  // namespace tspace
+
+TSPACE_EXACT_FP_END

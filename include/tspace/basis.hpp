@@ -9,6 +9,8 @@
 
 #include <cmath>
 
+TSPACE_EXACT_FP_BEGIN
+
 namespace tspace {
 
 // Orthonormal basis (b1, b2) perpendicular to the unit vector n, branch-free and continuous except at the
@@ -77,3 +79,5 @@ inline float handedness(const glm::vec3& n, const glm::vec3& t, const glm::vec3&
 }
 
 }  // namespace tspace
+
+TSPACE_EXACT_FP_END

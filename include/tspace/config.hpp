@@ -26,6 +26,22 @@
 #define TSPACE_NOINLINE
 #endif
 
+// Exact float arithmetic: the numeric headers open TSPACE_EXACT_FP_BEGIN after their includes and close it
+// with TSPACE_EXACT_FP_END, so no multiply and add of theirs is contracted into an FMA, whatever
+// -ffp-contract or -march (-mfma, x86-64-v3) the caller builds with. Contraction rounds once instead of
+// twice, where the compiler chooses: the scalar and vector passes would then differ in the last bits, and
+// one binary would give different tangents on CPUs that dispatch to different vector widths.
+#if defined(__clang__)
+#define TSPACE_EXACT_FP_BEGIN _Pragma("float_control(push)") _Pragma("clang fp contract(off)")
+#define TSPACE_EXACT_FP_END _Pragma("float_control(pop)")
+#elif defined(__GNUC__)
+#define TSPACE_EXACT_FP_BEGIN _Pragma("GCC push_options") _Pragma("GCC optimize(\"fp-contract=off\")")
+#define TSPACE_EXACT_FP_END _Pragma("GCC pop_options")
+#else
+#define TSPACE_EXACT_FP_BEGIN
+#define TSPACE_EXACT_FP_END
+#endif
+
 // Square roots in the hot loops. std::sqrt must set errno for a negative argument, so unless the caller
 // builds with -fno-math-errno, GCC calls libm's sqrtf from every site it cannot prove non-negative, and
 // every vector register is spilled around the call (the fast loop spent a quarter of its time there).

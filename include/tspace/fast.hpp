@@ -12,6 +12,8 @@
 #include <cstring>
 #include <type_traits>
 
+TSPACE_EXACT_FP_BEGIN
+
 namespace tspace {
 namespace detail {
 
@@ -82,7 +84,7 @@ TSPACE_INLINE void fast_triangle(const MeshInput& m, const std::uint32_t v[3], s
     std::uint8_t tag = 0;
     for (int c = 0; c < 3; ++c) {
         // Corner handedness against the vertex normal: w = sign(N . (T x B)) = sign(det) sign(N . E1xE2).
-        const int group = mirrored != (glm::dot(m.normals[v[c]], face) < 0.0f) ? 1 : 0;
+        const int group = mirrored != (dot_exact(m.normals[v[c]], face) < 0.0f) ? 1 : 0;
         tag |= std::uint8_t(group << c);
         float w = weight;
         if (by_angle) {
@@ -376,12 +378,10 @@ TSPACE_TARGET_AVX2 std::size_t fast_blocks8(const MeshInput& m, const Corners co
     return t;
 }
 
-// fast_block8 with sixteen triangles in AVX-512 lanes (F, DQ, CD, VL; contraction off): the same operations
+// fast_block8 with sixteen triangles in AVX-512 lanes (F, DQ, CD, VL; no contraction, config.hpp): the same operations
 // lane by lane, so the same bits. The corners' elements are 16-byte loads put together in quarters and
 // transposed (vgatherdps, tried, was ~40 % slower per triangle on Zen 5). Called only where cpu_has_avx512().
 #if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC push_options
-#pragma GCC optimize("fp-contract=off")
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wuninitialized"  // GCC 12's _mm512_undefined_* (in gathers, sqrt, extract) initialise from themselves
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
@@ -437,7 +437,7 @@ TSPACE_TARGET_AVX512 TSPACE_INLINE void gather16_float2(const char* base, std::s
 template <Weighting W, class Steps>
 TSPACE_TARGET_AVX512 TSPACE_INLINE void fast_block16(const MeshInput& m, const BlockStreams<Steps>& s, const std::uint32_t* v,
                                                      bool overread, std::size_t t, const FastLoopArgs& a, FastCounts& n) {
-    TSPACE_EXACT_FP  // the arithmetic is written with operators, so that this (and GCC's region) governs it
+    // (The arithmetic is written with vector operators: see simd.hpp on Clang and intrinsics.)
     static_assert(W == Weighting::none || W == Weighting::area, "angle weights take the scalar pass");
     const __m512 ps = _mm512_set1_ps(a.ps);
     const Avx16x3 p0 = scale16(gather16_float3(s.pos, s.step.pos, s.nv, v, overread), ps);
@@ -541,7 +541,6 @@ TSPACE_TARGET_AVX512 std::size_t fast_blocks16(const MeshInput& m, const Corners
 }
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic pop
-#pragma GCC pop_options
 #endif
 #endif
 
@@ -643,3 +642,5 @@ inline Report fast_frames(const MeshInput& m, const TangentOutput& out, Weightin
 
 }  // namespace detail
 }  // namespace tspace
+
+TSPACE_EXACT_FP_END

@@ -10,6 +10,8 @@
 #include <algorithm>
 #include <cstring>
 
+TSPACE_EXACT_FP_BEGIN
+
 namespace tspace {
 namespace detail {
 
@@ -36,7 +38,7 @@ TSPACE_INLINE void flat_triangle(const MeshInput& m, const TangentOutput& out, c
     for (int c = 0; c < 3; ++c) {
         const std::size_t k = 3 * t + std::size_t(c);
         const glm::vec3 normal = m.normals[v[c]];
-        const bool negative = usable && (mirrored != (glm::dot(normal, face) < 0.0f));
+        const bool negative = usable && (mirrored != (dot_exact(normal, face) < 0.0f));
         const unsigned f = write(k, dir, normal, negative ? -1.0f : 1.0f);  // a zero dir: N's fallback frame
         r.fallback_frames += f & 1;
         r.invalid_normals += f >> 1;
@@ -155,3 +157,5 @@ Report flat_frames(const MeshInput& m, const TangentOutput& out) {
 
 }  // namespace detail
 }  // namespace tspace
+
+TSPACE_EXACT_FP_END

@@ -23,7 +23,8 @@
 // pass runs sixteen triangles at a time in AVX-512, eight in AVX2 (where the CPU has them) or four in SSE2,
 // each lane the scalar operations in the scalar order.
 //
-// Float contraction (FMA) would change bits: this header turns it off for its own functions.
+// Float contraction (FMA) would change bits: this header, like every numeric one, turns it off
+// (TSPACE_EXACT_FP_BEGIN, config.hpp).
 #pragma once
 
 #include <tspace/accumulate.hpp>
@@ -41,16 +42,7 @@
 #include <thread>
 #include <vector>
 
-#if defined(__clang__)
-#define TSPACE_MIKK_BEGIN_EXACT _Pragma("clang fp contract(off)")
-#elif defined(__GNUC__)
-#pragma GCC push_options
-#pragma GCC optimize("fp-contract=off")
-#define TSPACE_MIKK_BEGIN_EXACT
-#else
-#define TSPACE_MIKK_BEGIN_EXACT
-#endif
-
+TSPACE_EXACT_FP_BEGIN
 namespace tspace {
 
 // Faces for MikkTSpace: with sizes == nullptr the corners are triangles; otherwise face f has sizes[f] corners
@@ -66,12 +58,12 @@ namespace mikk {
 // The reference's own vector arithmetic, one rounding per operation, left to right.
 using V3 = detail_mikk_v3;
 inline V3 v3(const glm::vec3& v) { return {v.x, v.y, v.z}; }
-inline V3 add(V3 a, V3 b) { TSPACE_MIKK_BEGIN_EXACT return {a.x + b.x, a.y + b.y, a.z + b.z}; }
-inline V3 sub(V3 a, V3 b) { TSPACE_MIKK_BEGIN_EXACT return {a.x - b.x, a.y - b.y, a.z - b.z}; }
-inline V3 scale(float s, V3 v) { TSPACE_MIKK_BEGIN_EXACT return {s * v.x, s * v.y, s * v.z}; }
-inline float dot(V3 a, V3 b) { TSPACE_MIKK_BEGIN_EXACT return a.x * b.x + a.y * b.y + a.z * b.z; }
+inline V3 add(V3 a, V3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+inline V3 sub(V3 a, V3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+inline V3 scale(float s, V3 v) { return {s * v.x, s * v.y, s * v.z}; }
+inline float dot(V3 a, V3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
 inline float length(V3 v) { return detail::root(dot(v, v)); }
-inline V3 normalize(V3 v) { TSPACE_MIKK_BEGIN_EXACT return scale(1.0f / length(v), v); }
+inline V3 normalize(V3 v) { return scale(1.0f / length(v), v); }
 inline bool not_zero(float f) { return std::fabs(f) > FLT_MIN; }
 inline bool not_zero(V3 v) { return not_zero(v.x) || not_zero(v.y) || not_zero(v.z); }
 inline bool equal(V3 a, V3 b) { return a.x == b.x && a.y == b.y && a.z == b.z; }
@@ -202,7 +194,6 @@ inline void weld_vertices(const MeshInput& m, std::vector<std::uint32_t>& weld, 
 
 // Eq. 18/19 of the paper and the reference's flags, for triangle t (never stored: recomputed when needed).
 inline TriDerivatives derivatives(const Mesh& m, std::size_t t) {
-    TSPACE_MIKK_BEGIN_EXACT
     TriDerivatives d;
     const V3 v1 = m.pos(t, 0), v2 = m.pos(t, 1), v3_ = m.pos(t, 2);
     const glm::vec2 t1 = m.uv(t, 0), t2 = m.uv(t, 1), t3 = m.uv(t, 2);
@@ -237,7 +228,6 @@ inline TriDerivatives tri_derivatives(const Mesh& m, std::size_t t) {
 }
 
 inline float uv_area_abs(const Mesh& m, std::size_t t) {
-    TSPACE_MIKK_BEGIN_EXACT
     const glm::vec2 t1 = m.uv(t, 0), t2 = m.uv(t, 1), t3 = m.uv(t, 2);
     const float t21x = t2.x - t1.x, t21y = t2.y - t1.y, t31x = t3.x - t1.x, t31y = t3.y - t1.y;
     const float a = t21x * t31y - t21y * t31x;
@@ -247,7 +237,6 @@ inline float uv_area_abs(const Mesh& m, std::size_t t) {
 // The cosine of corner k's angle between its edges projected into the normal's plane, clamped to [-1, 1]
 // (NaN stays NaN) for acos.
 inline float corner_cosine(const Mesh& m, std::uint32_t f, int k) {
-    TSPACE_MIKK_BEGIN_EXACT
     const V3 n = m.nrm(f, k);
     const V3 p0 = m.pos(f, (k + 2) % 3), p1 = m.pos(f, k), p2 = m.pos(f, (k + 1) % 3);
     const V3 e1 = project(sub(p0, p1), n), e2 = project(sub(p2, p1), n);
@@ -266,7 +255,6 @@ struct FrameSum {
         res.mag_s = res.mag_t = 0;
     }
     void member(const Mesh& m, std::uint32_t f, int k, V3 os, V3 ot) {
-        TSPACE_MIKK_BEGIN_EXACT
         const float angle = float(std::acos(double(corner_cosine(m, f, k))));
         res.os = add(res.os, scale(angle, os));
         res.ot = add(res.ot, scale(angle, ot));
@@ -278,7 +266,6 @@ struct FrameSum {
         angle_sum += angle;
     }
     TSpace finish() {
-        TSPACE_MIKK_BEGIN_EXACT
         if (not_zero(res.os)) res.os = normalize(res.os);
         if (not_zero(res.ot)) res.ot = normalize(res.ot);
         if (angle_sum > 0) {
@@ -293,7 +280,6 @@ struct FrameSum {
 // reference's order; float sums are not associative).
 inline TSpace eval_tspace(const Mesh& m, const std::uint8_t* flags, const std::uint32_t* members,
                           std::size_t count, std::uint32_t v) {
-    TSPACE_MIKK_BEGIN_EXACT
     FrameSum sum;
     for (std::size_t i = 0; i < count; ++i) {
         const std::uint32_t f = members[i];
@@ -322,7 +308,6 @@ inline TSpace eval_group(const Mesh& m, const std::uint8_t* flags, const std::ui
 
 // Two halves of a quad meeting at one corner: the reference's average (unchanged when both are equal).
 inline TSpace average(const TSpace& a, const TSpace& b) {
-    TSPACE_MIKK_BEGIN_EXACT
     TSpace r;
     if (a.mag_s == b.mag_s && a.mag_t == b.mag_t && equal(a.os, b.os) && equal(a.ot, b.ot)) {
         r = a;
@@ -471,7 +456,6 @@ inline void set_bits(std::uint8_t& b, std::uint8_t bits) {
 // their dot is at least -1.0001 cos(0.02) = -0.99990 (its float rounding error is ~1e-6): above a threshold
 // of at most -0.99995, such as the default cos(180 deg) = -1. False means "test the pairs", not "a pair fails".
 inline bool surely_all_pass(const V3* os, const V3* ot, std::size_t g, float thres_cos) {
-    TSPACE_MIKK_BEGIN_EXACT
     if (!(thres_cos <= -0.99995f)) return false;
     V3 sum_os{0, 0, 0}, sum_ot{0, 0, 0};
     for (std::size_t a = 0; a < g; ++a) {
@@ -494,7 +478,6 @@ template <bool kShared, class SlotOf>
 void make_group(const Mesh& m, std::uint8_t* flags, const std::uint32_t* incident, const std::uint32_t* start, const std::uint32_t* end,
                 std::size_t f, int i,
                 float thres_cos, GroupScratch& gs, Slots& slots, SlotOf slot_of) {
-    TSPACE_MIKK_BEGIN_EXACT
     LocalFan& fan = gs.fan;
     std::vector<std::uint32_t>&members = gs.members, &stack = gs.stack, &sub = gs.sub, &sub_all = gs.sub_all, &order = gs.order;
     std::vector<std::uint8_t>& member_k = gs.member_k;
@@ -619,7 +602,6 @@ void make_group(const Mesh& m, std::uint8_t* flags, const std::uint32_t* inciden
 // at most 177.3 degrees apart, their dot at least -0.9990 (units within 1e-4), above the threshold; any two os
 // are within 90 degrees. The float error of these tests (~1e-6) is far inside the margins.
 inline bool corner_fits(V3 so, V3 st, V3 n, bool& positive_side) {
-    TSPACE_MIKK_BEGIN_EXACT
     const float lso = dot(so, so), lst = dot(st, st), n2 = dot(n, n), h = dot(so, n);
     const V3 r{n.y * so.z - n.z * so.y, n.z * so.x - n.x * so.z, n.x * so.y - n.y * so.x};  // N x os
     const float r2 = dot(r, r), rs = dot(st, r);
@@ -639,7 +621,6 @@ inline float corner_weight(float angle, bool fits, bool positive_side) {
 // Corner k of good triangle t (derivatives d), in scalar operations (the build without SSE, the tail of the
 // lanes, and what the lanes are tested against).
 inline glm::vec4 corner_data(const Mesh& m, std::size_t t, int k, const TriDerivatives& d) {
-    TSPACE_MIKK_BEGIN_EXACT
     const V3 n = m.nrm(t, k);
     const V3 so = project(d.os, n), st = project(d.ot, n);
     bool positive = false;
@@ -682,7 +663,6 @@ struct Derivatives4 {
     int degenerate, orient, any;  // lane bits
 };
 TSPACE_INLINE Derivatives4 derivatives4(const Mesh& m, std::size_t t) {
-    TSPACE_MIKK_BEGIN_EXACT
     Derivatives4 D;
     const char* pos = static_cast<const char*>(m.in.positions.data);
     const char* uv = static_cast<const char*>(m.in.uvs.data);
@@ -743,7 +723,6 @@ inline void store_derivatives4(Mesh& m, std::size_t t, std::uint8_t* flags, Repo
 // lanes, the scalar operations lane by lane. Degenerate lanes write don't-care slots (their corners are
 // written again after the groups, as copies or the default frame).
 inline void triangles4(const Mesh& m, std::size_t t, std::uint8_t* flags, glm::vec4* out, Report& r) {
-    TSPACE_MIKK_BEGIN_EXACT
     const Derivatives4 D = derivatives4(m, t);
     for (int l = 0; l < 4; ++l) flags[t + std::size_t(l)] = triangle_flags(D, l, r);
     const char* nrm = static_cast<const char*>(m.in.normals.data);
@@ -864,7 +843,6 @@ TSPACE_TARGET_AVX2 inline void store_corner_angle8(const float* cosine, float* a
 // triangles4 with triangles t .. t + 7 in AVX2 lanes: derivatives4, triangle_flags and the corner data, the same
 // operations lane by lane (no FMA is targeted), so the same bits. Called only where cpu_has_avx2().
 TSPACE_TARGET_AVX2 inline void triangles8(const Mesh& m, std::size_t t, std::uint8_t* flags, glm::vec4* out, Report& r) {
-    TSPACE_MIKK_BEGIN_EXACT
     std::uint32_t v[24];  // v[3 l + k]: corner k of triangle t + l, as gather8_float3 reads a corner
     for (int l = 0; l < 8; ++l)
         for (int k = 0; k < 3; ++k) v[3 * l + k] = m.vertex(t + std::size_t(l), k);
@@ -933,7 +911,7 @@ TSPACE_TARGET_AVX2 inline void triangles8(const Mesh& m, std::size_t t, std::uin
     }
 }
 
-// triangles8 with triangles t .. t + 15 in AVX-512 lanes (F, DQ, CD, VL; no FMA is targeted): the same
+// triangles8 with triangles t .. t + 15 in AVX-512 lanes (F, DQ, CD, VL; no contraction, config.hpp): the same
 // operations lane by lane, so the same bits. The loads and the stores run as two 8-lane halves, the corner
 // angles in double lanes of eight (corner_angle16). Called only where cpu_has_avx512().
 #if defined(__GNUC__) && !defined(__clang__)
@@ -1003,7 +981,6 @@ TSPACE_TARGET_AVX512 inline void store_corner_angle16(const float* cosine, float
 }
 
 TSPACE_TARGET_AVX512 inline void triangles16(const Mesh& m, std::size_t t, std::uint8_t* flags, glm::vec4* out, Report& r) {
-    TSPACE_MIKK_BEGIN_EXACT
     alignas(64) std::uint32_t v[48];  // v[3 l + k]: corner k of triangle t + l; triangles t + 8 .. t + 15 from v + 24
     if (const std::uint32_t* u32 = m.u32_vertices())
         std::memcpy(v, u32 + 3 * t, sizeof v);  // (the common layout: no per-element index dispatch)
@@ -1122,7 +1099,6 @@ inline unsigned link_matches(std::uint32_t x, const std::uint32_t* prev, std::si
 template <bool kShared>
 bool one_group_vertex(std::uint8_t* flags, const std::uint32_t* corner_id, const std::uint32_t* corners, std::size_t n,
                       float thres_cos, glm::vec4* out, FrameTally& tally, std::uint32_t own_lo = 0, std::uint32_t own_hi = 0) {
-    TSPACE_MIKK_BEGIN_EXACT
     constexpr std::size_t kMax = 16;  // larger fans (rare) take make_group
     if (n == 0 || n > kMax || !(thres_cos <= -0.99995f)) return false;
     std::uint32_t next[kMax], prev[kMax] = {};  // (link_matches reads prev in blocks of four)
@@ -1241,7 +1217,6 @@ template <bool kShared>
 TSPACE_TARGET_AVX512 TSPACE_INLINE bool one_group_sum8(const std::uint8_t* flags, const std::uint32_t* corner_id, const std::uint32_t* corners,
                                          std::size_t n, const glm::vec4* out, __m128& sum, unsigned& own, std::uint32_t own_lo = 0,
                                          std::uint32_t own_hi = 0) {
-    TSPACE_MIKK_BEGIN_EXACT
     assert(n >= 1 && n <= 8);
     const __mmask8 valid = __mmask8((1u << n) - 1);
     const __m256i one = _mm256_set1_epi32(1), two = _mm256_set1_epi32(2);
@@ -1319,7 +1294,6 @@ template <bool kShared>
 TSPACE_TARGET_AVX512 bool one_group_vertex8(std::uint8_t* flags, const std::uint32_t* corner_id, const std::uint32_t* corners,
                                             std::size_t n, glm::vec4* out, FrameTally& tally, std::uint32_t own_lo = 0,
                                             std::uint32_t own_hi = 0) {
-    TSPACE_MIKK_BEGIN_EXACT
     __m128 sum;
     unsigned own = 0;
     if (!one_group_sum8<kShared>(flags, corner_id, corners, n, out, sum, own, own_lo, own_hi)) return false;
@@ -1350,7 +1324,6 @@ struct OneGroupBatch {
     unsigned count = 0;
 };
 TSPACE_TARGET_AVX512 inline void flush_one_groups(OneGroupBatch& b, std::uint8_t* flags, glm::vec4* out, FrameTally& tally) {
-    TSPACE_MIKK_BEGIN_EXACT
     for (unsigned i = b.count; i < 16; ++i) b.sum[i] = _mm_setzero_ps();
     // Rows j: sums j, 4 + j, 8 + j, 12 + j; the 4 x 4 transpose in each 128-bit lane gives lane i = sum i.
     __m512 r[4];
@@ -1444,7 +1417,6 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
             if (n == 3) {
                 tri(0, 1, 2);
             } else {
-                TSPACE_MIKK_BEGIN_EXACT
                 auto uv3 = [&](int i) { const glm::vec2 t = in.uvs[in.corner_vertex(c + i)]; return V3{t.x, t.y, 1.0f}; };
                 auto p3 = [&](int i) { return v3(in.positions[in.corner_vertex(c + i)]); };
                 const V3 d02 = sub(uv3(2), uv3(0)), d13 = sub(uv3(3), uv3(1));
@@ -1875,8 +1847,4 @@ inline Report generate_mikktspace(const MeshInput& mesh, const TangentOutput& ou
 }
 
 }  // namespace tspace
-
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC pop_options
-#endif
-#undef TSPACE_MIKK_BEGIN_EXACT
+TSPACE_EXACT_FP_END

@@ -18,6 +18,8 @@
 #include <cstdint>
 #include <vector>
 
+TSPACE_EXACT_FP_BEGIN
+
 namespace tspace {
 namespace detail {
 
@@ -156,3 +158,5 @@ inline std::size_t wrap_seam_classes(const MeshInput& m, std::vector<std::uint32
 
 }  // namespace detail
 }  // namespace tspace
+
+TSPACE_EXACT_FP_END

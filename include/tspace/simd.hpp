@@ -23,6 +23,7 @@
 #define TSPACE_HAVE_AVX2_DISPATCH 0
 #endif
 
+TSPACE_EXACT_FP_BEGIN
 namespace tspace::detail {
 
 struct Sse3 {
@@ -257,41 +258,25 @@ TSPACE_TARGET_AVX2 TSPACE_INLINE __m256 le(__m256 a, __m256 b) { return _mm256_c
 TSPACE_TARGET_AVX2 TSPACE_INLINE __m256 ge(__m256 a, __m256 b) { return _mm256_cmp_ps(a, b, _CMP_GE_OQ); }
 TSPACE_TARGET_AVX2 TSPACE_INLINE __m256 neq(__m256 a, __m256 b) { return _mm256_cmp_ps(a, b, _CMP_NEQ_UQ); }
 
-// 16-lane forms for AVX-512 code (mikktspace.hpp, fast.hpp). AVX-512 brings FMA, which GCC would contract
-// a multiply and an add into under -ffp-contract=fast (its default in GNU modes), changing bits: these and
-// every AVX-512 function of the passes are compiled with contraction off: a GCC optimize region, here and in
-// the headers that use them, and for Clang TSPACE_EXACT_FP at the top of a function body. Clang takes an
-// intrinsic's contraction from where the intrinsic is defined, not from the caller, so this arithmetic is
-// written with vector operators (a * b + c), which the pragma governs, not with _mm512_mul_ps and kin.
+// 16-lane forms for AVX-512 code (mikktspace.hpp, fast.hpp). AVX-512 brings FMA, so only the header's
+// TSPACE_EXACT_FP_BEGIN keeps a multiply and an add apart. Clang takes an intrinsic's contraction from where
+// the intrinsic is defined (immintrin.h, outside that region), so the arithmetic of the AVX-512 passes is
+// written with vector operators (a * b + c), which the region governs, not with _mm512_mul_ps and kin.
 // (Clang's -ffp-contract=fast disregards every pragma: built so, no source can keep the lanes' bits.)
-#if defined(__clang__)
-#define TSPACE_EXACT_FP _Pragma("clang fp contract(off)")
-#else
-#define TSPACE_EXACT_FP
-#endif
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC push_options
-#pragma GCC optimize("fp-contract=off")
-#endif
 struct Avx16x3 {
     __m512 x, y, z;
 };
 TSPACE_TARGET_AVX512 TSPACE_INLINE __m512 dot16(const Avx16x3& a, const Avx16x3& b) {
-    TSPACE_EXACT_FP
     return a.x * b.x + a.y * b.y + a.z * b.z;
 }
 TSPACE_TARGET_AVX512 TSPACE_INLINE Avx16x3 sub16(const Avx16x3& a, const Avx16x3& b) {
-    TSPACE_EXACT_FP
     return {a.x - b.x, a.y - b.y, a.z - b.z};
 }
 TSPACE_TARGET_AVX512 TSPACE_INLINE Avx16x3 scale16(const Avx16x3& a, __m512 s) {
-    TSPACE_EXACT_FP
     return {a.x * s, a.y * s, a.z * s};
 }
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC pop_options
-#endif
 #endif
 
 }  // namespace tspace::detail
+TSPACE_EXACT_FP_END
 #endif  // TSPACE_HAVE_SSE2

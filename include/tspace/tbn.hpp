@@ -10,6 +10,8 @@
 #include <glm/mat4x4.hpp>
 #include <glm/matrix.hpp>
 
+TSPACE_EXACT_FP_BEGIN
+
 namespace tspace {
 
 // B = w * cross(N, T): the bitangent a shader reconstructs from the vec4 tangent.
@@ -49,3 +51,5 @@ inline Frame transform_frame(const glm::mat4& model, const Frame& f) {
 }
 
 }  // namespace tspace
+
+TSPACE_EXACT_FP_END

@@ -15,6 +15,8 @@
 
 #include <cmath>
 
+TSPACE_EXACT_FP_BEGIN
+
 namespace tspace {
 
 // Relative threshold of the degeneracy tests: a triangle is degenerate when the sine of the angle between its
@@ -41,6 +43,14 @@ struct TriangleTangent {
 };
 
 namespace detail {
+// Float dot and cross for the scalar passes that have vector twins (accumulate.hpp, fast.hpp, flat.hpp), in
+// glm's operation order. Written here, not called from glm: Clang fixes an expression's contraction where
+// the expression is parsed, so glm's would fuse into FMA under -mfma whatever TSPACE_EXACT_FP_BEGIN asks.
+TSPACE_INLINE float dot_exact(const glm::vec3& a, const glm::vec3& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+TSPACE_INLINE float dot_exact(const glm::vec2& a, const glm::vec2& b) { return a.x * b.x + a.y * b.y; }
+TSPACE_INLINE glm::vec3 cross_exact(const glm::vec3& a, const glm::vec3& b) {
+    return {a.y * b.z - b.y * a.z, a.z * b.x - b.z * a.x, a.x * b.y - b.x * a.y};
+}
 inline bool finite3(const glm::dvec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
 inline bool finite2(const glm::dvec2& v) { return std::isfinite(v.x) && std::isfinite(v.y); }
 }  // namespace detail
@@ -74,3 +84,5 @@ inline TriangleTangent solve_triangle(const glm::vec3& p0, const glm::vec3& p1, 
 }
 
 }  // namespace tspace
+
+TSPACE_EXACT_FP_END
