@@ -386,86 +386,18 @@ TSPACE_TARGET_AVX2 std::size_t fast_blocks8(const MeshInput& m, const Corners co
 #pragma GCC diagnostic ignored "-Wuninitialized"  // GCC 12's _mm512_undefined_* (in gathers, sqrt, extract) initialise from themselves
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #endif
-// _MM_TRANSPOSE4_PS of each 128-bit quarter: rows a b c d in, columns x y z w out.
-TSPACE_TARGET_AVX512 TSPACE_INLINE void transpose_quarters(__m512 a, __m512 b, __m512 c, __m512 d, __m512& x, __m512& y,
-                                                           __m512& z, __m512& w) {
-    const __m512 t0 = _mm512_unpacklo_ps(a, b), t1 = _mm512_unpacklo_ps(c, d);
-    const __m512 t2 = _mm512_unpackhi_ps(a, b), t3 = _mm512_unpackhi_ps(c, d);
-    x = _mm512_shuffle_ps(t0, t1, _MM_SHUFFLE(1, 0, 1, 0));
-    y = _mm512_shuffle_ps(t0, t1, _MM_SHUFFLE(3, 2, 3, 2));
-    z = _mm512_shuffle_ps(t2, t3, _MM_SHUFFLE(1, 0, 1, 0));
-    w = _mm512_shuffle_ps(t2, t3, _MM_SHUFFLE(3, 2, 3, 2));
-}
-
-// Four 128-bit rows as the quarters of one register.
-TSPACE_TARGET_AVX512 TSPACE_INLINE __m512 quarters16(__m128 a, __m128 b, __m128 c, __m128 d) {
-    return _mm512_insertf32x4(_mm512_insertf32x4(_mm512_insertf32x4(_mm512_castps128_ps512(a), b, 1), c, 2), d, 3);
-}
-TSPACE_TARGET_AVX512 TSPACE_INLINE __mmask16 lt16(__m512 a, __m512 b) { return _mm512_cmp_ps_mask(a, b, _CMP_LT_OQ); }
-
-// Elements v[0], v[3], ..., v[45] (one corner of sixteen triangles) in lanes 0-15; `overread` as in
-// gather_float3. Register i holds elements i, i + 4, i + 8, i + 12 in its quarters before the transpose.
-TSPACE_TARGET_AVX512 TSPACE_INLINE Avx16x3 gather16_float3(const char* base, std::size_t step, std::size_t nv,
-                                                           const std::uint32_t* v, bool overread) {
-    const auto load = [&](int k) TSPACE_LAMBDA_INLINE {
-        const std::uint32_t e = v[3 * k];
-        return overread ? _mm_loadu_ps(reinterpret_cast<const float*>(base + e * step)) : load_float3(base + e * step, e + 1 < nv);
-    };
-    // (Written out: GCC -O2 keeps arrays of vectors written in loops in memory. No lambda here or below
-    // handles 512-bit values: Clang gives lambdas no target attribute.)
-    const __m512 r0 = quarters16(load(0), load(4), load(8), load(12)), r1 = quarters16(load(1), load(5), load(9), load(13));
-    const __m512 r2 = quarters16(load(2), load(6), load(10), load(14)), r3 = quarters16(load(3), load(7), load(11), load(15));
-    Avx16x3 out;
-    __m512 unused;
-    transpose_quarters(r0, r1, r2, r3, out.x, out.y, out.z, unused);
-    return out;
-}
-
-// The UVs of v[0], v[3], ..., v[45] as u and v lanes.
-TSPACE_TARGET_AVX512 TSPACE_INLINE void gather16_float2(const char* base, std::size_t step, const std::uint32_t* v, __m512& u,
-                                                        __m512& w) {
-    const auto pair = [&](int k) TSPACE_LAMBDA_INLINE {  // elements k and k + 1 as one 128-bit row
-        const __m128i lo = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(base + v[3 * k] * step));
-        return _mm_castsi128_ps(_mm_unpacklo_epi64(lo, _mm_loadl_epi64(reinterpret_cast<const __m128i*>(base + v[3 * k + 3] * step))));
-    };
-    // lo: pairs (0 1) (4 5) (8 9) (12 13), hi: (2 3) (6 7) (10 11) (14 15); the shuffle keeps quarter order.
-    const __m512 lo = quarters16(pair(0), pair(4), pair(8), pair(12)), hi = quarters16(pair(2), pair(6), pair(10), pair(14));
-    u = _mm512_shuffle_ps(lo, hi, _MM_SHUFFLE(2, 0, 2, 0));
-    w = _mm512_shuffle_ps(lo, hi, _MM_SHUFFLE(3, 1, 3, 1));
-}
-
 template <Weighting W, class Steps>
 TSPACE_TARGET_AVX512 TSPACE_INLINE void fast_block16(const MeshInput& m, const BlockStreams<Steps>& s, const std::uint32_t* v,
                                                      bool overread, std::size_t t, const FastLoopArgs& a, FastCounts& n) {
     // (The arithmetic is written with vector operators: see simd.hpp on Clang and intrinsics.)
     static_assert(W == Weighting::none || W == Weighting::area, "angle weights take the scalar pass");
-    const __m512 ps = _mm512_set1_ps(a.ps);
-    const Avx16x3 p0 = scale16(gather16_float3(s.pos, s.step.pos, s.nv, v, overread), ps);
-    const Avx16x3 p1 = scale16(gather16_float3(s.pos, s.step.pos, s.nv, v + 1, overread), ps);
-    const Avx16x3 p2 = scale16(gather16_float3(s.pos, s.step.pos, s.nv, v + 2, overread), ps);
-    __m512 u0, u1, u2, w0, w1, w2;
-    gather16_float2(s.uv, s.step.uv, v, u0, w0);
-    gather16_float2(s.uv, s.step.uv, v + 1, u1, w1);
-    gather16_float2(s.uv, s.step.uv, v + 2, u2, w2);
-    const Avx16x3 e1 = sub16(p1, p0), e2 = sub16(p2, p0);
-    const __m512 d1u = u1 - u0, d1v = w1 - w0;
-    const __m512 d2u = u2 - u0, d2v = w2 - w0;
-    const __m512 det = d1u * d2v - d2u * d1v;
-    const Avx16x3 fn = {e1.y * e2.z - e2.y * e1.z, e1.z * e2.x - e2.z * e1.x, e1.x * e2.y - e2.x * e1.y};
+    const Solve16 S = solve16(s, v, overread, a.ps, a.float_ok);
+    const Avx16x3& fn = S.fn;
+    const Avx16x3& dir = S.dir;
+    const __mmask16 mirrored = S.mirrored;
     const __m512 zero = _mm512_setzero_ps();
-    const __mmask16 mirrored = _mm512_cmp_ps_mask(det, zero, _CMP_LT_OQ);
-    const __m512 flip = _mm512_maskz_mov_ps(mirrored, _mm512_set1_ps(-0.0f));
-    const Avx16x3 dir = {_mm512_xor_ps(e1.x * d2v - e2.x * d1v, flip), _mm512_xor_ps(e1.y * d2v - e2.y * d1v, flip),
-                         _mm512_xor_ps(e1.z * d2v - e2.z * d1v, flip)};
-    const __m512 det2 = det * det, fn2 = dot16(fn, fn), dir2 = dot16(dir, dir);
-    const __m512 eps2 = _mm512_set1_ps(float(4.0 * kDegenerateSine * kDegenerateSine)), huge = _mm512_set1_ps(3.0e38f);
-    const __m512 duv1 = d1u * d1u + d1v * d1v;
-    const __m512 duv2 = d2u * d2u + d2v * d2v;
-    const __m512 uvq = eps2 * duv1 * duv2;
-    const __m512 pq = eps2 * dot16(e1, e1) * dot16(e2, e2);
-    const __mmask16 ok = lt16(uvq, det2) & lt16(det2, huge) & lt16(pq, fn2) & lt16(fn2, huge) & lt16(zero, dir2) & lt16(dir2, huge);
-    const unsigned ok_bits = a.float_ok ? unsigned(ok) : 0u;
-    const __m512 weight = W == Weighting::area ? _mm512_sqrt_ps(fn2 / dir2) : _mm512_set1_ps(1.0f) / _mm512_sqrt_ps(dir2);
+    const unsigned ok_bits = S.ok_bits;
+    const __m512 weight = W == Weighting::area ? _mm512_sqrt_ps(S.fn2 / S.dir2) : _mm512_set1_ps(1.0f) / _mm512_sqrt_ps(S.dir2);
     // Corner c's lanes in the w = -1 group: mirrored != (N . (E1 x E2) < 0).
     const unsigned g0 = mirrored ^ lt16(dot16(gather16_float3(s.nrm, s.step.nrm, s.nv, v, overread), fn), zero);
     const unsigned g1 = mirrored ^ lt16(dot16(gather16_float3(s.nrm, s.step.nrm, s.nv, v + 1, overread), fn), zero);
@@ -475,11 +407,7 @@ TSPACE_TARGET_AVX512 TSPACE_INLINE void fast_block16(const MeshInput& m, const B
                                                         _mm512_maskz_mov_epi32(__mmask16(g1), _mm512_set1_epi32(2))),
                                         _mm512_maskz_mov_epi32(__mmask16(g2), _mm512_set1_epi32(4)));
     _mm_storeu_si128(reinterpret_cast<__m128i*>(a.tags + t), _mm512_cvtepi32_epi8(tag));
-    unsigned mirrored_ok = unsigned(mirrored) & ok_bits;  // popcount without the popcnt target
-    mirrored_ok = mirrored_ok - (mirrored_ok >> 1 & 0x5555u);
-    mirrored_ok = (mirrored_ok & 0x3333u) + (mirrored_ok >> 2 & 0x3333u);
-    mirrored_ok = (mirrored_ok + (mirrored_ok >> 4)) & 0x0f0fu;
-    n.mirrored += (mirrored_ok & 0xffu) + (mirrored_ok >> 8);
+    n.mirrored += popcount16(unsigned(mirrored) & ok_bits);
     // The updates x y z 1: after the per-quarter transpose, register j holds triangles j, j + 4, j + 8, j + 12.
     const __m512 d0 = dir.x * weight, d1 = dir.y * weight, d2 = dir.z * weight;
     const __m512 d3 = _mm512_set1_ps(1.0f);

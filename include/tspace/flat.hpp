@@ -1,7 +1,7 @@
 // tspace: the flat method: every corner gets its own triangle's tangent, orthonormalised against the corner's
 // normal. Output vertex k is corner k (remap[k] = its input vertex, indices[k] = k). fast's float solve and
-// float Gram-Schmidt (accumulate.hpp) where float can judge the triangle, the double ones elsewhere; four
-// triangles at a time with SSE2, the same operations lane by lane (tests/test_simd.cpp).
+// float Gram-Schmidt (accumulate.hpp) where float can judge the triangle, the double ones elsewhere; sixteen
+// triangles at a time with AVX-512 or four with SSE2, the same operations lane by lane (tests/test_simd.cpp).
 #pragma once
 
 #include <tspace/accumulate.hpp>
@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <type_traits>
 
 TSPACE_EXACT_FP_BEGIN
 
@@ -108,6 +109,100 @@ TSPACE_INLINE void flat_block4(const MeshInput& m, const TangentOutput& out, con
 }
 #endif
 
+#if TSPACE_HAVE_AVX2_DISPATCH
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wuninitialized"  // GCC 12's _mm512_undefined_* (in insert, extract) initialise from themselves
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+// flat_block4 with sixteen triangles t .. t + 15 (vertices v[3k + c], in range) in AVX-512 lanes: the same
+// operations lane by lane (solve16, gram_schmidt16), so the same bits. Called only where cpu_has_avx512().
+template <class Corners, class Steps>
+TSPACE_TARGET_AVX512 TSPACE_INLINE void flat_block16(const MeshInput& m, const TangentOutput& out, const Prescale& pre,
+                                                     const BlockStreams<Steps>& s, const Corners& corners, const std::uint32_t* v,
+                                                     bool overread, std::size_t t, Report& r) {
+    const Solve16 S = solve16(s, v, overread, pre.ps, pre.float_ok);
+    const unsigned ok_bits = S.ok_bits;
+    r.mirrored += popcount16(unsigned(S.mirrored) & ok_bits);
+    const std::size_t step = out.tangent_stride ? out.tangent_stride : 16;
+    char* const base = reinterpret_cast<char*>(out.tangents);
+    const FloatFrameWriter write{out};
+    const __m512 one = _mm512_set1_ps(1.0f), minus_one = _mm512_set1_ps(-1.0f);
+    for (int c = 0; c < 3; ++c) {
+        const Avx16x3 nrm = gather16_float3(s.nrm, s.step.nrm, s.nv, v + c, overread);
+        Avx16x3 T;
+        const unsigned good = gram_schmidt16(S.dir, nrm, T) & ok_bits;
+        const unsigned negative = S.mirrored ^ lt16(dot16(nrm, S.fn), _mm512_setzero_ps());
+        // Lane k's frame x y z w is quarter k / 4 of row k % 4 after the transpose.
+        __m512 r0, r1, r2, r3;
+        transpose_quarters(T.x, T.y, T.z, _mm512_mask_blend_ps(__mmask16(negative), one, minus_one), r0, r1, r2, r3);
+        alignas(64) float dx[16], dy[16], dz[16];  // dir by lane, for corners float Gram-Schmidt cannot take
+        if (good != ok_bits) {
+            _mm512_store_ps(dx, S.dir.x);
+            _mm512_store_ps(dy, S.dir.y);
+            _mm512_store_ps(dz, S.dir.z);
+        }
+        const auto put = [&](int k, __m128 frame) TSPACE_LAMBDA_INLINE {
+            if (!(ok_bits >> k & 1)) return;  // the whole triangle goes through flat_triangle below
+            const std::size_t slot = 3 * (t + std::size_t(k)) + std::size_t(c);
+            if (good >> k & 1) {
+                _mm_storeu_ps(reinterpret_cast<float*>(base + slot * step), frame);
+                return;
+            }
+            const unsigned f = write(slot, glm::vec3(dx[k], dy[k], dz[k]), m.normals[v[3 * k + c]], (negative >> k & 1) ? -1.0f : 1.0f);
+            r.fallback_frames += f & 1;
+            r.invalid_normals += f >> 1;
+        };
+        put(0, _mm512_castps512_ps128(r0));
+        put(1, _mm512_castps512_ps128(r1));
+        put(2, _mm512_castps512_ps128(r2));
+        put(3, _mm512_castps512_ps128(r3));
+        put(4, _mm512_extractf32x4_ps(r0, 1));
+        put(5, _mm512_extractf32x4_ps(r1, 1));
+        put(6, _mm512_extractf32x4_ps(r2, 1));
+        put(7, _mm512_extractf32x4_ps(r3, 1));
+        put(8, _mm512_extractf32x4_ps(r0, 2));
+        put(9, _mm512_extractf32x4_ps(r1, 2));
+        put(10, _mm512_extractf32x4_ps(r2, 2));
+        put(11, _mm512_extractf32x4_ps(r3, 2));
+        put(12, _mm512_extractf32x4_ps(r0, 3));
+        put(13, _mm512_extractf32x4_ps(r1, 3));
+        put(14, _mm512_extractf32x4_ps(r2, 3));
+        put(15, _mm512_extractf32x4_ps(r3, 3));
+    }
+    for (int k = 0; k < 16; ++k)
+        if (!(ok_bits >> k & 1)) flat_triangle_out_of_line(m, out, pre, t + std::size_t(k), corners, r);
+    if (out.remap) std::memcpy(out.remap + 3 * t, v, 48 * sizeof(std::uint32_t));
+    if (out.indices) {  // corner k is output vertex k
+        const __m512i first = _mm512_add_epi32(_mm512_set1_epi32(int(3 * t)), _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15));
+        for (int q = 0; q < 3; ++q)
+            _mm512_storeu_si512(out.indices + 3 * t + std::size_t(16 * q), _mm512_add_epi32(first, _mm512_set1_epi32(16 * q)));
+    }
+}
+
+// The 16-wide blocks over all whole groups of sixteen from t on (indices validated); returns where they stop.
+template <class Corners, class Steps>
+TSPACE_TARGET_AVX512 std::size_t flat_blocks16(const MeshInput& m, const TangentOutput& out, const Prescale& pre,
+                                               const BlockStreams<Steps> s, const Corners corners, std::size_t t, Report& r) {
+    const std::size_t nt = m.triangle_count();
+    for (; t + 16 <= nt; t += 16) {
+        std::uint32_t local[48];  // 32-bit indices are read in place (see fast_blocks16)
+        const std::uint32_t* v = local;
+        if constexpr (std::is_same_v<Corners, U32Corners>)
+            v = corners.p + 3 * t;
+        else
+            for (int c = 0; c < 48; ++c) local[c] = corners(3 * t + std::size_t(c));
+        const __m512i max_index = _mm512_max_epu32(_mm512_max_epu32(_mm512_loadu_si512(v), _mm512_loadu_si512(v + 16)), _mm512_loadu_si512(v + 32));
+        const bool overread = _mm512_cmpge_epu32_mask(max_index, _mm512_set1_epi32(int(m.vertex_count - 1))) == 0;
+        flat_block16(m, out, pre, s, corners, v, overread, t, r);
+    }
+    return t;
+}
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
+#endif
+
 template <int kLanes, class Corners>
 void flat_pass(const MeshInput& m, const TangentOutput& out, const Prescale& pre, const Corners corners, Report& r) {
     const std::size_t nt = m.triangle_count();
@@ -120,13 +215,16 @@ void flat_pass(const MeshInput& m, const TangentOutput& out, const Prescale& pre
         const char* uv = static_cast<const char*>(m.uvs.data);
         // Blocks only where they can help: a float prescale exists, no bitangent stream, 12-byte elements.
         if (pre.float_ok && !out.bitangents && ps >= 12 && ns >= 12) {
-            if (ps == 12 && ns == 12 && us == 8) {
-                const BlockStreams<PackedSteps> s{pos, nrm, uv, {}, m.vertex_count};
+            const auto blocks = [&](const auto& s) {
+#if TSPACE_HAVE_AVX2_DISPATCH
+                if (kLanes >= 16 && cpu_has_avx512()) t = flat_blocks16(m, out, pre, s, corners, t, r);
+#endif
                 for (; t + 4 <= nt; t += 4) flat_block4(m, out, pre, s, corners, t, r);
-            } else {
-                const BlockStreams<RuntimeSteps> s{pos, nrm, uv, {ps, ns, us}, m.vertex_count};
-                for (; t + 4 <= nt; t += 4) flat_block4(m, out, pre, s, corners, t, r);
-            }
+            };
+            if (ps == 12 && ns == 12 && us == 8)
+                blocks(BlockStreams<PackedSteps>{pos, nrm, uv, {}, m.vertex_count});
+            else
+                blocks(BlockStreams<RuntimeSteps>{pos, nrm, uv, {ps, ns, us}, m.vertex_count});
         }
     }
 #endif
@@ -136,8 +234,9 @@ void flat_pass(const MeshInput& m, const TangentOutput& out, const Prescale& pre
     }
 }
 
-// kLanes: 1 the scalar pass alone, 4 (the default) SSE2 blocks where available.
-template <int kLanes = 4>
+// kLanes: 1 the scalar pass alone, 4 SSE2 blocks where available, 16 (the default) AVX-512 ones too where the
+// CPU has them.
+template <int kLanes = 16>
 Report flat_frames(const MeshInput& m, const TangentOutput& out) {
     Report r = validate(m, out);  // indices in range from here on
     if (!r.ok()) return r;

@@ -275,6 +275,129 @@ TSPACE_TARGET_AVX512 TSPACE_INLINE Avx16x3 sub16(const Avx16x3& a, const Avx16x3
 TSPACE_TARGET_AVX512 TSPACE_INLINE Avx16x3 scale16(const Avx16x3& a, __m512 s) {
     return {a.x * s, a.y * s, a.z * s};
 }
+
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wuninitialized"  // GCC 12's _mm512_undefined_* (in sqrt, insert, extract) initialise from themselves
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+// _MM_TRANSPOSE4_PS of each 128-bit quarter: rows a b c d in, columns x y z w out.
+TSPACE_TARGET_AVX512 TSPACE_INLINE void transpose_quarters(__m512 a, __m512 b, __m512 c, __m512 d, __m512& x, __m512& y,
+                                                           __m512& z, __m512& w) {
+    const __m512 t0 = _mm512_unpacklo_ps(a, b), t1 = _mm512_unpacklo_ps(c, d);
+    const __m512 t2 = _mm512_unpackhi_ps(a, b), t3 = _mm512_unpackhi_ps(c, d);
+    x = _mm512_shuffle_ps(t0, t1, _MM_SHUFFLE(1, 0, 1, 0));
+    y = _mm512_shuffle_ps(t0, t1, _MM_SHUFFLE(3, 2, 3, 2));
+    z = _mm512_shuffle_ps(t2, t3, _MM_SHUFFLE(1, 0, 1, 0));
+    w = _mm512_shuffle_ps(t2, t3, _MM_SHUFFLE(3, 2, 3, 2));
+}
+
+// Four 128-bit rows as the quarters of one register.
+TSPACE_TARGET_AVX512 TSPACE_INLINE __m512 quarters16(__m128 a, __m128 b, __m128 c, __m128 d) {
+    return _mm512_insertf32x4(_mm512_insertf32x4(_mm512_insertf32x4(_mm512_castps128_ps512(a), b, 1), c, 2), d, 3);
+}
+TSPACE_TARGET_AVX512 TSPACE_INLINE __mmask16 lt16(__m512 a, __m512 b) { return _mm512_cmp_ps_mask(a, b, _CMP_LT_OQ); }
+
+// Elements v[0], v[3], ..., v[45] (one corner of sixteen triangles) in lanes 0-15; `overread` as in
+// gather_float3. Register i holds elements i, i + 4, i + 8, i + 12 in its quarters before the transpose.
+TSPACE_TARGET_AVX512 TSPACE_INLINE Avx16x3 gather16_float3(const char* base, std::size_t step, std::size_t nv,
+                                                           const std::uint32_t* v, bool overread) {
+    const auto load = [&](int k) TSPACE_LAMBDA_INLINE {
+        const std::uint32_t e = v[3 * k];
+        return overread ? _mm_loadu_ps(reinterpret_cast<const float*>(base + e * step)) : load_float3(base + e * step, e + 1 < nv);
+    };
+    // (Written out: GCC -O2 keeps arrays of vectors written in loops in memory. No lambda here or below
+    // handles 512-bit values: Clang gives lambdas no target attribute.)
+    const __m512 r0 = quarters16(load(0), load(4), load(8), load(12)), r1 = quarters16(load(1), load(5), load(9), load(13));
+    const __m512 r2 = quarters16(load(2), load(6), load(10), load(14)), r3 = quarters16(load(3), load(7), load(11), load(15));
+    Avx16x3 out;
+    __m512 unused;
+    transpose_quarters(r0, r1, r2, r3, out.x, out.y, out.z, unused);
+    return out;
+}
+
+// The UVs of v[0], v[3], ..., v[45] as u and v lanes.
+TSPACE_TARGET_AVX512 TSPACE_INLINE void gather16_float2(const char* base, std::size_t step, const std::uint32_t* v, __m512& u,
+                                                        __m512& w) {
+    const auto pair = [&](int k) TSPACE_LAMBDA_INLINE {  // elements k and k + 1 as one 128-bit row
+        const __m128i lo = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(base + v[3 * k] * step));
+        return _mm_castsi128_ps(_mm_unpacklo_epi64(lo, _mm_loadl_epi64(reinterpret_cast<const __m128i*>(base + v[3 * k + 3] * step))));
+    };
+    // lo: pairs (0 1) (4 5) (8 9) (12 13), hi: (2 3) (6 7) (10 11) (14 15); the shuffle keeps quarter order.
+    const __m512 lo = quarters16(pair(0), pair(4), pair(8), pair(12)), hi = quarters16(pair(2), pair(6), pair(10), pair(14));
+    u = _mm512_shuffle_ps(lo, hi, _MM_SHUFFLE(2, 0, 2, 0));
+    w = _mm512_shuffle_ps(lo, hi, _MM_SHUFFLE(3, 1, 3, 1));
+}
+
+// Set bits of a 16-bit lane mask (without the popcnt target, which AVX-512 F does not imply).
+inline unsigned popcount16(unsigned x) {
+    x = x - (x >> 1 & 0x5555u);
+    x = (x & 0x3333u) + (x >> 2 & 0x3333u);
+    x = (x + (x >> 4)) & 0x0f0fu;
+    return (x & 0xffu) + (x >> 8);
+}
+
+// solve4 (and float_solve) for sixteen triangles t .. t + 15, vertices v[3k + c], their positions (times the
+// prescale ps) and UVs loaded here: the face normal E1 x E2, dir = dP/du |det|, the mirrored lanes, and the
+// lanes float can judge (ok_bits, none unless float_ok).
+struct Solve16 {
+    Avx16x3 fn, dir;
+    __mmask16 mirrored;
+    __m512 fn2, dir2;
+    unsigned ok_bits;
+};
+template <class Steps>
+TSPACE_TARGET_AVX512 TSPACE_INLINE Solve16 solve16(const BlockStreams<Steps>& s, const std::uint32_t* v, bool overread, float ps,
+                                                   bool float_ok) {
+    Solve16 r;
+    const __m512 ps16 = _mm512_set1_ps(ps);
+    const Avx16x3 p0 = scale16(gather16_float3(s.pos, s.step.pos, s.nv, v, overread), ps16);
+    const Avx16x3 p1 = scale16(gather16_float3(s.pos, s.step.pos, s.nv, v + 1, overread), ps16);
+    const Avx16x3 p2 = scale16(gather16_float3(s.pos, s.step.pos, s.nv, v + 2, overread), ps16);
+    __m512 u0, u1, u2, w0, w1, w2;
+    gather16_float2(s.uv, s.step.uv, v, u0, w0);
+    gather16_float2(s.uv, s.step.uv, v + 1, u1, w1);
+    gather16_float2(s.uv, s.step.uv, v + 2, u2, w2);
+    // e1, e2, fn and dir as fast_block8 and solve4 form them, lane by lane.
+    const Avx16x3 e1 = sub16(p1, p0), e2 = sub16(p2, p0);
+    const __m512 d1u = u1 - u0, d1v = w1 - w0;
+    const __m512 d2u = u2 - u0, d2v = w2 - w0;
+    const __m512 det = d1u * d2v - d2u * d1v;
+    r.fn = {e1.y * e2.z - e2.y * e1.z, e1.z * e2.x - e2.z * e1.x, e1.x * e2.y - e2.x * e1.y};
+    const __m512 zero = _mm512_setzero_ps();
+    r.mirrored = _mm512_cmp_ps_mask(det, zero, _CMP_LT_OQ);
+    const __m512 flip = _mm512_maskz_mov_ps(r.mirrored, _mm512_set1_ps(-0.0f));
+    r.dir = {_mm512_xor_ps(e1.x * d2v - e2.x * d1v, flip), _mm512_xor_ps(e1.y * d2v - e2.y * d1v, flip),
+             _mm512_xor_ps(e1.z * d2v - e2.z * d1v, flip)};
+    const __m512 det2 = det * det;
+    r.fn2 = dot16(r.fn, r.fn);
+    r.dir2 = dot16(r.dir, r.dir);
+    const __m512 eps2 = _mm512_set1_ps(float(4.0 * kDegenerateSine * kDegenerateSine)), huge = _mm512_set1_ps(3.0e38f);
+    const __m512 duv1 = d1u * d1u + d1v * d1v;
+    const __m512 duv2 = d2u * d2u + d2v * d2v;
+    const __m512 uvq = eps2 * duv1 * duv2;
+    const __m512 pq = eps2 * dot16(e1, e1) * dot16(e2, e2);
+    const __mmask16 ok = lt16(uvq, det2) & lt16(det2, huge) & lt16(pq, r.fn2) & lt16(r.fn2, huge) & lt16(zero, r.dir2) & lt16(r.dir2, huge);
+    r.ok_bits = float_ok ? unsigned(ok) : 0u;
+    return r;
+}
+
+// gram_schmidt4 in sixteen lanes, the same operations: returns the lanes where it holds.
+TSPACE_TARGET_AVX512 TSPACE_INLINE __mmask16 gram_schmidt16(const Avx16x3& t, const Avx16x3& normal, Avx16x3& T) {
+    const __m512 n2 = dot16(normal, normal), t2 = dot16(t, t);
+    const __mmask16 in_range =
+        _mm512_cmp_ps_mask(n2, _mm512_set1_ps(1e-20f), _CMP_GE_OQ) & _mm512_cmp_ps_mask(n2, _mm512_set1_ps(1e20f), _CMP_LE_OQ) &
+        _mm512_cmp_ps_mask(t2, _mm512_set1_ps(1e-30f), _CMP_GE_OQ) & _mm512_cmp_ps_mask(t2, _mm512_set1_ps(1e30f), _CMP_LE_OQ);
+    const __m512 one = _mm512_set1_ps(1.0f);
+    const Avx16x3 n = scale16(normal, one / _mm512_sqrt_ps(n2));
+    const Avx16x3 p = sub16(t, scale16(n, dot16(n, t)));
+    const __m512 p2 = dot16(p, p);
+    T = scale16(p, one / _mm512_sqrt_ps(p2));
+    return in_range & _mm512_cmp_ps_mask(p2, _mm512_set1_ps(0.25f) * t2, _CMP_GT_OQ);
+}
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
 #endif
 
 }  // namespace tspace::detail
