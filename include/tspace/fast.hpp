@@ -104,6 +104,24 @@ TSPACE_NOINLINE void fast_triangle_out_of_line(const MeshInput& m, const std::ui
     fast_triangle<W>(m, v, t, a, n);
 }
 
+// Lane k of a 4-, 8- or 16-triangle block (vertices v[3k + c], update x y z 1): its three corners' sums (group g
+// at float offset 4g, g bit k of gc), in triangle order; or the scalar triangle where float could not judge it.
+template <Weighting W>
+TSPACE_INLINE void fast_lane(const MeshInput& m, const std::uint32_t* v, int k, __m128 update, unsigned ok_bits, unsigned g0,
+                             unsigned g1, unsigned g2, std::size_t t, const FastLoopArgs& a, FastCounts& n) {
+    float* const sums = a.sums.sum;
+    if (!(ok_bits >> k & 1)) {
+        fast_triangle_out_of_line<W>(m, v + 3 * k, t + std::size_t(k), a, n);
+        return;
+    }
+    float* const s0 = sums + 8 * std::size_t(v[3 * k]) + 4 * (g0 >> k & 1);
+    _mm_storeu_ps(s0, _mm_add_ps(_mm_loadu_ps(s0), update));
+    float* const s1 = sums + 8 * std::size_t(v[3 * k + 1]) + 4 * (g1 >> k & 1);
+    _mm_storeu_ps(s1, _mm_add_ps(_mm_loadu_ps(s1), update));
+    float* const s2 = sums + 8 * std::size_t(v[3 * k + 2]) + 4 * (g2 >> k & 1);
+    _mm_storeu_ps(s2, _mm_add_ps(_mm_loadu_ps(s2), update));
+}
+
 // Triangles t .. t + 3 with vertices v[3k + c] (all in range; `overread`: none is the last vertex); each
 // corner's update x y z 1 added to its sum.
 template <Weighting W, class Steps>
@@ -134,24 +152,10 @@ TSPACE_INLINE void fast_block4(const MeshInput& m, const BlockStreams<Steps>& st
     // Each lane's update x y z 1, as one register per triangle.
     __m128 d0 = _mm_mul_ps(dir.x, weight), d1 = _mm_mul_ps(dir.y, weight), d2 = _mm_mul_ps(dir.z, weight), d3 = _mm_set1_ps(1.0f);
     _MM_TRANSPOSE4_PS(d0, d1, d2, d3);
-    float* const sums = a.sums.sum;
-    // Lane k: its three corners' sums (group g at float offset 4g), in triangle order.
-    const auto lane = [&](int k, __m128 update) TSPACE_LAMBDA_INLINE {
-        if (!(ok_bits >> k & 1)) {
-            fast_triangle_out_of_line<W>(m, v + 3 * k, t + std::size_t(k), a, n);
-            return;
-        }
-        float* const s0 = sums + 8 * std::size_t(v[3 * k]) + 4 * (g0 >> k & 1);
-        _mm_storeu_ps(s0, _mm_add_ps(_mm_loadu_ps(s0), update));
-        float* const s1 = sums + 8 * std::size_t(v[3 * k + 1]) + 4 * (g1 >> k & 1);
-        _mm_storeu_ps(s1, _mm_add_ps(_mm_loadu_ps(s1), update));
-        float* const s2 = sums + 8 * std::size_t(v[3 * k + 2]) + 4 * (g2 >> k & 1);
-        _mm_storeu_ps(s2, _mm_add_ps(_mm_loadu_ps(s2), update));
-    };
-    lane(0, d0);
-    lane(1, d1);
-    lane(2, d2);
-    lane(3, d3);
+    fast_lane<W>(m, v, 0, d0, ok_bits, g0, g1, g2, t, a, n);
+    fast_lane<W>(m, v, 1, d1, ok_bits, g0, g1, g2, t, a, n);
+    fast_lane<W>(m, v, 2, d2, ok_bits, g0, g1, g2, t, a, n);
+    fast_lane<W>(m, v, 3, d3, ok_bits, g0, g1, g2, t, a, n);
 }
 // Vertices i .. i + 3 of fast's emit at once, when each has w = +1 corners only and FloatFrameWriter's float
 // Gram-Schmidt holds for all four (then with its operations, lane-wise, so the frames are bit-identical).
@@ -275,22 +279,6 @@ TSPACE_TARGET_AVX2 TSPACE_INLINE void gather8_corner(const BlockStreams<Steps>& 
     gather8_float2(s.uv, s.step.uv, v + c, u, w);
 }
 
-// Lane k of an 8-triangle block: its three corners' sums (group g at float offset 4g), or the scalar triangle.
-template <Weighting W>
-TSPACE_TARGET_AVX2 TSPACE_INLINE void fast_lane8(const MeshInput& m, const std::uint32_t* v, int k, __m128 update, int ok_bits,
-                                                 int g0, int g1, int g2, std::size_t t, const FastLoopArgs& a, FastCounts& n) {
-    if (!(ok_bits >> k & 1)) {
-        fast_triangle_out_of_line<W>(m, v + 3 * k, t + std::size_t(k), a, n);
-        return;
-    }
-    float* const s0 = a.sums.sum + 8 * std::size_t(v[3 * k]) + (g0 >> k & 1) * 4;
-    _mm_storeu_ps(s0, _mm_add_ps(_mm_loadu_ps(s0), update));
-    float* const s1 = a.sums.sum + 8 * std::size_t(v[3 * k + 1]) + (g1 >> k & 1) * 4;
-    _mm_storeu_ps(s1, _mm_add_ps(_mm_loadu_ps(s1), update));
-    float* const s2 = a.sums.sum + 8 * std::size_t(v[3 * k + 2]) + (g2 >> k & 1) * 4;
-    _mm_storeu_ps(s2, _mm_add_ps(_mm_loadu_ps(s2), update));
-}
-
 // fast_block4 with eight triangles t .. t + 7 (vertices v[3k + c]) in AVX2 lanes: the same operations.
 template <Weighting W, class Steps>
 TSPACE_TARGET_AVX2 TSPACE_INLINE void fast_block8(const MeshInput& m, const BlockStreams<Steps>& s,
@@ -338,14 +326,14 @@ TSPACE_TARGET_AVX2 TSPACE_INLINE void fast_block8(const MeshInput& m, const Bloc
     const __m256 d3 = _mm256_set1_ps(1.0f);
     __m256 r0, r1, r2, r3;
     transpose_halves(d0, d1, d2, d3, r0, r1, r2, r3);
-    fast_lane8<W>(m, v, 0, _mm256_castps256_ps128(r0), ok_bits, g0, g1, g2, t, a, n);
-    fast_lane8<W>(m, v, 1, _mm256_castps256_ps128(r1), ok_bits, g0, g1, g2, t, a, n);
-    fast_lane8<W>(m, v, 2, _mm256_castps256_ps128(r2), ok_bits, g0, g1, g2, t, a, n);
-    fast_lane8<W>(m, v, 3, _mm256_castps256_ps128(r3), ok_bits, g0, g1, g2, t, a, n);
-    fast_lane8<W>(m, v, 4, _mm256_extractf128_ps(r0, 1), ok_bits, g0, g1, g2, t, a, n);
-    fast_lane8<W>(m, v, 5, _mm256_extractf128_ps(r1, 1), ok_bits, g0, g1, g2, t, a, n);
-    fast_lane8<W>(m, v, 6, _mm256_extractf128_ps(r2, 1), ok_bits, g0, g1, g2, t, a, n);
-    fast_lane8<W>(m, v, 7, _mm256_extractf128_ps(r3, 1), ok_bits, g0, g1, g2, t, a, n);
+    fast_lane<W>(m, v, 0, _mm256_castps256_ps128(r0), ok_bits, g0, g1, g2, t, a, n);
+    fast_lane<W>(m, v, 1, _mm256_castps256_ps128(r1), ok_bits, g0, g1, g2, t, a, n);
+    fast_lane<W>(m, v, 2, _mm256_castps256_ps128(r2), ok_bits, g0, g1, g2, t, a, n);
+    fast_lane<W>(m, v, 3, _mm256_castps256_ps128(r3), ok_bits, g0, g1, g2, t, a, n);
+    fast_lane<W>(m, v, 4, _mm256_extractf128_ps(r0, 1), ok_bits, g0, g1, g2, t, a, n);
+    fast_lane<W>(m, v, 5, _mm256_extractf128_ps(r1, 1), ok_bits, g0, g1, g2, t, a, n);
+    fast_lane<W>(m, v, 6, _mm256_extractf128_ps(r2, 1), ok_bits, g0, g1, g2, t, a, n);
+    fast_lane<W>(m, v, 7, _mm256_extractf128_ps(r3, 1), ok_bits, g0, g1, g2, t, a, n);
 }
 
 // fast_blocks with groups of eight, compiled for AVX2 (called only where cpu_has_avx2()).
@@ -413,35 +401,9 @@ TSPACE_TARGET_AVX512 TSPACE_INLINE void fast_block16(const MeshInput& m, const B
     const __m512 d3 = _mm512_set1_ps(1.0f);
     __m512 r0, r1, r2, r3;
     transpose_quarters(d0, d1, d2, d3, r0, r1, r2, r3);
-    float* const sums = a.sums.sum;
-    const auto lane = [&](int k, __m128 update) TSPACE_LAMBDA_INLINE {
-        if (!(ok_bits >> k & 1)) {
-            fast_triangle_out_of_line<W>(m, v + 3 * k, t + std::size_t(k), a, n);
-            return;
-        }
-        float* const s0 = sums + 8 * std::size_t(v[3 * k]) + 4 * (g0 >> k & 1);
-        _mm_storeu_ps(s0, _mm_add_ps(_mm_loadu_ps(s0), update));
-        float* const s1 = sums + 8 * std::size_t(v[3 * k + 1]) + 4 * (g1 >> k & 1);
-        _mm_storeu_ps(s1, _mm_add_ps(_mm_loadu_ps(s1), update));
-        float* const s2 = sums + 8 * std::size_t(v[3 * k + 2]) + 4 * (g2 >> k & 1);
-        _mm_storeu_ps(s2, _mm_add_ps(_mm_loadu_ps(s2), update));
-    };
-    lane(0, _mm512_castps512_ps128(r0));
-    lane(1, _mm512_castps512_ps128(r1));
-    lane(2, _mm512_castps512_ps128(r2));
-    lane(3, _mm512_castps512_ps128(r3));
-    lane(4, _mm512_extractf32x4_ps(r0, 1));
-    lane(5, _mm512_extractf32x4_ps(r1, 1));
-    lane(6, _mm512_extractf32x4_ps(r2, 1));
-    lane(7, _mm512_extractf32x4_ps(r3, 1));
-    lane(8, _mm512_extractf32x4_ps(r0, 2));
-    lane(9, _mm512_extractf32x4_ps(r1, 2));
-    lane(10, _mm512_extractf32x4_ps(r2, 2));
-    lane(11, _mm512_extractf32x4_ps(r3, 2));
-    lane(12, _mm512_extractf32x4_ps(r0, 3));
-    lane(13, _mm512_extractf32x4_ps(r1, 3));
-    lane(14, _mm512_extractf32x4_ps(r2, 3));
-    lane(15, _mm512_extractf32x4_ps(r3, 3));
+    for_each_row16(r0, r1, r2, r3, [&](int k, __m128 update) TSPACE_LAMBDA_INLINE {
+        fast_lane<W>(m, v, k, update, ok_bits, g0, g1, g2, t, a, n);
+    });
 }
 
 // fast_blocks8 with groups of sixteen (called only where cpu_has_avx512()).

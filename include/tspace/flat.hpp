@@ -133,7 +133,7 @@ TSPACE_TARGET_AVX512 TSPACE_INLINE void flat_block16(const MeshInput& m, const T
         Avx16x3 T;
         const unsigned good = gram_schmidt16(S.dir, nrm, T) & ok_bits;
         const unsigned negative = S.mirrored ^ lt16(dot16(nrm, S.fn), _mm512_setzero_ps());
-        // Lane k's frame x y z w is quarter k / 4 of row k % 4 after the transpose.
+        // Lane k's frame x y z w, row k of the transpose.
         __m512 r0, r1, r2, r3;
         transpose_quarters(T.x, T.y, T.z, _mm512_mask_blend_ps(__mmask16(negative), one, minus_one), r0, r1, r2, r3);
         alignas(64) float dx[16], dy[16], dz[16];  // dir by lane, for corners float Gram-Schmidt cannot take
@@ -142,7 +142,7 @@ TSPACE_TARGET_AVX512 TSPACE_INLINE void flat_block16(const MeshInput& m, const T
             _mm512_store_ps(dy, S.dir.y);
             _mm512_store_ps(dz, S.dir.z);
         }
-        const auto put = [&](int k, __m128 frame) TSPACE_LAMBDA_INLINE {
+        for_each_row16(r0, r1, r2, r3, [&](int k, __m128 frame) TSPACE_LAMBDA_INLINE {
             if (!(ok_bits >> k & 1)) return;  // the whole triangle goes through flat_triangle below
             const std::size_t slot = 3 * (t + std::size_t(k)) + std::size_t(c);
             if (good >> k & 1) {
@@ -152,23 +152,7 @@ TSPACE_TARGET_AVX512 TSPACE_INLINE void flat_block16(const MeshInput& m, const T
             const unsigned f = write(slot, glm::vec3(dx[k], dy[k], dz[k]), m.normals[v[3 * k + c]], (negative >> k & 1) ? -1.0f : 1.0f);
             r.fallback_frames += f & 1;
             r.invalid_normals += f >> 1;
-        };
-        put(0, _mm512_castps512_ps128(r0));
-        put(1, _mm512_castps512_ps128(r1));
-        put(2, _mm512_castps512_ps128(r2));
-        put(3, _mm512_castps512_ps128(r3));
-        put(4, _mm512_extractf32x4_ps(r0, 1));
-        put(5, _mm512_extractf32x4_ps(r1, 1));
-        put(6, _mm512_extractf32x4_ps(r2, 1));
-        put(7, _mm512_extractf32x4_ps(r3, 1));
-        put(8, _mm512_extractf32x4_ps(r0, 2));
-        put(9, _mm512_extractf32x4_ps(r1, 2));
-        put(10, _mm512_extractf32x4_ps(r2, 2));
-        put(11, _mm512_extractf32x4_ps(r3, 2));
-        put(12, _mm512_extractf32x4_ps(r0, 3));
-        put(13, _mm512_extractf32x4_ps(r1, 3));
-        put(14, _mm512_extractf32x4_ps(r2, 3));
-        put(15, _mm512_extractf32x4_ps(r3, 3));
+        });
     }
     for (int k = 0; k < 16; ++k)
         if (!(ok_bits >> k & 1)) flat_triangle_out_of_line(m, out, pre, t + std::size_t(k), corners, r);

@@ -292,6 +292,28 @@ TSPACE_TARGET_AVX512 TSPACE_INLINE void transpose_quarters(__m512 a, __m512 b, _
     w = _mm512_shuffle_ps(t2, t3, _MM_SHUFFLE(3, 2, 3, 2));
 }
 
+// f(k, row k) for k = 0 .. 15 in order, row k being quarter k / 4 of r[k % 4] (what transpose_quarters of
+// four lane registers leaves: lane k's x y z w). f takes 128-bit values only (a lambda has no target).
+template <class F>
+TSPACE_TARGET_AVX512 TSPACE_INLINE void for_each_row16(__m512 r0, __m512 r1, __m512 r2, __m512 r3, F&& f) {
+    f(0, _mm512_castps512_ps128(r0));
+    f(1, _mm512_castps512_ps128(r1));
+    f(2, _mm512_castps512_ps128(r2));
+    f(3, _mm512_castps512_ps128(r3));
+    f(4, _mm512_extractf32x4_ps(r0, 1));
+    f(5, _mm512_extractf32x4_ps(r1, 1));
+    f(6, _mm512_extractf32x4_ps(r2, 1));
+    f(7, _mm512_extractf32x4_ps(r3, 1));
+    f(8, _mm512_extractf32x4_ps(r0, 2));
+    f(9, _mm512_extractf32x4_ps(r1, 2));
+    f(10, _mm512_extractf32x4_ps(r2, 2));
+    f(11, _mm512_extractf32x4_ps(r3, 2));
+    f(12, _mm512_extractf32x4_ps(r0, 3));
+    f(13, _mm512_extractf32x4_ps(r1, 3));
+    f(14, _mm512_extractf32x4_ps(r2, 3));
+    f(15, _mm512_extractf32x4_ps(r3, 3));
+}
+
 // Four 128-bit rows as the quarters of one register.
 TSPACE_TARGET_AVX512 TSPACE_INLINE __m512 quarters16(__m128 a, __m128 b, __m128 c, __m128 d) {
     return _mm512_insertf32x4(_mm512_insertf32x4(_mm512_insertf32x4(_mm512_castps128_ps512(a), b, 1), c, 2), d, 3);
