@@ -88,7 +88,7 @@ void check_widths_match_scalar(const tspace::MeshInput& in, const std::string& l
 void check_both_weightings(const tspace::MeshInput& in, const std::string& label) {
     check_widths_match_scalar<Method::fast, Weighting::area, 4, 8, 16>(in, label + " area");
     check_widths_match_scalar<Method::fast, Weighting::none, 4, 8, 16>(in, label + " none");
-    check_widths_match_scalar<Method::flat, Weighting::automatic, 4, 16>(in, label + " flat");
+    check_widths_match_scalar<Method::flat, Weighting::automatic, 4, 8, 16>(in, label + " flat");
 }
 
 // Random soup: shared positions and UVs (degenerate triangles), random normals (both handedness groups

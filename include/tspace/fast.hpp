@@ -221,18 +221,10 @@ TSPACE_TARGET_AVX2 inline bool FastEmitBlock8::operator()(std::size_t i) const {
     for (int k = 0; k < 8; ++k) v[3 * k] = std::uint32_t(i + std::size_t(k));
     const Avx3 normal = gather8_float3(static_cast<const char*>(m.normals.data), m.normals.step(), m.vertex_count, v,
                                        i + 8 < m.vertex_count);
-    const __m256 n2 = dot3(normal, normal), t2 = dot3(t3, t3);
-    const __m256 in_range = _mm256_and_ps(_mm256_and_ps(ge(n2, _mm256_set1_ps(1e-20f)), le(n2, _mm256_set1_ps(1e20f))),
-                                          _mm256_and_ps(ge(t2, _mm256_set1_ps(1e-30f)), le(t2, _mm256_set1_ps(1e30f))));
-    const __m256 one = _mm256_set1_ps(1.0f);
-    const Avx3 n = scale3(normal, _mm256_div_ps(one, _mm256_sqrt_ps(n2)));
-    const __m256 d = dot3(n, t3);
-    const Avx3 p = sub3(t3, scale3(n, d));
-    const __m256 p2 = dot3(p, p);
-    const __m256 good = _mm256_and_ps(_mm256_and_ps(in_range, neq(count, _mm256_setzero_ps())),
-                                      _mm256_cmp_ps(p2, _mm256_mul_ps(_mm256_set1_ps(0.25f), t2), _CMP_GT_OQ));
+    Avx3 T;
+    const __m256 good = _mm256_and_ps(gram_schmidt8(t3, normal, T), neq(count, _mm256_setzero_ps()));
     if (_mm256_movemask_ps(good) != 255) return false;
-    const Avx3 T = scale3(p, _mm256_div_ps(one, _mm256_sqrt_ps(p2)));
+    const __m256 one = _mm256_set1_ps(1.0f);
     // x y z 1 per vertex: the per-half transpose leaves vertex k in register k % 4, half k / 4.
     __m256 r[4];
     transpose_halves(T.x, T.y, T.z, one, r[0], r[1], r[2], r[3]);
@@ -270,15 +262,6 @@ std::size_t fast_blocks(const MeshInput& m, const Corners corners, const BlockSt
 #endif
 
 #if TSPACE_HAVE_AVX2_DISPATCH
-// Corner c of eight triangles (vertices v[3k + c]), transposed to lanes.
-template <class Steps>
-TSPACE_TARGET_AVX2 TSPACE_INLINE void gather8_corner(const BlockStreams<Steps>& s, const std::uint32_t* v, int c, bool overread,
-                                                     __m256 ps, Avx3& p, Avx3& n, __m256& u, __m256& w) {
-    p = scale3(gather8_float3(s.pos, s.step.pos, s.nv, v + c, overread), ps);
-    n = gather8_float3(s.nrm, s.step.nrm, s.nv, v + c, overread);
-    gather8_float2(s.uv, s.step.uv, v + c, u, w);
-}
-
 // fast_block4 with eight triangles t .. t + 7 (vertices v[3k + c]) in AVX2 lanes: the same operations.
 template <Weighting W, class Steps>
 TSPACE_TARGET_AVX2 TSPACE_INLINE void fast_block8(const MeshInput& m, const BlockStreams<Steps>& s,
@@ -289,28 +272,11 @@ TSPACE_TARGET_AVX2 TSPACE_INLINE void fast_block8(const MeshInput& m, const Bloc
     Avx3 p[3], nor[3];
     __m256 u[3], w[3];
     for (int c = 0; c < 3; ++c) gather8_corner(s, v, c, overread, ps, p[c], nor[c], u[c], w[c]);
-    const Avx3 e1 = sub3(p[1], p[0]), e2 = sub3(p[2], p[0]);
-    const __m256 d1u = _mm256_sub_ps(u[1], u[0]), d1v = _mm256_sub_ps(w[1], w[0]);
-    const __m256 d2u = _mm256_sub_ps(u[2], u[0]), d2v = _mm256_sub_ps(w[2], w[0]);
-    const __m256 det = _mm256_sub_ps(_mm256_mul_ps(d1u, d2v), _mm256_mul_ps(d2u, d1v));
-    const Avx3 fn = {_mm256_sub_ps(_mm256_mul_ps(e1.y, e2.z), _mm256_mul_ps(e2.y, e1.z)),
-                     _mm256_sub_ps(_mm256_mul_ps(e1.z, e2.x), _mm256_mul_ps(e2.z, e1.x)),
-                     _mm256_sub_ps(_mm256_mul_ps(e1.x, e2.y), _mm256_mul_ps(e2.x, e1.y))};
-    const __m256 zero = _mm256_setzero_ps();
-    const __m256 mirrored = lt(det, zero);
-    const __m256 flip = _mm256_and_ps(mirrored, _mm256_set1_ps(-0.0f));
-    const Avx3 dir = {_mm256_xor_ps(_mm256_sub_ps(_mm256_mul_ps(e1.x, d2v), _mm256_mul_ps(e2.x, d1v)), flip),
-                      _mm256_xor_ps(_mm256_sub_ps(_mm256_mul_ps(e1.y, d2v), _mm256_mul_ps(e2.y, d1v)), flip),
-                      _mm256_xor_ps(_mm256_sub_ps(_mm256_mul_ps(e1.z, d2v), _mm256_mul_ps(e2.z, d1v)), flip)};
-    const __m256 det2 = _mm256_mul_ps(det, det), fn2 = dot3(fn, fn), dir2 = dot3(dir, dir);
-    const __m256 eps2 = _mm256_set1_ps(float(4.0 * kDegenerateSine * kDegenerateSine)), huge = _mm256_set1_ps(3.0e38f);
-    const __m256 duv1 = _mm256_add_ps(_mm256_mul_ps(d1u, d1u), _mm256_mul_ps(d1v, d1v));
-    const __m256 duv2 = _mm256_add_ps(_mm256_mul_ps(d2u, d2u), _mm256_mul_ps(d2v, d2v));
-    const __m256 uvq = _mm256_mul_ps(_mm256_mul_ps(eps2, duv1), duv2);
-    const __m256 pq = _mm256_mul_ps(_mm256_mul_ps(eps2, dot3(e1, e1)), dot3(e2, e2));
-    const __m256 ok = _mm256_and_ps(_mm256_and_ps(_mm256_and_ps(lt(uvq, det2), lt(det2, huge)), _mm256_and_ps(lt(pq, fn2), lt(fn2, huge))),
-                                    _mm256_and_ps(lt(zero, dir2), lt(dir2, huge)));
-    const int ok_bits = a.float_ok ? _mm256_movemask_ps(ok) : 0;
+    const Solve8 S = solve8(p[0], p[1], p[2], u[0], u[1], u[2], w[0], w[1], w[2], a.float_ok);
+    const Avx3& fn = S.fn;
+    const Avx3& dir = S.dir;
+    const __m256 mirrored = S.mirrored, fn2 = S.fn2, dir2 = S.dir2, zero = _mm256_setzero_ps();
+    const int ok_bits = S.ok_bits;
     const __m256 weight = W == Weighting::area ? _mm256_sqrt_ps(_mm256_div_ps(fn2, dir2))
                                                : _mm256_div_ps(_mm256_set1_ps(1.0f), _mm256_sqrt_ps(dir2));
     const int g0 = _mm256_movemask_ps(_mm256_xor_ps(mirrored, lt(dot3(nor[0], fn), zero)));
@@ -326,14 +292,9 @@ TSPACE_TARGET_AVX2 TSPACE_INLINE void fast_block8(const MeshInput& m, const Bloc
     const __m256 d3 = _mm256_set1_ps(1.0f);
     __m256 r0, r1, r2, r3;
     transpose_halves(d0, d1, d2, d3, r0, r1, r2, r3);
-    fast_lane<W>(m, v, 0, _mm256_castps256_ps128(r0), ok_bits, g0, g1, g2, t, a, n);
-    fast_lane<W>(m, v, 1, _mm256_castps256_ps128(r1), ok_bits, g0, g1, g2, t, a, n);
-    fast_lane<W>(m, v, 2, _mm256_castps256_ps128(r2), ok_bits, g0, g1, g2, t, a, n);
-    fast_lane<W>(m, v, 3, _mm256_castps256_ps128(r3), ok_bits, g0, g1, g2, t, a, n);
-    fast_lane<W>(m, v, 4, _mm256_extractf128_ps(r0, 1), ok_bits, g0, g1, g2, t, a, n);
-    fast_lane<W>(m, v, 5, _mm256_extractf128_ps(r1, 1), ok_bits, g0, g1, g2, t, a, n);
-    fast_lane<W>(m, v, 6, _mm256_extractf128_ps(r2, 1), ok_bits, g0, g1, g2, t, a, n);
-    fast_lane<W>(m, v, 7, _mm256_extractf128_ps(r3, 1), ok_bits, g0, g1, g2, t, a, n);
+    for_each_row8(r0, r1, r2, r3, [&](int k, __m128 update) TSPACE_LAMBDA_INLINE {
+        fast_lane<W>(m, v, k, update, unsigned(ok_bits), unsigned(g0), unsigned(g1), unsigned(g2), t, a, n);
+    });
 }
 
 // fast_blocks with groups of eight, compiled for AVX2 (called only where cpu_has_avx2()).

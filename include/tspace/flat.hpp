@@ -1,7 +1,8 @@
 // tspace: the flat method: every corner gets its own triangle's tangent, orthonormalised against the corner's
 // normal. Output vertex k is corner k (remap[k] = its input vertex, indices[k] = k). fast's float solve and
 // float Gram-Schmidt (accumulate.hpp) where float can judge the triangle, the double ones elsewhere; sixteen
-// triangles at a time with AVX-512 or four with SSE2, the same operations lane by lane (tests/test_simd.cpp).
+// triangles at a time with AVX-512, eight with AVX2 or four with SSE2, the same operations lane by lane
+// (tests/test_simd.cpp).
 #pragma once
 
 #include <tspace/accumulate.hpp>
@@ -54,6 +55,24 @@ TSPACE_NOINLINE void flat_triangle_out_of_line(const MeshInput& m, const Tangent
     const std::uint32_t v[3] = {corners(3 * t), corners(3 * t + 1), corners(3 * t + 2)};
     flat_triangle(m, out, pre, t, v, r);
 }
+
+#if TSPACE_HAVE_SSE2
+// Corner `slot` of a block lane: its frame row stored where float Gram-Schmidt held (good), else
+// FloatFrameWriter on the lane's dir (*dx, *dy, *dz: read only then) by its double path; nothing for a lane
+// float could not judge (ok false), which flat_triangle then takes whole.
+TSPACE_INLINE void flat_corner(const MeshInput& m, const FloatFrameWriter& write, char* base, std::size_t step, std::size_t slot,
+                               __m128 frame, bool ok, bool good, bool negative, const float* dx, const float* dy,
+                               const float* dz, std::uint32_t vertex, Report& r) {
+    if (!ok) return;
+    if (good) {
+        _mm_storeu_ps(reinterpret_cast<float*>(base + slot * step), frame);
+        return;
+    }
+    const unsigned f = write(slot, glm::vec3(*dx, *dy, *dz), m.normals[vertex], negative ? -1.0f : 1.0f);
+    r.fallback_frames += f & 1;
+    r.invalid_normals += f >> 1;
+}
+#endif
 
 #if TSPACE_HAVE_SSE2
 // Triangles t .. t + 3: lanes float judged get their corners' frames written four at a time; a corner whose
@@ -110,6 +129,66 @@ TSPACE_INLINE void flat_block4(const MeshInput& m, const TangentOutput& out, con
 #endif
 
 #if TSPACE_HAVE_AVX2_DISPATCH
+#if TSPACE_HAVE_AVX2_DISPATCH
+// flat_block4 with eight triangles t .. t + 7 (vertices v[3k + c], in range) in AVX2 lanes: the same operations
+// lane by lane (solve8, gram_schmidt8), so the same bits. Called only where cpu_has_avx2().
+template <class Corners, class Steps>
+TSPACE_TARGET_AVX2 TSPACE_INLINE void flat_block8(const MeshInput& m, const TangentOutput& out, const Prescale& pre,
+                                                  const BlockStreams<Steps>& s, const Corners& corners, const std::uint32_t* v,
+                                                  bool overread, std::size_t t, Report& r) {
+    const __m256 ps = _mm256_set1_ps(pre.ps);
+    Avx3 p[3], nrm[3];
+    __m256 u[3], w[3];
+    for (int c = 0; c < 3; ++c) gather8_corner(s, v, c, overread, ps, p[c], nrm[c], u[c], w[c]);
+    const Solve8 S = solve8(p[0], p[1], p[2], u[0], u[1], u[2], w[0], w[1], w[2], pre.float_ok);
+    const unsigned ok_bits = unsigned(S.ok_bits);
+    const unsigned mirrored_ok = unsigned(_mm256_movemask_ps(S.mirrored)) & ok_bits;
+    for (int k = 0; k < 8; ++k) r.mirrored += mirrored_ok >> k & 1;
+    const std::size_t step = out.tangent_stride ? out.tangent_stride : 16;
+    char* const base = reinterpret_cast<char*>(out.tangents);
+    const FloatFrameWriter write{out};
+    for (int c = 0; c < 3; ++c) {
+        Avx3 T;
+        const unsigned good = unsigned(_mm256_movemask_ps(gram_schmidt8(S.dir, nrm[c], T))) & ok_bits;
+        const __m256 negative = _mm256_xor_ps(S.mirrored, lt(dot3(nrm[c], S.fn), _mm256_setzero_ps()));
+        const unsigned negative_bits = unsigned(_mm256_movemask_ps(negative));
+        // Lane k's frame x y z w, row k of the transpose.
+        __m256 r0, r1, r2, r3;
+        transpose_halves(T.x, T.y, T.z, _mm256_or_ps(_mm256_set1_ps(1.0f), _mm256_and_ps(negative, _mm256_set1_ps(-0.0f))), r0, r1, r2, r3);
+        alignas(32) float dx[8], dy[8], dz[8];  // dir by lane, for corners float Gram-Schmidt cannot take
+        if (good != ok_bits) {
+            _mm256_store_ps(dx, S.dir.x);
+            _mm256_store_ps(dy, S.dir.y);
+            _mm256_store_ps(dz, S.dir.z);
+        }
+        for_each_row8(r0, r1, r2, r3, [&](int k, __m128 frame) TSPACE_LAMBDA_INLINE {
+            flat_corner(m, write, base, step, 3 * (t + std::size_t(k)) + std::size_t(c), frame, ok_bits >> k & 1, good >> k & 1,
+                        negative_bits >> k & 1, dx + k, dy + k, dz + k, v[3 * k + c], r);
+        });
+    }
+    for (int k = 0; k < 8; ++k)
+        if (!(ok_bits >> k & 1)) flat_triangle_out_of_line(m, out, pre, t + std::size_t(k), corners, r);
+    if (out.remap) std::memcpy(out.remap + 3 * t, v, 24 * sizeof(std::uint32_t));
+    if (out.indices)
+        for (int c = 0; c < 24; ++c) out.indices[3 * t + std::size_t(c)] = std::uint32_t(3 * t + std::size_t(c));
+}
+
+// The 8-wide blocks over all whole groups of eight from t on (indices validated); returns where they stop.
+template <class Corners, class Steps>
+TSPACE_TARGET_AVX2 std::size_t flat_blocks8(const MeshInput& m, const TangentOutput& out, const Prescale& pre,
+                                            const BlockStreams<Steps> s, const Corners corners, std::size_t t, Report& r) {
+    const std::size_t nt = m.triangle_count();
+    for (; t + 8 <= nt; t += 8) {
+        std::uint32_t v[24];
+        for (int c = 0; c < 24; ++c) v[c] = corners(3 * t + std::size_t(c));
+        std::uint32_t max_index = v[0];
+        for (int c = 1; c < 24; ++c) max_index = std::max(max_index, v[c]);
+        flat_block8(m, out, pre, s, corners, v, max_index + 1 < m.vertex_count, t, r);
+    }
+    return t;
+}
+#endif
+
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wuninitialized"  // GCC 12's _mm512_undefined_* (in insert, extract) initialise from themselves
@@ -143,15 +222,8 @@ TSPACE_TARGET_AVX512 TSPACE_INLINE void flat_block16(const MeshInput& m, const T
             _mm512_store_ps(dz, S.dir.z);
         }
         for_each_row16(r0, r1, r2, r3, [&](int k, __m128 frame) TSPACE_LAMBDA_INLINE {
-            if (!(ok_bits >> k & 1)) return;  // the whole triangle goes through flat_triangle below
-            const std::size_t slot = 3 * (t + std::size_t(k)) + std::size_t(c);
-            if (good >> k & 1) {
-                _mm_storeu_ps(reinterpret_cast<float*>(base + slot * step), frame);
-                return;
-            }
-            const unsigned f = write(slot, glm::vec3(dx[k], dy[k], dz[k]), m.normals[v[3 * k + c]], (negative >> k & 1) ? -1.0f : 1.0f);
-            r.fallback_frames += f & 1;
-            r.invalid_normals += f >> 1;
+            flat_corner(m, write, base, step, 3 * (t + std::size_t(k)) + std::size_t(c), frame, ok_bits >> k & 1, good >> k & 1,
+                        negative >> k & 1, dx + k, dy + k, dz + k, v[3 * k + c], r);
         });
     }
     for (int k = 0; k < 16; ++k)
@@ -202,6 +274,7 @@ void flat_pass(const MeshInput& m, const TangentOutput& out, const Prescale& pre
             const auto blocks = [&](const auto& s) {
 #if TSPACE_HAVE_AVX2_DISPATCH
                 if (kLanes >= 16 && cpu_has_avx512()) t = flat_blocks16(m, out, pre, s, corners, t, r);
+                if (kLanes >= 8 && cpu_has_avx2()) t = flat_blocks8(m, out, pre, s, corners, t, r);
 #endif
                 for (; t + 4 <= nt; t += 4) flat_block4(m, out, pre, s, corners, t, r);
             };
@@ -218,8 +291,8 @@ void flat_pass(const MeshInput& m, const TangentOutput& out, const Prescale& pre
     }
 }
 
-// kLanes: 1 the scalar pass alone, 4 SSE2 blocks where available, 16 (the default) AVX-512 ones too where the
-// CPU has them.
+// kLanes: 1 the scalar pass alone, 4 SSE2 blocks where available, 8 AVX2 ones too where the CPU has them, 16
+// (the default) AVX-512 ones too where it has those.
 template <int kLanes = 16>
 Report flat_frames(const MeshInput& m, const TangentOutput& out) {
     Report r = validate(m, out);  // indices in range from here on

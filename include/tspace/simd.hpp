@@ -258,6 +258,77 @@ TSPACE_TARGET_AVX2 TSPACE_INLINE __m256 le(__m256 a, __m256 b) { return _mm256_c
 TSPACE_TARGET_AVX2 TSPACE_INLINE __m256 ge(__m256 a, __m256 b) { return _mm256_cmp_ps(a, b, _CMP_GE_OQ); }
 TSPACE_TARGET_AVX2 TSPACE_INLINE __m256 neq(__m256 a, __m256 b) { return _mm256_cmp_ps(a, b, _CMP_NEQ_UQ); }
 
+// Corner c of eight triangles (vertices v[3k + c]), transposed to lanes.
+template <class Steps>
+TSPACE_TARGET_AVX2 TSPACE_INLINE void gather8_corner(const BlockStreams<Steps>& s, const std::uint32_t* v, int c, bool overread,
+                                                     __m256 ps, Avx3& p, Avx3& n, __m256& u, __m256& w) {
+    p = scale3(gather8_float3(s.pos, s.step.pos, s.nv, v + c, overread), ps);
+    n = gather8_float3(s.nrm, s.step.nrm, s.nv, v + c, overread);
+    gather8_float2(s.uv, s.step.uv, v + c, u, w);
+}
+
+// solve4 in eight AVX2 lanes, the same operations.
+struct Solve8 {
+    Avx3 fn, dir;
+    __m256 mirrored, fn2, dir2;
+    int ok_bits;
+};
+TSPACE_TARGET_AVX2 TSPACE_INLINE Solve8 solve8(const Avx3& p0, const Avx3& p1, const Avx3& p2, __m256 u0, __m256 u1, __m256 u2,
+                                               __m256 w0, __m256 w1, __m256 w2, bool float_ok) {
+    Solve8 r;
+    const Avx3 e1 = sub3(p1, p0), e2 = sub3(p2, p0);
+    const __m256 d1u = _mm256_sub_ps(u1, u0), d1v = _mm256_sub_ps(w1, w0);
+    const __m256 d2u = _mm256_sub_ps(u2, u0), d2v = _mm256_sub_ps(w2, w0);
+    const __m256 det = _mm256_sub_ps(_mm256_mul_ps(d1u, d2v), _mm256_mul_ps(d2u, d1v));
+    r.fn = {_mm256_sub_ps(_mm256_mul_ps(e1.y, e2.z), _mm256_mul_ps(e2.y, e1.z)), _mm256_sub_ps(_mm256_mul_ps(e1.z, e2.x), _mm256_mul_ps(e2.z, e1.x)),
+            _mm256_sub_ps(_mm256_mul_ps(e1.x, e2.y), _mm256_mul_ps(e2.x, e1.y))};
+    const __m256 zero = _mm256_setzero_ps();
+    r.mirrored = lt(det, zero);
+    const __m256 flip = _mm256_and_ps(r.mirrored, _mm256_set1_ps(-0.0f));
+    r.dir = {_mm256_xor_ps(_mm256_sub_ps(_mm256_mul_ps(e1.x, d2v), _mm256_mul_ps(e2.x, d1v)), flip),
+             _mm256_xor_ps(_mm256_sub_ps(_mm256_mul_ps(e1.y, d2v), _mm256_mul_ps(e2.y, d1v)), flip),
+             _mm256_xor_ps(_mm256_sub_ps(_mm256_mul_ps(e1.z, d2v), _mm256_mul_ps(e2.z, d1v)), flip)};
+    const __m256 det2 = _mm256_mul_ps(det, det);
+    r.fn2 = dot3(r.fn, r.fn);
+    r.dir2 = dot3(r.dir, r.dir);
+    const __m256 eps2 = _mm256_set1_ps(float(4.0 * kDegenerateSine * kDegenerateSine)), huge = _mm256_set1_ps(3.0e38f);
+    const __m256 duv1 = _mm256_add_ps(_mm256_mul_ps(d1u, d1u), _mm256_mul_ps(d1v, d1v));
+    const __m256 duv2 = _mm256_add_ps(_mm256_mul_ps(d2u, d2u), _mm256_mul_ps(d2v, d2v));
+    const __m256 uvq = _mm256_mul_ps(_mm256_mul_ps(eps2, duv1), duv2);
+    const __m256 pq = _mm256_mul_ps(_mm256_mul_ps(eps2, dot3(e1, e1)), dot3(e2, e2));
+    const __m256 ok = _mm256_and_ps(_mm256_and_ps(_mm256_and_ps(lt(uvq, det2), lt(det2, huge)), _mm256_and_ps(lt(pq, r.fn2), lt(r.fn2, huge))),
+                                    _mm256_and_ps(lt(zero, r.dir2), lt(r.dir2, huge)));
+    r.ok_bits = float_ok ? _mm256_movemask_ps(ok) : 0;
+    return r;
+}
+
+// gram_schmidt4 in eight AVX2 lanes, the same operations: returns the lanes where it holds.
+TSPACE_TARGET_AVX2 TSPACE_INLINE __m256 gram_schmidt8(const Avx3& t, const Avx3& normal, Avx3& T) {
+    const __m256 n2 = dot3(normal, normal), t2 = dot3(t, t);
+    const __m256 in_range = _mm256_and_ps(_mm256_and_ps(ge(n2, _mm256_set1_ps(1e-20f)), le(n2, _mm256_set1_ps(1e20f))),
+                                          _mm256_and_ps(ge(t2, _mm256_set1_ps(1e-30f)), le(t2, _mm256_set1_ps(1e30f))));
+    const __m256 one = _mm256_set1_ps(1.0f);
+    const Avx3 n = scale3(normal, _mm256_div_ps(one, _mm256_sqrt_ps(n2)));
+    const Avx3 p = sub3(t, scale3(n, dot3(n, t)));
+    const __m256 p2 = dot3(p, p);
+    T = scale3(p, _mm256_div_ps(one, _mm256_sqrt_ps(p2)));
+    return _mm256_and_ps(in_range, _mm256_cmp_ps(p2, _mm256_mul_ps(_mm256_set1_ps(0.25f), t2), _CMP_GT_OQ));
+}
+
+// f(k, row k) for k = 0 .. 7 in order, row k being half k / 4 of r[k % 4] (what transpose_halves of four
+// lane registers leaves: lane k's x y z w).
+template <class F>
+TSPACE_TARGET_AVX2 TSPACE_INLINE void for_each_row8(__m256 r0, __m256 r1, __m256 r2, __m256 r3, F&& f) {
+    f(0, _mm256_castps256_ps128(r0));
+    f(1, _mm256_castps256_ps128(r1));
+    f(2, _mm256_castps256_ps128(r2));
+    f(3, _mm256_castps256_ps128(r3));
+    f(4, _mm256_extractf128_ps(r0, 1));
+    f(5, _mm256_extractf128_ps(r1, 1));
+    f(6, _mm256_extractf128_ps(r2, 1));
+    f(7, _mm256_extractf128_ps(r3, 1));
+}
+
 // 16-lane forms for AVX-512 code (mikktspace.hpp, fast.hpp). AVX-512 brings FMA, so only the header's
 // TSPACE_EXACT_FP_BEGIN keeps a multiply and an add apart. Clang takes an intrinsic's contraction from where
 // the intrinsic is defined (immintrin.h, outside that region), so the arithmetic of the AVX-512 passes is
