@@ -17,6 +17,7 @@
 #include <tspace/basis.hpp>
 #include <tspace/mesh.hpp>
 #include <tspace/seams.hpp>
+#include <tspace/simd.hpp>
 #include <tspace/triangle.hpp>
 
 #include <glm/geometric.hpp>
@@ -24,6 +25,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <type_traits>
 #include <vector>
 
 TSPACE_EXACT_FP_BEGIN
@@ -390,6 +392,24 @@ struct FloatFrameWriter {
 struct U32Corners { const std::uint32_t* p; TSPACE_INLINE std::uint32_t operator()(std::size_t c) const { return p[c]; } };
 struct U16Corners { const std::uint16_t* p; TSPACE_INLINE std::uint32_t operator()(std::size_t c) const { return p[c]; } };
 struct NoIndexCorners { TSPACE_INLINE std::uint32_t operator()(std::size_t c) const { return std::uint32_t(c); } };
+
+#if TSPACE_HAVE_AVX2_DISPATCH
+// The 48 vertices of triangles t .. t + 15 for a 16-wide block, and their largest index: a 32-bit index array
+// is read where it is (a copy's vector stores read back as scalars would wait on store forwarding), other
+// layouts are widened into `local` first.
+template <class Corners>
+TSPACE_TARGET_AVX512 TSPACE_INLINE const std::uint32_t* block16_vertices(const Corners& corners, std::size_t t,
+                                                                         std::uint32_t (&local)[48], std::uint32_t& max_index) {
+    const std::uint32_t* v = local;
+    if constexpr (std::is_same_v<Corners, U32Corners>)
+        v = corners.p + 3 * t;
+    else
+        for (int c = 0; c < 48; ++c) local[c] = corners(3 * t + std::size_t(c));
+    max_index = _mm512_reduce_max_epu32(
+        _mm512_max_epu32(_mm512_max_epu32(_mm512_loadu_si512(v), _mm512_loadu_si512(v + 16)), _mm512_loadu_si512(v + 32)));
+    return v;
+}
+#endif
 
 // The float solve of fast and flat, on positions prescaled by a power of two (so neither 1e30 nor tiny
 // meshes overflow or underflow). `ok` when float_ok (the prescale exists) and float can judge the triangle: then dir = dP/du

@@ -374,18 +374,10 @@ TSPACE_TARGET_AVX512 std::size_t fast_blocks16(const MeshInput& m, const Corners
     const std::size_t nt = m.triangle_count();
     const std::uint32_t nv = std::uint32_t(m.vertex_count);
     for (; t + 16 <= nt; t += 16) {
-        // 32-bit indices are read where they are (a copy's vector stores read back as scalars would wait on
-        // store forwarding); others are widened into a local array first.
-        std::uint32_t local[48];
-        const std::uint32_t* v = local;
-        if constexpr (std::is_same_v<Corners, U32Corners>)
-            v = corners.p + 3 * t;
-        else
-            for (int c = 0; c < 48; ++c) local[c] = corners(3 * t + std::size_t(c));
-        const __m512i i0 = _mm512_loadu_si512(v), i1 = _mm512_loadu_si512(v + 16), i2 = _mm512_loadu_si512(v + 32);
-        const __m512i max_index = _mm512_max_epu32(_mm512_max_epu32(i0, i1), i2);
-        if (_mm512_cmpge_epu32_mask(max_index, _mm512_set1_epi32(int(nv))) != 0) break;
-        const bool overread = _mm512_cmpge_epu32_mask(max_index, _mm512_set1_epi32(int(nv - 1))) == 0;
+        std::uint32_t local[48], max_index;
+        const std::uint32_t* v = block16_vertices(corners, t, local, max_index);
+        if (max_index >= nv) break;
+        const bool overread = max_index + 1 < nv;
         fast_block16<W>(m, streams, v, overread, t, a, n);
     }
     return t;

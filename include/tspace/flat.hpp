@@ -94,6 +94,7 @@ TSPACE_INLINE void flat_block4(const MeshInput& m, const TangentOutput& out, con
     const unsigned mirrored_ok = unsigned(_mm_movemask_ps(S.mirrored) & S.ok_bits);
     r.mirrored += (mirrored_ok & 1) + (mirrored_ok >> 1 & 1) + (mirrored_ok >> 2 & 1) + (mirrored_ok >> 3);
     const std::size_t step = out.tangent_stride ? out.tangent_stride : 16;
+    char* const base = reinterpret_cast<char*>(out.tangents);
     const FloatFrameWriter write{out};
     for (int c = 0; c < 3; ++c) {
         Sse3 T;
@@ -102,23 +103,16 @@ TSPACE_INLINE void flat_block4(const MeshInput& m, const TangentOutput& out, con
         __m128 x = T.x, y = T.y, z = T.z, sign = _mm_or_ps(_mm_set1_ps(1.0f), _mm_and_ps(negative, _mm_set1_ps(-0.0f)));
         _MM_TRANSPOSE4_PS(x, y, z, sign);
         const __m128 frame[4] = {x, y, z, sign};
-        const int negative_bits = _mm_movemask_ps(negative);
-        for (int k = 0; k < 4; ++k) {
-            if (!(S.ok_bits >> k & 1)) continue;  // the whole triangle goes through flat_triangle below
-            const std::size_t slot = 3 * (t + std::size_t(k)) + std::size_t(c);
-            if (good >> k & 1) {
-                _mm_storeu_ps(reinterpret_cast<float*>(reinterpret_cast<char*>(out.tangents) + slot * step), frame[k]);
-            } else {
-                float dx[4], dy[4], dz[4];
-                _mm_storeu_ps(dx, S.dir.x);
-                _mm_storeu_ps(dy, S.dir.y);
-                _mm_storeu_ps(dz, S.dir.z);
-                const glm::vec3 dir(dx[k], dy[k], dz[k]);
-                const unsigned f = write(slot, dir, m.normals[v[3 * k + c]], (negative_bits >> k & 1) ? -1.0f : 1.0f);
-                r.fallback_frames += f & 1;
-                r.invalid_normals += f >> 1;
-            }
+        const unsigned negative_bits = unsigned(_mm_movemask_ps(negative));
+        float dx[4], dy[4], dz[4];  // dir by lane, for corners float Gram-Schmidt cannot take
+        if (good != S.ok_bits) {
+            _mm_storeu_ps(dx, S.dir.x);
+            _mm_storeu_ps(dy, S.dir.y);
+            _mm_storeu_ps(dz, S.dir.z);
         }
+        for (int k = 0; k < 4; ++k)
+            flat_corner(m, write, base, step, 3 * (t + std::size_t(k)) + std::size_t(c), frame[k], S.ok_bits >> k & 1, good >> k & 1,
+                        negative_bits >> k & 1, dx + k, dy + k, dz + k, v[3 * k + c], r);
     }
     for (int k = 0; k < 4; ++k)
         if (!(S.ok_bits >> k & 1)) flat_triangle_out_of_line(m, out, pre, t + std::size_t(k), corners, r);
@@ -128,7 +122,6 @@ TSPACE_INLINE void flat_block4(const MeshInput& m, const TangentOutput& out, con
 }
 #endif
 
-#if TSPACE_HAVE_AVX2_DISPATCH
 #if TSPACE_HAVE_AVX2_DISPATCH
 // flat_block4 with eight triangles t .. t + 7 (vertices v[3k + c], in range) in AVX2 lanes: the same operations
 // lane by lane (solve8, gram_schmidt8), so the same bits. Called only where cpu_has_avx2().
@@ -187,7 +180,6 @@ TSPACE_TARGET_AVX2 std::size_t flat_blocks8(const MeshInput& m, const TangentOut
     }
     return t;
 }
-#endif
 
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic push
@@ -242,14 +234,9 @@ TSPACE_TARGET_AVX512 std::size_t flat_blocks16(const MeshInput& m, const Tangent
                                                const BlockStreams<Steps> s, const Corners corners, std::size_t t, Report& r) {
     const std::size_t nt = m.triangle_count();
     for (; t + 16 <= nt; t += 16) {
-        std::uint32_t local[48];  // 32-bit indices are read in place (see fast_blocks16)
-        const std::uint32_t* v = local;
-        if constexpr (std::is_same_v<Corners, U32Corners>)
-            v = corners.p + 3 * t;
-        else
-            for (int c = 0; c < 48; ++c) local[c] = corners(3 * t + std::size_t(c));
-        const __m512i max_index = _mm512_max_epu32(_mm512_max_epu32(_mm512_loadu_si512(v), _mm512_loadu_si512(v + 16)), _mm512_loadu_si512(v + 32));
-        const bool overread = _mm512_cmpge_epu32_mask(max_index, _mm512_set1_epi32(int(m.vertex_count - 1))) == 0;
+        std::uint32_t local[48], max_index;
+        const std::uint32_t* v = block16_vertices(corners, t, local, max_index);
+        const bool overread = max_index + 1 < m.vertex_count;
         flat_block16(m, out, pre, s, corners, v, overread, t, r);
     }
     return t;
