@@ -104,10 +104,11 @@ void BM_method(benchmark::State& state, tspace::Method method, tspace::Weighting
     state.counters["scratch_B_per_tri"] = scratch;
 }
 
-// The data movement of fast's two passes with none of its arithmetic: clear the 8-float sums; per triangle read
-// the indices and each corner's position, normal and UV (16-, 16- and 8-byte loads, as fast's blocks do) and
-// add them, as one 16-byte update, to three sums, a corner tag byte out; per vertex read the sum and normal and
-// write a tangent; copy the index buffer. What fast costs above this is its arithmetic.
+// The data movement of fast's two passes with none of its arithmetic: clear the 4-float sums (a mesh without
+// mirrored UVs has no w = -1 sums to clear); per triangle read the indices and each corner's position, normal
+// and UV (16-, 16- and 8-byte loads, as fast's blocks do) and add them, as one 16-byte update, to three sums, a
+// corner tag byte out; per vertex read the sum and normal and write a tangent; copy the index buffer. What fast
+// costs above this is its arithmetic.
 void BM_fast_data_movement_floor(benchmark::State& state) {
     const test::Mesh& m = mesh();
     const std::size_t nv = m.positions.size(), nt = m.indices.size() / 3;
@@ -115,7 +116,7 @@ void BM_fast_data_movement_floor(benchmark::State& state) {
     std::vector<glm::vec3> positions(m.positions), normals(m.normals);
     positions.emplace_back(0.0f);
     normals.emplace_back(0.0f);
-    std::vector<float> sums(8 * nv);
+    std::vector<float> sums(4 * nv);
     std::vector<std::uint8_t> tags(nt);
     std::vector<glm::vec4> tangents(nv);
     std::vector<std::uint32_t> indices(m.indices.size());
@@ -124,7 +125,7 @@ void BM_fast_data_movement_floor(benchmark::State& state) {
         for (std::size_t t = 0; t < nt; ++t) {
             const std::uint32_t* v = &m.indices[3 * t];
             for (int c = 0; c < 3; ++c) {
-                float* s = &sums[8 * std::size_t(v[c])];
+                float* s = &sums[4 * std::size_t(v[c])];
 #if TSPACE_HAVE_SSE2
                 const __m128 p = _mm_loadu_ps(&positions[v[c]].x), n = _mm_loadu_ps(&normals[v[c]].x);
                 const __m128 uv = _mm_castsi128_ps(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(&m.uvs[v[c]])));
@@ -138,9 +139,9 @@ void BM_fast_data_movement_floor(benchmark::State& state) {
         }
         for (std::size_t i = 0; i < nv; ++i) {
 #if TSPACE_HAVE_SSE2
-            _mm_storeu_ps(&tangents[i].x, _mm_add_ps(_mm_loadu_ps(&sums[8 * i]), _mm_loadu_ps(&normals[i].x)));
+            _mm_storeu_ps(&tangents[i].x, _mm_add_ps(_mm_loadu_ps(&sums[4 * i]), _mm_loadu_ps(&normals[i].x)));
 #else
-            tangents[i] = glm::vec4(sums[8 * i], sums[8 * i + 1], sums[8 * i + 2], 1.0f) + glm::vec4(normals[i], 0.0f);
+            tangents[i] = glm::vec4(sums[4 * i], sums[4 * i + 1], sums[4 * i + 2], 1.0f) + glm::vec4(normals[i], 0.0f);
 #endif
         }
         std::memcpy(indices.data(), m.indices.data(), indices.size() * sizeof(std::uint32_t));

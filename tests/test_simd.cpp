@@ -139,18 +139,24 @@ TEST_CASE("fast's and flat's vector blocks give the scalar passes' bits") {
         // UVs (0, 0), (1e-19, 0), (0, 1e19) on positions (-0.99, 0, 0), (0.99, 0, 0), (0, 0.99, 0) (the
         // prescale is 1): det = 1 and every UV and area test passes in float, but dP/du = E1 * 1e19 has
         // |.|^2 = 3.9e38 > FLT_MAX. Twenty such triangles among good ones, so that 16-, 8- and 4-wide
-        // blocks each meet some.
-        test::Mesh m = test::torus(8, 6, 0.1);
-        for (glm::vec3& p : m.positions) p *= 0.25f;
-        for (int k = 0; k < 20; ++k) {
-            const std::uint32_t base = std::uint32_t(m.positions.size());
-            m.positions.insert(m.positions.end(), {{-0.99f, 0.0f, 0.0f}, {0.99f, 0.0f, 0.0f}, {0.0f, 0.99f, 0.0f}});
-            m.normals.insert(m.normals.end(), 3, {0.0f, 0.0f, 1.0f});
-            m.uvs.insert(m.uvs.end(), {{0.0f, 0.0f}, {1e-19f, 0.0f}, {0.0f, 1e19f}});
-            const std::size_t at = 3 * std::size_t(5 * k % 48);  // spread between the torus triangles
-            m.indices.insert(m.indices.begin() + std::ptrdiff_t(at), {base, base + 1, base + 2});
+        // blocks each meet some. With the V sign flipped these are the only mirrored triangles: the first
+        // w = -1 corner then comes from the scalar triangle inside a block, which must make fast's minus sums.
+        for (const float v_sign : {1.0f, -1.0f}) {
+            test::Mesh m = test::torus(8, 6, 0.1);
+            for (glm::vec3& p : m.positions) p *= 0.25f;
+            for (int k = 0; k < 20; ++k) {
+                const std::uint32_t base = std::uint32_t(m.positions.size());
+                m.positions.insert(m.positions.end(), {{-0.99f, 0.0f, 0.0f}, {0.99f, 0.0f, 0.0f}, {0.0f, 0.99f, 0.0f}});
+                m.normals.insert(m.normals.end(), 3, {0.0f, 0.0f, 1.0f});
+                m.uvs.insert(m.uvs.end(), {{0.0f, 0.0f}, {1e-19f, 0.0f}, {0.0f, v_sign * 1e19f}});
+                const std::size_t at = 3 * std::size_t(5 * k % 48);  // spread between the torus triangles
+                m.indices.insert(m.indices.begin() + std::ptrdiff_t(at), {base, base + 1, base + 2});
+            }
+            const Output scalar = run_fast<Weighting::area, 1>(m.view(), false, 16);
+            CHECK(scalar.report.mirrored == (v_sign < 0.0f ? 20u : 0u));
+            CHECK(scalar.report.non_finite_triangles == 0);
+            check_both_weightings(m.view(), v_sign < 0.0f ? "direction overflow, mirrored" : "direction overflow");
         }
-        check_both_weightings(m.view(), "direction overflow");
     }
     SUBCASE("mirrored halves: split vertices, w = -1 groups in the vertex blocks") {
         test::Mesh m = test::torus(24, 12);

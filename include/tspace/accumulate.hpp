@@ -46,7 +46,7 @@ struct detail_mikk_v3 {
 // Scratch memory of the generators, kept between calls when the caller passes one: repeated calls then
 // allocate nothing (and touch no fresh pages). Sizes are O(vertices + triangles); see Report for what it holds.
 struct Workspace {
-    std::vector<float> sums_float;
+    std::vector<float> sums_float, sums_float_minus;  // fast: group + sums, group - sums where a mesh has any
     std::vector<double> sums_double;
     std::vector<std::uint8_t> used, own_used, corner_tag;
     std::vector<std::uint32_t> split_slot, class_of;
@@ -55,7 +55,7 @@ struct Workspace {
     std::vector<detail_mikk_v3> mikk_derivatives;            // mikktspace: per triangle os, ot
 
     std::size_t bytes() const {
-        return sums_float.capacity() * sizeof(float) + sums_double.capacity() * sizeof(double) + used.capacity() +
+        return (sums_float.capacity() + sums_float_minus.capacity()) * sizeof(float) + sums_double.capacity() * sizeof(double) + used.capacity() +
                own_used.capacity() + corner_tag.capacity() +
                (split_slot.capacity() + class_of.capacity() + mikk_weld.capacity() + mikk_table.capacity() + mikk_corner_id.capacity()) * 4 +
                mikk_derivatives.capacity() * sizeof(detail_mikk_v3);

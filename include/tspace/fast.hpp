@@ -17,20 +17,32 @@ TSPACE_EXACT_FP_BEGIN
 namespace tspace {
 namespace detail {
 
-// fast's sums: [vertex][group +, -][x y z count], 8 floats per vertex. The count lane says which groups a
-// vertex's corners reached (no separate byte array to read-modify-write), and a corner's whole update is one
-// 4-float add, which the 4-wide triangle block below does as one vector load, add and store.
+// fast's sums: [vertex][x y z count] per handedness group, group + in `plus` and group - in `minus`, which is
+// made (zeroed) when the first w = -1 corner arrives. Most meshes have none, so the pass clears and the vertex
+// pass reads 16 bytes per vertex instead of 32. The count lane says whether a group was reached (no separate
+// byte array to read-modify-write), and a corner's whole update is one 4-float add, which the triangle blocks
+// below do as one vector load, add and store.
 struct FastSums {
-    float* sum;
+    float* plus;
+    float* minus;                        // nullptr until a w = -1 corner
+    std::vector<float>* minus_storage;
+    std::size_t vertex_count;
+    TSPACE_NOINLINE void make_minus() {  // once per call at most, so out of line
+        minus_storage->resize(4 * vertex_count);
+        std::memset(minus_storage->data(), 0, 4 * vertex_count * sizeof(float));
+        minus = minus_storage->data();
+    }
     TSPACE_INLINE glm::vec3 get(std::size_t v, int group) const {
-        const float* s = sum + 8 * v + 4 * group;
+        assert(group == 0 || minus);
+        const float* s = (group ? minus : plus) + 4 * v;
         return glm::vec3(s[0], s[1], s[2]);
     }
     TSPACE_INLINE std::uint8_t groups(std::size_t v) const {
-        return std::uint8_t((sum[8 * v + 3] != 0.0f ? 1u : 0u) | (sum[8 * v + 7] != 0.0f ? 2u : 0u));
+        return std::uint8_t((plus[4 * v + 3] != 0.0f ? 1u : 0u) | (minus && minus[4 * v + 3] != 0.0f ? 2u : 0u));
     }
-    TSPACE_INLINE void add(std::uint32_t v, int group, const glm::vec3& d) const {
-        float* s = sum + 8 * std::size_t(v) + 4 * group;
+    TSPACE_INLINE void add(std::uint32_t v, int group, const glm::vec3& d) {
+        if (group && !minus) make_minus();
+        float* s = (group ? minus : plus) + 4 * std::size_t(v);
         s[0] += d.x; s[1] += d.y; s[2] += d.z; s[3] += 1.0f;
     }
 };
@@ -39,7 +51,7 @@ struct FastLoopArgs {
     float ps;            // power-of-two prescale of the positions
     bool float_ok;       // false: every triangle takes the double path
     double area_scale;   // ps^2, for areas computed in double
-    FastSums sums;
+    FastSums* sums;      // the call's (a block may make its minus sums)
     std::uint8_t* tags;  // [triangle] corner groups, 8 = added nothing
 };
 
@@ -91,7 +103,7 @@ TSPACE_INLINE void fast_triangle(const MeshInput& m, const std::uint32_t v[3], s
             const glm::vec3 ea = (c == 0 ? fs.e1 : c == 1 ? p2 - p1 : p0 - p2), eb = (c == 0 ? fs.e2 : c == 1 ? p0 - p1 : p1 - p2);
             w *= std::atan2(glm::length(glm::cross(ea, eb)), glm::dot(ea, eb));
         }
-        a.sums.add(v[c], group, dir * w);
+        a.sums->add(v[c], group, dir * w);
     }
     a.tags[t] = tag;
 }
@@ -104,22 +116,29 @@ TSPACE_NOINLINE void fast_triangle_out_of_line(const MeshInput& m, const std::ui
     fast_triangle<W>(m, v, t, a, n);
 }
 
-// Lane k of a 4-, 8- or 16-triangle block (vertices v[3k + c], update x y z 1): its three corners' sums (group g
-// at float offset 4g, g bit k of gc), in triangle order; or the scalar triangle where float could not judge it.
+// Lane k of a 4-, 8- or 16-triangle block (vertices v[3k + c], update x y z 1): its three corners' sums (group
+// - where bit k of gc is set, the block having made the minus sums), in triangle order; or the scalar triangle
+// where float could not judge it.
 template <Weighting W>
 TSPACE_INLINE void fast_lane(const MeshInput& m, const std::uint32_t* v, int k, __m128 update, unsigned ok_bits, unsigned g0,
                              unsigned g1, unsigned g2, std::size_t t, const FastLoopArgs& a, FastCounts& n) {
-    float* const sums = a.sums.sum;
     if (!(ok_bits >> k & 1)) {
         fast_triangle_out_of_line<W>(m, v + 3 * k, t + std::size_t(k), a, n);
         return;
     }
-    float* const s0 = sums + 8 * std::size_t(v[3 * k]) + 4 * (g0 >> k & 1);
+    float* const plus = a.sums->plus;
+    float* const minus = a.sums->minus;
+    float* const s0 = ((g0 >> k & 1) ? minus : plus) + 4 * std::size_t(v[3 * k]);
     _mm_storeu_ps(s0, _mm_add_ps(_mm_loadu_ps(s0), update));
-    float* const s1 = sums + 8 * std::size_t(v[3 * k + 1]) + 4 * (g1 >> k & 1);
+    float* const s1 = ((g1 >> k & 1) ? minus : plus) + 4 * std::size_t(v[3 * k + 1]);
     _mm_storeu_ps(s1, _mm_add_ps(_mm_loadu_ps(s1), update));
-    float* const s2 = sums + 8 * std::size_t(v[3 * k + 2]) + 4 * (g2 >> k & 1);
+    float* const s2 = ((g2 >> k & 1) ? minus : plus) + 4 * std::size_t(v[3 * k + 2]);
     _mm_storeu_ps(s2, _mm_add_ps(_mm_loadu_ps(s2), update));
+}
+
+// Before a block's lanes add: the minus sums exist if any lane that float judged has a w = -1 corner.
+TSPACE_INLINE void need_minus(unsigned g0, unsigned g1, unsigned g2, unsigned ok_bits, const FastLoopArgs& a) {
+    if (((g0 | g1 | g2) & ok_bits) && !a.sums->minus) a.sums->make_minus();
 }
 
 // Triangles t .. t + 3 with vertices v[3k + c] (all in range; `overread`: none is the last vertex); each
@@ -152,6 +171,7 @@ TSPACE_INLINE void fast_block4(const MeshInput& m, const BlockStreams<Steps>& st
     // Each lane's update x y z 1, as one register per triangle.
     __m128 d0 = _mm_mul_ps(dir.x, weight), d1 = _mm_mul_ps(dir.y, weight), d2 = _mm_mul_ps(dir.z, weight), d3 = _mm_set1_ps(1.0f);
     _MM_TRANSPOSE4_PS(d0, d1, d2, d3);
+    need_minus(unsigned(g0), unsigned(g1), unsigned(g2), unsigned(ok_bits), a);
     fast_lane<W>(m, v, 0, d0, ok_bits, g0, g1, g2, t, a, n);
     fast_lane<W>(m, v, 1, d1, ok_bits, g0, g1, g2, t, a, n);
     fast_lane<W>(m, v, 2, d2, ok_bits, g0, g1, g2, t, a, n);
@@ -168,9 +188,10 @@ struct FastEmitBlock4 {
     TSPACE_INLINE bool operator()(std::size_t i) const;
 };
 TSPACE_INLINE bool FastEmitBlock4::operator()(std::size_t i) const {
-    const float* s = sums.sum + 8 * i;
-    if (s[7] != 0.0f || s[15] != 0.0f || s[23] != 0.0f || s[31] != 0.0f) return false;  // a w = -1 group
-    __m128 tx = _mm_loadu_ps(s), ty = _mm_loadu_ps(s + 8), tz = _mm_loadu_ps(s + 16), count = _mm_loadu_ps(s + 24);
+    if (const float* q = sums.minus ? sums.minus + 4 * i : nullptr)
+        if (q[3] != 0.0f || q[7] != 0.0f || q[11] != 0.0f || q[15] != 0.0f) return false;  // a w = -1 group
+    const float* s = sums.plus + 4 * i;
+    __m128 tx = _mm_loadu_ps(s), ty = _mm_loadu_ps(s + 4), tz = _mm_loadu_ps(s + 8), count = _mm_loadu_ps(s + 12);
     _MM_TRANSPOSE4_PS(tx, ty, tz, count);
     const Sse3 t{tx, ty, tz};
     const std::uint32_t v[4] = {std::uint32_t(i), std::uint32_t(i + 1), std::uint32_t(i + 2), std::uint32_t(i + 3)};
@@ -203,18 +224,20 @@ struct FastEmitBlock8 {
     TSPACE_TARGET_AVX2 bool operator()(std::size_t i) const;
 };
 TSPACE_TARGET_AVX2 inline bool FastEmitBlock8::operator()(std::size_t i) const {
-    const float* s = sums.sum + 8 * i;
-    std::uint32_t minus_counts[8];  // non-negative floats: all are +0.0 exactly when their bits OR to 0
-    for (int k = 0; k < 8; ++k) std::memcpy(&minus_counts[k], s + 8 * k + 7, 4);
-    if ((minus_counts[0] | minus_counts[1] | minus_counts[2] | minus_counts[3] | minus_counts[4] | minus_counts[5] |
-         minus_counts[6] | minus_counts[7]) != 0)
-        return false;  // a w = -1 group
-    // Group +'s x y z count of vertex i + k is s[8k .. 8k + 3].
+    if (sums.minus) {
+        std::uint32_t minus_counts[8];  // non-negative floats: all are +0.0 exactly when their bits OR to 0
+        for (int k = 0; k < 8; ++k) std::memcpy(&minus_counts[k], sums.minus + 4 * (i + std::size_t(k)) + 3, 4);
+        if ((minus_counts[0] | minus_counts[1] | minus_counts[2] | minus_counts[3] | minus_counts[4] | minus_counts[5] |
+             minus_counts[6] | minus_counts[7]) != 0)
+            return false;  // a w = -1 group
+    }
+    // Group +'s x y z count of vertex i + k is s[4k .. 4k + 3].
+    const float* s = sums.plus + 4 * i;
     __m256 tx, ty, tz, count;
-    transpose_halves(_mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(s)), _mm_loadu_ps(s + 32), 1),
-                     _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(s + 8)), _mm_loadu_ps(s + 40), 1),
-                     _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(s + 16)), _mm_loadu_ps(s + 48), 1),
-                     _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(s + 24)), _mm_loadu_ps(s + 56), 1), tx, ty, tz,
+    transpose_halves(_mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(s)), _mm_loadu_ps(s + 16), 1),
+                     _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(s + 4)), _mm_loadu_ps(s + 20), 1),
+                     _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(s + 8)), _mm_loadu_ps(s + 24), 1),
+                     _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(s + 12)), _mm_loadu_ps(s + 28), 1), tx, ty, tz,
                      count);
     const Avx3 t3{tx, ty, tz};
     std::uint32_t v[24] = {};  // the vertices at stride 3, as gather8_float3 reads a triangle corner
@@ -292,6 +315,7 @@ TSPACE_TARGET_AVX2 TSPACE_INLINE void fast_block8(const MeshInput& m, const Bloc
     const __m256 d3 = _mm256_set1_ps(1.0f);
     __m256 r0, r1, r2, r3;
     transpose_halves(d0, d1, d2, d3, r0, r1, r2, r3);
+    need_minus(unsigned(g0), unsigned(g1), unsigned(g2), unsigned(ok_bits), a);
     for_each_row8(r0, r1, r2, r3, [&](int k, __m128 update) TSPACE_LAMBDA_INLINE {
         fast_lane<W>(m, v, k, update, unsigned(ok_bits), unsigned(g0), unsigned(g1), unsigned(g2), t, a, n);
     });
@@ -362,6 +386,7 @@ TSPACE_TARGET_AVX512 TSPACE_INLINE void fast_block16(const MeshInput& m, const B
     const __m512 d3 = _mm512_set1_ps(1.0f);
     __m512 r0, r1, r2, r3;
     transpose_quarters(d0, d1, d2, d3, r0, r1, r2, r3);
+    need_minus(g0, g1, g2, ok_bits, a);
     for_each_row16(r0, r1, r2, r3, [&](int k, __m128 update) TSPACE_LAMBDA_INLINE {
         fast_lane<W>(m, v, k, update, ok_bits, g0, g1, g2, t, a, n);
     });
@@ -440,12 +465,12 @@ Report fast_frames(const MeshInput& m, const TangentOutput& out, Workspace& ws) 
     r.triangle_count = nt;
 
     const Prescale pre = prescale_of(m);
-    ws.sums_float.resize(8 * nv);
-    std::memset(ws.sums_float.data(), 0, 8 * nv * sizeof(float));  // vector::assign fills float by float
-    const FastSums sums{ws.sums_float.data()};
+    ws.sums_float.resize(4 * nv);
+    std::memset(ws.sums_float.data(), 0, 4 * nv * sizeof(float));  // vector::assign fills float by float
+    FastSums sums{ws.sums_float.data(), nullptr, &ws.sums_float_minus, nv};
     std::vector<std::uint8_t>& corner_tag = ws.corner_tag;
     corner_tag.resize(nt);  // every entry is written below
-    const FastLoopArgs args{pre.ps, pre.float_ok, pre.area_scale, sums, corner_tag.data()};
+    const FastLoopArgs args{pre.ps, pre.float_ok, pre.area_scale, &sums, corner_tag.data()};
     std::size_t bad = SIZE_MAX;
     if (m.indices.type == IndexType::u32)
         bad = fast_triangle_loop<W, kLanes>(m, U32Corners{static_cast<const std::uint32_t*>(m.indices.data)}, args, r);
