@@ -52,6 +52,18 @@ const test::Mesh& huge_mesh() {
     return m;
 }
 
+// The torus with its UVs run back (u -> -u) where x < 0, as a symmetric character's mirrored half: w = -1 on
+// half the triangles and two seams of split vertices. The difference to fast_area is the cost of mirroring.
+const test::Mesh& mirrored_mesh() {
+    static const test::Mesh m = [] {
+        test::Mesh h = mesh();
+        for (std::size_t v = 0; v < h.uvs.size(); ++v)
+            if (h.positions[v].x < 0.0f) h.uvs[v].x = -h.uvs[v].x;
+        return h;
+    }();
+    return m;
+}
+
 // Bytes a tangent generator must at least read and write: positions, normals, UVs and indices in; a vec4
 // tangent per vertex and the rewritten index buffer out.
 std::size_t io_bytes() {
@@ -80,8 +92,9 @@ double scratch_per_triangle(Call&& call) {
     return double(g_peak.load() - before) / double(mesh().indices.size() / 3);
 }
 
-void BM_method(benchmark::State& state, tspace::Method method, tspace::Weighting weighting, bool huge = false) {
-    const test::Mesh& m = huge ? huge_mesh() : mesh();
+void BM_method(benchmark::State& state, tspace::Method method, tspace::Weighting weighting,
+               const test::Mesh& (*which)() = mesh) {
+    const test::Mesh& m = which();
     const tspace::MeshInput in = m.view();
     std::vector<glm::vec4> tangents(tspace::output_capacity(method, in));
     std::vector<std::uint32_t> indices(in.corner_count());
@@ -179,7 +192,8 @@ BENCHMARK(BM_memcpy)->Unit(benchmark::kMillisecond)->MinTime(1.0);
 BENCHMARK_CAPTURE(BM_method, flat, tspace::Method::flat, tspace::Weighting::automatic)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_method, fast_area, tspace::Method::fast, tspace::Weighting::area)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_fast_data_movement_floor)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_method, fast_area_all_double_path, tspace::Method::fast, tspace::Weighting::area, true)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_method, fast_area_mirrored_half, tspace::Method::fast, tspace::Weighting::area, mirrored_mesh)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_method, fast_area_all_double_path, tspace::Method::fast, tspace::Weighting::area, huge_mesh)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_method, fast_none, tspace::Method::fast, tspace::Weighting::none)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_method, fast_angle, tspace::Method::fast, tspace::Weighting::angle)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_method, quality, tspace::Method::quality, tspace::Weighting::automatic)->Unit(benchmark::kMillisecond);

@@ -68,6 +68,48 @@ TEST_CASE("mirror seam: a vertex shared by opposite-handed triangles is split, n
     }
 }
 
+TEST_CASE("many mirror seams: every corner names a copy of its own vertex with its own handedness") {
+    // A torus whose UVs run back (u -> -u) in six of twelve sectors around its axis: twelve seams, runs of
+    // ~10 w = +1 and w = -1 triangles between them, so the rewrite's tag words (eight triangles at a time)
+    // are all +1, all -1 and mixed, and a word of +1 can end just before a moved corner. Eight phases of the
+    // sectors, half a cell apart, move the runs' ends across the words. Expected w per corner:
+    // sign(det dUV) * sign(N . (E1 x E2)).
+    for (int phase = 0; phase < 8; ++phase)
+    for (Method method : {Method::fast, Method::quality}) {
+        test::Mesh m = test::torus(60, 10);
+        for (std::size_t v = 0; v < m.uvs.size(); ++v) {
+            const double angle = std::atan2(double(m.positions[v].y), double(m.positions[v].x)) + test::kPi + phase * test::kPi / 60;
+            if (int(std::floor(angle / (test::kPi / 6))) % 2 == 1) m.uvs[v].x = -m.uvs[v].x;
+        }
+        const std::string method_label = tspace::method_name(method);
+        CAPTURE(method_label);
+        CAPTURE(phase);
+        const test::Result r = test::run(m, {method});
+        REQUIRE(r.report.ok());
+        CHECK(r.report.split_vertices > 0);
+        std::size_t minus_corners = 0, moved = 0;
+        for (std::size_t c = 0; c < m.indices.size(); ++c) {
+            const std::size_t t = c / 3;
+            const std::uint32_t v = m.indices[c], v0 = m.indices[3 * t], v1 = m.indices[3 * t + 1], v2 = m.indices[3 * t + 2];
+            const glm::dvec2 d1 = glm::dvec2(m.uvs[v1]) - glm::dvec2(m.uvs[v0]), d2 = glm::dvec2(m.uvs[v2]) - glm::dvec2(m.uvs[v0]);
+            const glm::dvec3 face = glm::cross(glm::dvec3(m.positions[v1]) - glm::dvec3(m.positions[v0]),
+                                               glm::dvec3(m.positions[v2]) - glm::dvec3(m.positions[v0]));
+            const double det = d1.x * d2.y - d2.x * d1.y, facing = glm::dot(glm::dvec3(m.normals[v]), face);
+            REQUIRE(std::abs(det) > 1e-9);
+            const float w = (det < 0) != (facing < 0) ? -1.0f : 1.0f;
+            CAPTURE(c);
+            REQUIRE(r.indices[c] < r.report.vertex_count);
+            CHECK(r.remap[r.indices[c]] == v);
+            CHECK(r.tangents[r.indices[c]].w == w);
+            minus_corners += w < 0;
+            moved += r.indices[c] != v;
+            if (w > 0) CHECK(r.indices[c] == v);  // w = +1 corners keep their vertex; the copies are for w = -1
+        }
+        CHECK(minus_corners > m.indices.size() / 4);
+        CHECK(moved > 0);
+    }
+}
+
 TEST_CASE("normals opposite to the face flip w: w = sign(N . (T x B))") {
     test::Mesh m = test::lab_quad();
     m.normals.assign(4, glm::vec3(0, 0, -1));

@@ -25,6 +25,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <type_traits>
 #include <vector>
 
@@ -262,7 +263,10 @@ Report emit_vertices(const MeshInput& m, const TangentOutput& out, Report r, con
         if (groups & 2) {
             std::size_t target = i;
             if (groups == 3) {
-                if (split_slot.size() < nv) split_slot.resize(nv);  // read only for split vertices
+                if (next_slot == nv) {  // the first split: until a vertex splits, its w = -1 corners stay on it
+                    split_slot.resize(nv);
+                    for (std::size_t k = 0; k < nv; ++k) split_slot[k] = static_cast<std::uint32_t>(k);
+                }
                 target = next_slot++;
                 split_slot[i] = static_cast<std::uint32_t>(target);
                 if (out.remap) out.remap[target] = vi;
@@ -282,17 +286,21 @@ Report emit_vertices(const MeshInput& m, const TangentOutput& out, Report r, con
     r.vertex_count = nv + splits;
 
     if (out.indices) {
-        if (!splits) {
-            copy_indices(m, out.indices);
-        } else {
-            for (std::size_t t = 0; t < nt; ++t) {
-                const std::uint8_t tag = corner_tag[t];
-                for (int c = 0; c < 3; ++c) {
-                    const std::uint32_t vi = m.corner_vertex(3 * t + c);
-                    const bool to_split = !(tag & 8) && (tag >> c & 1) && used(vi) == 3;
-                    out.indices[3 * t + c] = to_split ? split_slot[vi] : vi;
-                }
+        copy_indices(m, out.indices);
+        // Then the w = -1 corners move to split_slot (their vertex's copy where it split). Tags are read eight
+        // at a time where they can be: most triangles have w = +1 corners only (tag 0). The output is written,
+        // never read back (it may be a mapped GPU buffer); the index stream is a local copy, so those stores
+        // cannot make the compiler reload it.
+        const IndexStream source = m.indices;
+        for (std::size_t t = 0; t < nt && splits; ++t) {
+            if (t % 8 == 0 && t + 8 <= nt) {
+                std::uint64_t eight;
+                std::memcpy(&eight, &corner_tag[t], 8);
+                if (eight == 0) { t += 7; continue; }
             }
+            const unsigned tag = corner_tag[t] & 7u;  // (tag 8, a triangle that added nothing, has no w = -1 corner)
+            for (int c = 0; c < 3 && tag; ++c)
+                if (tag >> c & 1) out.indices[3 * t + std::size_t(c)] = split_slot[source[3 * t + std::size_t(c)]];
         }
     }
     return r;

@@ -177,9 +177,17 @@ TSPACE_INLINE void fast_block4(const MeshInput& m, const BlockStreams<Steps>& st
     fast_lane<W>(m, v, 2, d2, ok_bits, g0, g1, g2, t, a, n);
     fast_lane<W>(m, v, 3, d3, ok_bits, g0, g1, g2, t, a, n);
 }
-// Vertices i .. i + 3 of fast's emit at once, when each has w = +1 corners only and FloatFrameWriter's float
-// Gram-Schmidt holds for all four (then with its operations, lane-wise, so the frames are bit-identical).
-// Returns false, writing nothing, otherwise.
+// Four vertices' sums x y z count (vertex i + k at s[4k .. 4k + 3]), lane k = vertex i + k.
+TSPACE_INLINE void load_sums4(const float* s, Sse3& t, __m128& count) {
+    __m128 x = _mm_loadu_ps(s), y = _mm_loadu_ps(s + 4), z = _mm_loadu_ps(s + 8), c = _mm_loadu_ps(s + 12);
+    _MM_TRANSPOSE4_PS(x, y, z, c);
+    t = {x, y, z};
+    count = c;
+}
+
+// Vertices i .. i + 3 of fast's emit at once, when each has the corners of one handedness group only (either)
+// and FloatFrameWriter's float Gram-Schmidt holds for all four (then with its operations, lane-wise, so the
+// frames are bit-identical). Returns false, writing nothing, otherwise.
 struct FastEmitBlock4 {
     const MeshInput& m;
     const TangentOutput& out;
@@ -188,20 +196,29 @@ struct FastEmitBlock4 {
     TSPACE_INLINE bool operator()(std::size_t i) const;
 };
 TSPACE_INLINE bool FastEmitBlock4::operator()(std::size_t i) const {
-    if (const float* q = sums.minus ? sums.minus + 4 * i : nullptr)
-        if (q[3] != 0.0f || q[7] != 0.0f || q[11] != 0.0f || q[15] != 0.0f) return false;  // a w = -1 group
-    const float* s = sums.plus + 4 * i;
-    __m128 tx = _mm_loadu_ps(s), ty = _mm_loadu_ps(s + 4), tz = _mm_loadu_ps(s + 8), count = _mm_loadu_ps(s + 12);
-    _MM_TRANSPOSE4_PS(tx, ty, tz, count);
-    const Sse3 t{tx, ty, tz};
+    Sse3 t;
+    __m128 count;
+    load_sums4(sums.plus + 4 * i, t, count);
+    const __m128 zero = _mm_setzero_ps(), one = _mm_set1_ps(1.0f);
+    __m128 sign = one;
+    if (sums.minus) {  // lanes with w = -1 corners take those sums and w = -1; a lane with both is a split
+        Sse3 tm;
+        __m128 count_minus;
+        load_sums4(sums.minus + 4 * i, tm, count_minus);
+        const __m128 minus = _mm_cmpneq_ps(count_minus, zero);
+        if (_mm_movemask_ps(_mm_and_ps(_mm_cmpneq_ps(count, zero), minus))) return false;
+        const auto pick = [minus](__m128 p, __m128 q) { return _mm_or_ps(_mm_andnot_ps(minus, p), _mm_and_ps(minus, q)); };
+        t = {pick(t.x, tm.x), pick(t.y, tm.y), pick(t.z, tm.z)};
+        count = pick(count, count_minus);
+        sign = pick(one, _mm_set1_ps(-1.0f));
+    }
     const std::uint32_t v[4] = {std::uint32_t(i), std::uint32_t(i + 1), std::uint32_t(i + 2), std::uint32_t(i + 3)};
     const Sse3 normal = gather_float3(static_cast<const char*>(m.normals.data), m.normals.step(), m.vertex_count, v,
                                       i + 4 < m.vertex_count);
     Sse3 T;
-    const __m128 good = _mm_and_ps(gram_schmidt4(t, normal, T), _mm_cmpneq_ps(count, _mm_setzero_ps()));
+    const __m128 good = _mm_and_ps(gram_schmidt4(t, normal, T), _mm_cmpneq_ps(count, zero));
     if (_mm_movemask_ps(good) != 15) return false;
-    const __m128 one = _mm_set1_ps(1.0f);
-    __m128 f0 = T.x, f1 = T.y, f2 = T.z, f3 = one;  // w = +1
+    __m128 f0 = T.x, f1 = T.y, f2 = T.z, f3 = sign;
     _MM_TRANSPOSE4_PS(f0, f1, f2, f3);
     const std::size_t step = out.tangent_stride ? out.tangent_stride : 16;
     char* dst = reinterpret_cast<char*>(out.tangents) + i * step;
@@ -215,6 +232,17 @@ TSPACE_INLINE bool FastEmitBlock4::operator()(std::size_t i) const {
 }
 
 #if TSPACE_HAVE_AVX2_DISPATCH
+// load_sums4 for eight vertices: the per-half transpose leaves vertex i + k in lane k.
+TSPACE_TARGET_AVX2 TSPACE_INLINE void load_sums8(const float* s, Avx3& t, __m256& count) {
+    __m256 x, y, z;
+    transpose_halves(_mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(s)), _mm_loadu_ps(s + 16), 1),
+                     _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(s + 4)), _mm_loadu_ps(s + 20), 1),
+                     _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(s + 8)), _mm_loadu_ps(s + 24), 1),
+                     _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(s + 12)), _mm_loadu_ps(s + 28), 1), x, y, z,
+                     count);
+    t = {x, y, z};
+}
+
 // FastEmitBlock4 with eight vertices in AVX2 lanes: the same operations.
 struct FastEmitBlock8 {
     const MeshInput& m;
@@ -224,33 +252,31 @@ struct FastEmitBlock8 {
     TSPACE_TARGET_AVX2 bool operator()(std::size_t i) const;
 };
 TSPACE_TARGET_AVX2 inline bool FastEmitBlock8::operator()(std::size_t i) const {
-    if (sums.minus) {
-        std::uint32_t minus_counts[8];  // non-negative floats: all are +0.0 exactly when their bits OR to 0
-        for (int k = 0; k < 8; ++k) std::memcpy(&minus_counts[k], sums.minus + 4 * (i + std::size_t(k)) + 3, 4);
-        if ((minus_counts[0] | minus_counts[1] | minus_counts[2] | minus_counts[3] | minus_counts[4] | minus_counts[5] |
-             minus_counts[6] | minus_counts[7]) != 0)
-            return false;  // a w = -1 group
+    Avx3 t3;
+    __m256 count;
+    load_sums8(sums.plus + 4 * i, t3, count);
+    const __m256 zero = _mm256_setzero_ps(), one = _mm256_set1_ps(1.0f);
+    __m256 sign = one;
+    if (sums.minus) {  // as in FastEmitBlock4
+        Avx3 tm;
+        __m256 count_minus;
+        load_sums8(sums.minus + 4 * i, tm, count_minus);
+        const __m256 minus = neq(count_minus, zero);
+        if (_mm256_movemask_ps(_mm256_and_ps(neq(count, zero), minus))) return false;
+        t3 = {_mm256_blendv_ps(t3.x, tm.x, minus), _mm256_blendv_ps(t3.y, tm.y, minus), _mm256_blendv_ps(t3.z, tm.z, minus)};
+        count = _mm256_blendv_ps(count, count_minus, minus);
+        sign = _mm256_blendv_ps(one, _mm256_set1_ps(-1.0f), minus);
     }
-    // Group +'s x y z count of vertex i + k is s[4k .. 4k + 3].
-    const float* s = sums.plus + 4 * i;
-    __m256 tx, ty, tz, count;
-    transpose_halves(_mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(s)), _mm_loadu_ps(s + 16), 1),
-                     _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(s + 4)), _mm_loadu_ps(s + 20), 1),
-                     _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(s + 8)), _mm_loadu_ps(s + 24), 1),
-                     _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(s + 12)), _mm_loadu_ps(s + 28), 1), tx, ty, tz,
-                     count);
-    const Avx3 t3{tx, ty, tz};
     std::uint32_t v[24] = {};  // the vertices at stride 3, as gather8_float3 reads a triangle corner
     for (int k = 0; k < 8; ++k) v[3 * k] = std::uint32_t(i + std::size_t(k));
     const Avx3 normal = gather8_float3(static_cast<const char*>(m.normals.data), m.normals.step(), m.vertex_count, v,
                                        i + 8 < m.vertex_count);
     Avx3 T;
-    const __m256 good = _mm256_and_ps(gram_schmidt8(t3, normal, T), neq(count, _mm256_setzero_ps()));
+    const __m256 good = _mm256_and_ps(gram_schmidt8(t3, normal, T), neq(count, zero));
     if (_mm256_movemask_ps(good) != 255) return false;
-    const __m256 one = _mm256_set1_ps(1.0f);
-    // x y z 1 per vertex: the per-half transpose leaves vertex k in register k % 4, half k / 4.
+    // x y z w per vertex: the per-half transpose leaves vertex k in register k % 4, half k / 4.
     __m256 r[4];
-    transpose_halves(T.x, T.y, T.z, one, r[0], r[1], r[2], r[3]);
+    transpose_halves(T.x, T.y, T.z, sign, r[0], r[1], r[2], r[3]);
     const std::size_t step = out.tangent_stride ? out.tangent_stride : 16;
     char* dst = reinterpret_cast<char*>(out.tangents) + i * step;
     for (int k = 0; k < 4; ++k) {
