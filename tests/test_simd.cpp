@@ -164,6 +164,29 @@ TEST_CASE("fast's and flat's vector blocks give the scalar passes' bits") {
             if (m.positions[v].x < 0.0f) m.uvs[v].x = -m.uvs[v].x;
         check_both_weightings(m.view(), "mirrored torus");
     }
+    SUBCASE("one corner's normal against its face: each corner position's group on its own") {
+        // Every triangle has its own three vertices, so flipping corner c's normal in every fifth triangle
+        // makes w = -1 corners at position c only (no triangle is mirrored): the blocks must send those to
+        // the minus sums whichever of the three corner positions alone has them.
+        const test::Mesh torus = test::torus(12, 8, 0.1);
+        for (std::size_t c = 0; c < 3; ++c) {
+            test::Mesh m;
+            for (std::size_t i = 0; i < torus.indices.size(); ++i) {
+                const std::uint32_t v = torus.indices[i];
+                const bool flip = i % 3 == c && i / 3 % 5 == 1;
+                m.positions.push_back(torus.positions[v]);
+                m.normals.push_back(flip ? -torus.normals[v] : torus.normals[v]);
+                m.uvs.push_back(torus.uvs[v]);
+                m.indices.push_back(std::uint32_t(i));
+            }
+            const Output scalar = run_fast<Weighting::area, 1>(m.view(), false, 16);
+            CHECK(scalar.report.mirrored == 0);
+            std::size_t minus = 0;
+            for (std::size_t k = 0; k < scalar.report.vertex_count; ++k) minus += scalar.tangents[4 * k + 3] < 0.0f;
+            CHECK(minus == (torus.indices.size() / 3 + 3) / 5);  // one w = -1 vertex per flipped corner
+            check_both_weightings(m.view(), "corner " + std::to_string(c) + " against its face");
+        }
+    }
     SUBCASE("hard cases and 300 random soups, 32- and 16-bit indices") {
         for (const auto& [name, m] : test::hard_cases()) check_both_weightings(m.view(), name);
         for (std::uint32_t seed = 0; seed < 300; ++seed) {

@@ -141,6 +141,29 @@ TSPACE_INLINE void need_minus(unsigned g0, unsigned g1, unsigned g2, unsigned ok
     if (((g0 | g1 | g2) & ok_bits) && !a.sums->minus) a.sums->make_minus();
 }
 
+// A block lane whose triangle float judged: its update added to its three corners' sums, corner c's in the
+// minus ones where bit 0 of gc is set (fast_lane without the scalar fallback, so with the sums' pointers in
+// registers: the blocks below take this where no lane of the block needs the scalar triangle, the only thing
+// that may make the minus sums mid-block). Written out: GCC -O2 keeps a three-corner loop here.
+TSPACE_INLINE void add_update3(float* plus, float* minus, const std::uint32_t* v, __m128 update, unsigned g0, unsigned g1,
+                               unsigned g2) {
+    float* const s0 = (g0 & 1 ? minus : plus) + 4 * std::size_t(v[0]);
+    _mm_storeu_ps(s0, _mm_add_ps(_mm_loadu_ps(s0), update));
+    float* const s1 = (g1 & 1 ? minus : plus) + 4 * std::size_t(v[1]);
+    _mm_storeu_ps(s1, _mm_add_ps(_mm_loadu_ps(s1), update));
+    float* const s2 = (g2 & 1 ? minus : plus) + 4 * std::size_t(v[2]);
+    _mm_storeu_ps(s2, _mm_add_ps(_mm_loadu_ps(s2), update));
+}
+// ... and where every corner of the block is w = +1 (most blocks of most meshes): no selection at all.
+TSPACE_INLINE void add_update3(float* plus, const std::uint32_t* v, __m128 update) {
+    float* const s0 = plus + 4 * std::size_t(v[0]);
+    _mm_storeu_ps(s0, _mm_add_ps(_mm_loadu_ps(s0), update));
+    float* const s1 = plus + 4 * std::size_t(v[1]);
+    _mm_storeu_ps(s1, _mm_add_ps(_mm_loadu_ps(s1), update));
+    float* const s2 = plus + 4 * std::size_t(v[2]);
+    _mm_storeu_ps(s2, _mm_add_ps(_mm_loadu_ps(s2), update));
+}
+
 // Triangles t .. t + 3 with vertices v[3k + c] (all in range; `overread`: none is the last vertex); each
 // corner's update x y z 1 added to its sum.
 template <Weighting W, class Steps>
@@ -172,10 +195,25 @@ TSPACE_INLINE void fast_block4(const MeshInput& m, const BlockStreams<Steps>& st
     __m128 d0 = _mm_mul_ps(dir.x, weight), d1 = _mm_mul_ps(dir.y, weight), d2 = _mm_mul_ps(dir.z, weight), d3 = _mm_set1_ps(1.0f);
     _MM_TRANSPOSE4_PS(d0, d1, d2, d3);
     need_minus(unsigned(g0), unsigned(g1), unsigned(g2), unsigned(ok_bits), a);
-    fast_lane<W>(m, v, 0, d0, ok_bits, g0, g1, g2, t, a, n);
-    fast_lane<W>(m, v, 1, d1, ok_bits, g0, g1, g2, t, a, n);
-    fast_lane<W>(m, v, 2, d2, ok_bits, g0, g1, g2, t, a, n);
-    fast_lane<W>(m, v, 3, d3, ok_bits, g0, g1, g2, t, a, n);
+    float* const plus = a.sums->plus;
+    if (ok_bits == 0xf && !(g0 | g1 | g2)) {
+        add_update3(plus, v, d0);
+        add_update3(plus, v + 3, d1);
+        add_update3(plus, v + 6, d2);
+        add_update3(plus, v + 9, d3);
+    } else if (ok_bits == 0xf) {
+        float* const minus = a.sums->minus;
+        const unsigned h0 = unsigned(g0), h1 = unsigned(g1), h2 = unsigned(g2);
+        add_update3(plus, minus, v, d0, h0, h1, h2);
+        add_update3(plus, minus, v + 3, d1, h0 >> 1, h1 >> 1, h2 >> 1);
+        add_update3(plus, minus, v + 6, d2, h0 >> 2, h1 >> 2, h2 >> 2);
+        add_update3(plus, minus, v + 9, d3, h0 >> 3, h1 >> 3, h2 >> 3);
+    } else {
+        fast_lane<W>(m, v, 0, d0, ok_bits, g0, g1, g2, t, a, n);
+        fast_lane<W>(m, v, 1, d1, ok_bits, g0, g1, g2, t, a, n);
+        fast_lane<W>(m, v, 2, d2, ok_bits, g0, g1, g2, t, a, n);
+        fast_lane<W>(m, v, 3, d3, ok_bits, g0, g1, g2, t, a, n);
+    }
 }
 // Four vertices' sums x y z count (vertex i + k at s[4k .. 4k + 3]), lane k = vertex i + k.
 TSPACE_INLINE void load_sums4(const float* s, Sse3& t, __m128& count) {
@@ -314,7 +352,7 @@ std::size_t fast_blocks(const MeshInput& m, const Corners corners, const BlockSt
 // fast_block4 with eight triangles t .. t + 7 (vertices v[3k + c]) in AVX2 lanes: the same operations.
 template <Weighting W, class Steps>
 TSPACE_TARGET_AVX2 TSPACE_INLINE void fast_block8(const MeshInput& m, const BlockStreams<Steps>& s,
-                                                  const std::uint32_t (&v)[24], bool overread, std::size_t t,
+                                                  const std::uint32_t* v, bool overread, std::size_t t,
                                                   const FastLoopArgs& a, FastCounts& n) {
     static_assert(W == Weighting::none || W == Weighting::area, "angle weights take the scalar pass");
     const __m256 ps = _mm256_set1_ps(a.ps);
@@ -342,9 +380,19 @@ TSPACE_TARGET_AVX2 TSPACE_INLINE void fast_block8(const MeshInput& m, const Bloc
     __m256 r0, r1, r2, r3;
     transpose_halves(d0, d1, d2, d3, r0, r1, r2, r3);
     need_minus(unsigned(g0), unsigned(g1), unsigned(g2), unsigned(ok_bits), a);
-    for_each_row8(r0, r1, r2, r3, [&](int k, __m128 update) TSPACE_LAMBDA_INLINE {
-        fast_lane<W>(m, v, k, update, unsigned(ok_bits), unsigned(g0), unsigned(g1), unsigned(g2), t, a, n);
-    });
+    float* const plus = a.sums->plus;
+    float* const minus = a.sums->minus;
+    const unsigned h0 = unsigned(g0), h1 = unsigned(g1), h2 = unsigned(g2);
+    if (ok_bits == 0xff && !(h0 | h1 | h2))
+        for_each_row8(r0, r1, r2, r3, [&](int k, __m128 update) TSPACE_LAMBDA_INLINE { add_update3(plus, v + 3 * k, update); });
+    else if (ok_bits == 0xff)
+        for_each_row8(r0, r1, r2, r3, [&](int k, __m128 update) TSPACE_LAMBDA_INLINE {
+            add_update3(plus, minus, v + 3 * k, update, h0 >> k, h1 >> k, h2 >> k);
+        });
+    else
+        for_each_row8(r0, r1, r2, r3, [&](int k, __m128 update) TSPACE_LAMBDA_INLINE {
+            fast_lane<W>(m, v, k, update, unsigned(ok_bits), h0, h1, h2, t, a, n);
+        });
 }
 
 // fast_blocks with groups of eight, compiled for AVX2 (called only where cpu_has_avx2()).
@@ -379,7 +427,8 @@ TSPACE_TARGET_AVX2 std::size_t fast_blocks8(const MeshInput& m, const Corners co
 
 // fast_block8 with sixteen triangles in AVX-512 lanes (F, DQ, CD, VL; no contraction, config.hpp): the same operations
 // lane by lane, so the same bits. The corners' elements are 16-byte loads put together in quarters and
-// transposed (vgatherdps, tried, was ~40 % slower per triangle on Zen 5). Called only where cpu_has_avx512().
+// transposed (vgatherdps, tried, was ~40 % slower per triangle on Zen 5); none is the last vertex (gather16_float3).
+// Called only where cpu_has_avx512().
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wuninitialized"  // GCC 12's _mm512_undefined_* (in gathers, sqrt, extract) initialise from themselves
@@ -387,10 +436,10 @@ TSPACE_TARGET_AVX2 std::size_t fast_blocks8(const MeshInput& m, const Corners co
 #endif
 template <Weighting W, class Steps>
 TSPACE_TARGET_AVX512 TSPACE_INLINE void fast_block16(const MeshInput& m, const BlockStreams<Steps>& s, const std::uint32_t* v,
-                                                     bool overread, std::size_t t, const FastLoopArgs& a, FastCounts& n) {
+                                                     std::size_t t, const FastLoopArgs& a, FastCounts& n) {
     // (The arithmetic is written with vector operators: see simd.hpp on Clang and intrinsics.)
     static_assert(W == Weighting::none || W == Weighting::area, "angle weights take the scalar pass");
-    const Solve16 S = solve16(s, v, overread, a.ps, a.float_ok);
+    const Solve16 S = solve16(s, v, a.ps, a.float_ok);
     const Avx16x3& fn = S.fn;
     const Avx16x3& dir = S.dir;
     const __mmask16 mirrored = S.mirrored;
@@ -398,9 +447,9 @@ TSPACE_TARGET_AVX512 TSPACE_INLINE void fast_block16(const MeshInput& m, const B
     const unsigned ok_bits = S.ok_bits;
     const __m512 weight = W == Weighting::area ? _mm512_sqrt_ps(S.fn2 / S.dir2) : _mm512_set1_ps(1.0f) / _mm512_sqrt_ps(S.dir2);
     // Corner c's lanes in the w = -1 group: mirrored != (N . (E1 x E2) < 0).
-    const unsigned g0 = mirrored ^ lt16(dot16(gather16_float3(s.nrm, s.step.nrm, s.nv, v, overread), fn), zero);
-    const unsigned g1 = mirrored ^ lt16(dot16(gather16_float3(s.nrm, s.step.nrm, s.nv, v + 1, overread), fn), zero);
-    const unsigned g2 = mirrored ^ lt16(dot16(gather16_float3(s.nrm, s.step.nrm, s.nv, v + 2, overread), fn), zero);
+    const unsigned g0 = mirrored ^ lt16(dot16(gather16_float3(s.nrm, s.step.nrm, v), fn), zero);
+    const unsigned g1 = mirrored ^ lt16(dot16(gather16_float3(s.nrm, s.step.nrm, v + 1), fn), zero);
+    const unsigned g2 = mirrored ^ lt16(dot16(gather16_float3(s.nrm, s.step.nrm, v + 2), fn), zero);
     // The sixteen tags, one byte per triangle (a lane the scalar triangle takes overwrites its own).
     const __m512i tag = _mm512_or_si512(_mm512_or_si512(_mm512_maskz_mov_epi32(__mmask16(g0), _mm512_set1_epi32(1)),
                                                         _mm512_maskz_mov_epi32(__mmask16(g1), _mm512_set1_epi32(2))),
@@ -413,9 +462,18 @@ TSPACE_TARGET_AVX512 TSPACE_INLINE void fast_block16(const MeshInput& m, const B
     __m512 r0, r1, r2, r3;
     transpose_quarters(d0, d1, d2, d3, r0, r1, r2, r3);
     need_minus(g0, g1, g2, ok_bits, a);
-    for_each_row16(r0, r1, r2, r3, [&](int k, __m128 update) TSPACE_LAMBDA_INLINE {
-        fast_lane<W>(m, v, k, update, ok_bits, g0, g1, g2, t, a, n);
-    });
+    float* const plus = a.sums->plus;
+    float* const minus = a.sums->minus;
+    if (ok_bits == 0xffffu && !(g0 | g1 | g2))
+        for_each_row16(r0, r1, r2, r3, [&](int k, __m128 update) TSPACE_LAMBDA_INLINE { add_update3(plus, v + 3 * k, update); });
+    else if (ok_bits == 0xffffu)
+        for_each_row16(r0, r1, r2, r3, [&](int k, __m128 update) TSPACE_LAMBDA_INLINE {
+            add_update3(plus, minus, v + 3 * k, update, g0 >> k, g1 >> k, g2 >> k);
+        });
+    else
+        for_each_row16(r0, r1, r2, r3, [&](int k, __m128 update) TSPACE_LAMBDA_INLINE {
+            fast_lane<W>(m, v, k, update, ok_bits, g0, g1, g2, t, a, n);
+        });
 }
 
 // fast_blocks8 with groups of sixteen (called only where cpu_has_avx512()).
@@ -428,8 +486,12 @@ TSPACE_TARGET_AVX512 std::size_t fast_blocks16(const MeshInput& m, const Corners
         std::uint32_t local[48], max_index;
         const std::uint32_t* v = block16_vertices(corners, t, local, max_index);
         if (max_index >= nv) break;
-        const bool overread = max_index + 1 < nv;
-        fast_block16<W>(m, streams, v, overread, t, a, n);
+        if (max_index + 1 < nv) {
+            fast_block16<W>(m, streams, v, t, a, n);
+        } else {  // the last vertex, whose 16-byte loads would read past the streams: two 8-wide blocks
+            fast_block8<W>(m, streams, v, false, t, a, n);
+            fast_block8<W>(m, streams, v + 24, false, t + 8, a, n);
+        }
     }
     return t;
 }

@@ -186,13 +186,13 @@ TSPACE_TARGET_AVX2 std::size_t flat_blocks8(const MeshInput& m, const TangentOut
 #pragma GCC diagnostic ignored "-Wuninitialized"  // GCC 12's _mm512_undefined_* (in insert, extract) initialise from themselves
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #endif
-// flat_block4 with sixteen triangles t .. t + 15 (vertices v[3k + c], in range) in AVX-512 lanes: the same
+// flat_block4 with sixteen triangles t .. t + 15 (vertices v[3k + c], in range, none the last) in AVX-512 lanes: the same
 // operations lane by lane (solve16, gram_schmidt16), so the same bits. Called only where cpu_has_avx512().
 template <class Corners, class Steps>
 TSPACE_TARGET_AVX512 TSPACE_INLINE void flat_block16(const MeshInput& m, const TangentOutput& out, const Prescale& pre,
                                                      const BlockStreams<Steps>& s, const Corners& corners, const std::uint32_t* v,
-                                                     bool overread, std::size_t t, Report& r) {
-    const Solve16 S = solve16(s, v, overread, pre.ps, pre.float_ok);
+                                                     std::size_t t, Report& r) {
+    const Solve16 S = solve16(s, v, pre.ps, pre.float_ok);
     const unsigned ok_bits = S.ok_bits;
     r.mirrored += popcount16(unsigned(S.mirrored) & ok_bits);
     const std::size_t step = out.tangent_stride ? out.tangent_stride : 16;
@@ -200,7 +200,7 @@ TSPACE_TARGET_AVX512 TSPACE_INLINE void flat_block16(const MeshInput& m, const T
     const FloatFrameWriter write{out};
     const __m512 one = _mm512_set1_ps(1.0f), minus_one = _mm512_set1_ps(-1.0f);
     for (int c = 0; c < 3; ++c) {
-        const Avx16x3 nrm = gather16_float3(s.nrm, s.step.nrm, s.nv, v + c, overread);
+        const Avx16x3 nrm = gather16_float3(s.nrm, s.step.nrm, v + c);
         Avx16x3 T;
         const unsigned good = gram_schmidt16(S.dir, nrm, T) & ok_bits;
         const unsigned negative = S.mirrored ^ lt16(dot16(nrm, S.fn), _mm512_setzero_ps());
@@ -236,8 +236,12 @@ TSPACE_TARGET_AVX512 std::size_t flat_blocks16(const MeshInput& m, const Tangent
     for (; t + 16 <= nt; t += 16) {
         std::uint32_t local[48], max_index;
         const std::uint32_t* v = block16_vertices(corners, t, local, max_index);
-        const bool overread = max_index + 1 < m.vertex_count;
-        flat_block16(m, out, pre, s, corners, v, overread, t, r);
+        if (max_index + 1 < m.vertex_count) {
+            flat_block16(m, out, pre, s, corners, v, t, r);
+        } else {  // the last vertex, whose 16-byte loads would read past the streams: two 8-wide blocks
+            flat_block8(m, out, pre, s, corners, v, false, t, r);
+            flat_block8(m, out, pre, s, corners, v + 24, false, t + 8, r);
+        }
     }
     return t;
 }

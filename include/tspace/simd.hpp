@@ -391,14 +391,12 @@ TSPACE_TARGET_AVX512 TSPACE_INLINE __m512 quarters16(__m128 a, __m128 b, __m128 
 }
 TSPACE_TARGET_AVX512 TSPACE_INLINE __mmask16 lt16(__m512 a, __m512 b) { return _mm512_cmp_ps_mask(a, b, _CMP_LT_OQ); }
 
-// Elements v[0], v[3], ..., v[45] (one corner of sixteen triangles) in lanes 0-15; `overread` as in
-// gather_float3. Register i holds elements i, i + 4, i + 8, i + 12 in its quarters before the transpose.
-TSPACE_TARGET_AVX512 TSPACE_INLINE Avx16x3 gather16_float3(const char* base, std::size_t step, std::size_t nv,
-                                                           const std::uint32_t* v, bool overread) {
-    const auto load = [&](int k) TSPACE_LAMBDA_INLINE {
-        const std::uint32_t e = v[3 * k];
-        return overread ? _mm_loadu_ps(reinterpret_cast<const float*>(base + e * step)) : load_float3(base + e * step, e + 1 < nv);
-    };
+// Elements v[0], v[3], ..., v[45] (one corner of sixteen triangles) in lanes 0-15, each read as 16 bytes: the
+// 16-wide blocks never hold the stream's last element (their callers send such a block as two 8-wide ones, so
+// the loads here have no per-element branch and fold into the inserts). Register i holds elements i, i + 4,
+// i + 8, i + 12 in its quarters before the transpose.
+TSPACE_TARGET_AVX512 TSPACE_INLINE Avx16x3 gather16_float3(const char* base, std::size_t step, const std::uint32_t* v) {
+    const auto load = [&](int k) TSPACE_LAMBDA_INLINE { return _mm_loadu_ps(reinterpret_cast<const float*>(base + v[3 * k] * step)); };
     // (Written out: GCC -O2 keeps arrays of vectors written in loops in memory. No lambda here or below
     // handles 512-bit values: Clang gives lambdas no target attribute.)
     const __m512 r0 = quarters16(load(0), load(4), load(8), load(12)), r1 = quarters16(load(1), load(5), load(9), load(13));
@@ -440,13 +438,12 @@ struct Solve16 {
     unsigned ok_bits;
 };
 template <class Steps>
-TSPACE_TARGET_AVX512 TSPACE_INLINE Solve16 solve16(const BlockStreams<Steps>& s, const std::uint32_t* v, bool overread, float ps,
-                                                   bool float_ok) {
+TSPACE_TARGET_AVX512 TSPACE_INLINE Solve16 solve16(const BlockStreams<Steps>& s, const std::uint32_t* v, float ps, bool float_ok) {
     Solve16 r;
     const __m512 ps16 = _mm512_set1_ps(ps);
-    const Avx16x3 p0 = scale16(gather16_float3(s.pos, s.step.pos, s.nv, v, overread), ps16);
-    const Avx16x3 p1 = scale16(gather16_float3(s.pos, s.step.pos, s.nv, v + 1, overread), ps16);
-    const Avx16x3 p2 = scale16(gather16_float3(s.pos, s.step.pos, s.nv, v + 2, overread), ps16);
+    const Avx16x3 p0 = scale16(gather16_float3(s.pos, s.step.pos, v), ps16);
+    const Avx16x3 p1 = scale16(gather16_float3(s.pos, s.step.pos, v + 1), ps16);
+    const Avx16x3 p2 = scale16(gather16_float3(s.pos, s.step.pos, v + 2), ps16);
     __m512 u0, u1, u2, w0, w1, w2;
     gather16_float2(s.uv, s.step.uv, v, u0, w0);
     gather16_float2(s.uv, s.step.uv, v + 1, u1, w1);
