@@ -215,11 +215,11 @@ inline void copy_indices(const MeshInput& m, std::uint32_t* dst) {
 // a vertex both groups reached is split (the w = -1 copy appended); the index buffer is rewritten.
 // `sum_slot(v)` names the sum a vertex reads (its seam class in quality), `used[v]` the groups of its own
 // corners, `corner_tag[t]` bit c = corner c has w = -1 (bit 3: the triangle added nothing). `block(i)` may
-// write vertices i .. i + Block::width - 1 at once when none of them splits or falls back (true), or leave
-// them (false).
+// write vertices i .. i + Block::width - 1 at once where none of them splits or falls back; it returns the
+// vertices it left (bit k: vertex i + k), which are then written one by one, in order.
 struct NoBlock {
     static constexpr std::size_t width = 4;
-    bool operator()(std::size_t) const { return false; }
+    unsigned operator()(std::size_t) const { return 0xfu; }
 };
 template <class Sums, class OwnGroups, class SumSlot, class WriteFrame, class Block = NoBlock>
 Report emit_vertices(const MeshInput& m, const TangentOutput& out, Report r, const Sums& sums, OwnGroups used,
@@ -278,8 +278,9 @@ Report emit_vertices(const MeshInput& m, const TangentOutput& out, Report r, con
     };
     std::size_t i = 0;
     for (; i + Block::width <= nv; i += Block::width)
-        if (!block(i))
-            for (std::size_t k = i; k < i + Block::width; ++k) emit_one(k);
+        if (const unsigned left = block(i))
+            for (std::size_t k = 0; k < Block::width; ++k)
+                if (left >> k & 1) emit_one(i + k);
     for (; i < nv; ++i) emit_one(i);
     const std::size_t splits = next_slot - nv;
     r.split_vertices = splits;

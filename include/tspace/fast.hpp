@@ -231,9 +231,10 @@ struct FastEmitBlock4 {
     const TangentOutput& out;
     FastSums sums;
     static constexpr std::size_t width = 4;
-    TSPACE_INLINE bool operator()(std::size_t i) const;
+    TSPACE_INLINE unsigned operator()(std::size_t i) const { return write(i) ? 0u : 0xfu; }
+    TSPACE_INLINE bool write(std::size_t i) const;
 };
-TSPACE_INLINE bool FastEmitBlock4::operator()(std::size_t i) const {
+TSPACE_INLINE bool FastEmitBlock4::write(std::size_t i) const {
     Sse3 t;
     __m128 count;
     load_sums4(sums.plus + 4 * i, t, count);
@@ -287,9 +288,10 @@ struct FastEmitBlock8 {
     const TangentOutput& out;
     FastSums sums;
     static constexpr std::size_t width = 8;
-    TSPACE_TARGET_AVX2 bool operator()(std::size_t i) const;
+    unsigned operator()(std::size_t i) const { return write(i) ? 0u : 0xffu; }
+    TSPACE_TARGET_AVX2 bool write(std::size_t i) const;
 };
-TSPACE_TARGET_AVX2 inline bool FastEmitBlock8::operator()(std::size_t i) const {
+TSPACE_TARGET_AVX2 inline bool FastEmitBlock8::write(std::size_t i) const {
     Avx3 t3;
     __m256 count;
     load_sums8(sums.plus + 4 * i, t3, count);
@@ -495,6 +497,79 @@ TSPACE_TARGET_AVX512 std::size_t fast_blocks16(const MeshInput& m, const Corners
     }
     return t;
 }
+
+// load_sums4 for sixteen vertices, as four 64-byte rows: lane 4q + j holds vertex 4j + q (the per-quarter
+// transpose's order).
+TSPACE_TARGET_AVX512 TSPACE_INLINE void load_sums16(const float* s, Avx16x3& t, __m512& count) {
+    transpose_quarters(_mm512_loadu_ps(s), _mm512_loadu_ps(s + 16), _mm512_loadu_ps(s + 32), _mm512_loadu_ps(s + 48), t.x, t.y,
+                       t.z, count);
+}
+
+// FastEmitBlock8 with sixteen vertices in AVX-512 lanes: the same operations, lane 4q + j holding vertex
+// i + 4j + q, so the sums come in and the frames go out as 64-byte rows (transposed per quarter). Where the
+// sixteen cannot go together it tries them as two eights. Called only where cpu_has_avx512().
+struct FastEmitBlock16 {
+    const MeshInput& m;
+    const TangentOutput& out;
+    FastSums sums;
+    static constexpr std::size_t width = 16;
+    unsigned operator()(std::size_t i) const {
+        if (write(i)) return 0u;
+        const FastEmitBlock8 half{m, out, sums};
+        return (half.write(i) ? 0u : 0xffu) | (half.write(i + 8) ? 0u : 0xff00u);
+    }
+    TSPACE_TARGET_AVX512 bool write(std::size_t i) const;
+};
+TSPACE_TARGET_AVX512 inline bool FastEmitBlock16::write(std::size_t i) const {
+    // 16-byte normal loads: not where the block holds the last vertex (the two eights take that one).
+    if (i + 16 >= m.vertex_count) return false;
+    Avx16x3 t;
+    __m512 count;
+    load_sums16(sums.plus + 4 * i, t, count);
+    const __m512 zero = _mm512_setzero_ps(), one = _mm512_set1_ps(1.0f);
+    __m512 sign = one;
+    if (sums.minus) {  // as in FastEmitBlock4
+        Avx16x3 tm;
+        __m512 count_minus;
+        load_sums16(sums.minus + 4 * i, tm, count_minus);
+        const __mmask16 minus = _mm512_cmp_ps_mask(count_minus, zero, _CMP_NEQ_UQ);
+        if (_mm512_cmp_ps_mask(count, zero, _CMP_NEQ_UQ) & minus) return false;
+        t = {_mm512_mask_blend_ps(minus, t.x, tm.x), _mm512_mask_blend_ps(minus, t.y, tm.y), _mm512_mask_blend_ps(minus, t.z, tm.z)};
+        count = _mm512_mask_blend_ps(minus, count, count_minus);
+        sign = _mm512_mask_blend_ps(minus, one, _mm512_set1_ps(-1.0f));
+    }
+    // Register j's quarters: the normals of vertices i + 4j .. i + 4j + 3, so the transpose gives the sums' order.
+    const char* const normals = static_cast<const char*>(m.normals.data);
+    const std::size_t ns = m.normals.step();
+    const auto load = [&](std::size_t k) TSPACE_LAMBDA_INLINE { return _mm_loadu_ps(reinterpret_cast<const float*>(normals + (i + k) * ns)); };
+    Avx16x3 normal;
+    __m512 unused;
+    transpose_quarters(quarters16(load(0), load(1), load(2), load(3)), quarters16(load(4), load(5), load(6), load(7)),
+                       quarters16(load(8), load(9), load(10), load(11)), quarters16(load(12), load(13), load(14), load(15)),
+                       normal.x, normal.y, normal.z, unused);
+    Avx16x3 T;
+    const __mmask16 good = gram_schmidt16(t, normal, T) & _mm512_cmp_ps_mask(count, zero, _CMP_NEQ_UQ);
+    if (good != 0xffff) return false;
+    // Back to rows: register j is vertices i + 4j .. i + 4j + 3, x y z w each.
+    __m512 r0, r1, r2, r3;
+    transpose_quarters(T.x, T.y, T.z, sign, r0, r1, r2, r3);
+    char* const dst = reinterpret_cast<char*>(out.tangents) + i * (out.tangent_stride ? out.tangent_stride : 16);
+    if (out.tangent_stride == 0 || out.tangent_stride == 16) {
+        _mm512_storeu_ps(dst, r0);
+        _mm512_storeu_ps(dst + 64, r1);
+        _mm512_storeu_ps(dst + 128, r2);
+        _mm512_storeu_ps(dst + 192, r3);
+    } else {
+        const std::size_t step = out.tangent_stride;
+        for_each_row16(r0, r1, r2, r3, [&](int k, __m128 frame) TSPACE_LAMBDA_INLINE {
+            // row k = quarter k / 4 of register k % 4: vertex 4 (k % 4) + k / 4
+            _mm_storeu_ps(reinterpret_cast<float*>(dst + std::size_t(4 * (k % 4) + k / 4) * step), frame);
+        });
+    }
+    if (out.remap)
+        for (int k = 0; k < 16; ++k) out.remap[i + std::size_t(k)] = std::uint32_t(i + std::size_t(k));
+    return true;
+}
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic pop
 #endif
@@ -574,6 +649,9 @@ Report fast_frames(const MeshInput& m, const TangentOutput& out, Workspace& ws) 
 #if TSPACE_HAVE_SSE2
     if (kLanes > 1 && !out.bitangents && m.normals.step() >= 12) {
 #if TSPACE_HAVE_AVX2_DISPATCH
+        if (kLanes >= 16 && cpu_has_avx512())
+            return emit_vertices(m, out, r, sums, own_groups, corner_tag, ws.split_slot, same_slot, write,
+                                 FastEmitBlock16{m, out, sums});
         if (kLanes >= 8 && cpu_has_avx2())
             return emit_vertices(m, out, r, sums, own_groups, corner_tag, ws.split_slot, same_slot, write,
                                  FastEmitBlock8{m, out, sums});

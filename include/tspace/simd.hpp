@@ -410,9 +410,9 @@ TSPACE_TARGET_AVX512 TSPACE_INLINE Avx16x3 gather16_float3(const char* base, std
 // The UVs of v[0], v[3], ..., v[45] as u and v lanes.
 TSPACE_TARGET_AVX512 TSPACE_INLINE void gather16_float2(const char* base, std::size_t step, const std::uint32_t* v, __m512& u,
                                                         __m512& w) {
-    const auto pair = [&](int k) TSPACE_LAMBDA_INLINE {  // elements k and k + 1 as one 128-bit row
-        const __m128i lo = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(base + v[3 * k] * step));
-        return _mm_castsi128_ps(_mm_unpacklo_epi64(lo, _mm_loadl_epi64(reinterpret_cast<const __m128i*>(base + v[3 * k + 3] * step))));
+    const auto pair = [&](int k) TSPACE_LAMBDA_INLINE {  // elements k and k + 1 as one 128-bit row (movq, movhps)
+        const __m128 lo = _mm_castsi128_ps(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(base + v[3 * k] * step)));
+        return _mm_loadh_pi(lo, reinterpret_cast<const __m64*>(base + v[3 * k + 3] * step));
     };
     // lo: pairs (0 1) (4 5) (8 9) (12 13), hi: (2 3) (6 7) (10 11) (14 15); the shuffle keeps quarter order.
     const __m512 lo = quarters16(pair(0), pair(4), pair(8), pair(12)), hi = quarters16(pair(2), pair(6), pair(10), pair(14));
