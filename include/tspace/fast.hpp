@@ -116,35 +116,15 @@ TSPACE_NOINLINE void fast_triangle_out_of_line(const MeshInput& m, const std::ui
     fast_triangle<W>(m, v, t, a, n);
 }
 
-// Lane k of a 4-, 8- or 16-triangle block (vertices v[3k + c], update x y z 1): its three corners' sums (group
-// - where bit k of gc is set, the block having made the minus sums), in triangle order; or the scalar triangle
-// where float could not judge it.
-template <Weighting W>
-TSPACE_INLINE void fast_lane(const MeshInput& m, const std::uint32_t* v, int k, __m128 update, unsigned ok_bits, unsigned g0,
-                             unsigned g1, unsigned g2, std::size_t t, const FastLoopArgs& a, FastCounts& n) {
-    if (!(ok_bits >> k & 1)) {
-        fast_triangle_out_of_line<W>(m, v + 3 * k, t + std::size_t(k), a, n);
-        return;
-    }
-    float* const plus = a.sums->plus;
-    float* const minus = a.sums->minus;
-    float* const s0 = ((g0 >> k & 1) ? minus : plus) + 4 * std::size_t(v[3 * k]);
-    _mm_storeu_ps(s0, _mm_add_ps(_mm_loadu_ps(s0), update));
-    float* const s1 = ((g1 >> k & 1) ? minus : plus) + 4 * std::size_t(v[3 * k + 1]);
-    _mm_storeu_ps(s1, _mm_add_ps(_mm_loadu_ps(s1), update));
-    float* const s2 = ((g2 >> k & 1) ? minus : plus) + 4 * std::size_t(v[3 * k + 2]);
-    _mm_storeu_ps(s2, _mm_add_ps(_mm_loadu_ps(s2), update));
-}
-
 // Before a block's lanes add: the minus sums exist if any lane that float judged has a w = -1 corner.
 TSPACE_INLINE void need_minus(unsigned g0, unsigned g1, unsigned g2, unsigned ok_bits, const FastLoopArgs& a) {
     if (((g0 | g1 | g2) & ok_bits) && !a.sums->minus) a.sums->make_minus();
 }
 
 // A block lane whose triangle float judged: its update added to its three corners' sums, corner c's in the
-// minus ones where bit 0 of gc is set (fast_lane without the scalar fallback, so with the sums' pointers in
-// registers: the blocks below take this where no lane of the block needs the scalar triangle, the only thing
-// that may make the minus sums mid-block). Written out: GCC -O2 keeps a three-corner loop here.
+// minus ones where bit 0 of gc is set. fast_lane passes the sums' pointers re-read per lane (its scalar triangle
+// may make the minus sums mid-block); the blocks below pass them once, where no lane needs the scalar triangle.
+// Written out: GCC -O2 keeps a three-corner loop here.
 TSPACE_INLINE void add_update3(float* plus, float* minus, const std::uint32_t* v, __m128 update, unsigned g0, unsigned g1,
                                unsigned g2) {
     float* const s0 = (g0 & 1 ? minus : plus) + 4 * std::size_t(v[0]);
@@ -162,6 +142,19 @@ TSPACE_INLINE void add_update3(float* plus, const std::uint32_t* v, __m128 updat
     _mm_storeu_ps(s1, _mm_add_ps(_mm_loadu_ps(s1), update));
     float* const s2 = plus + 4 * std::size_t(v[2]);
     _mm_storeu_ps(s2, _mm_add_ps(_mm_loadu_ps(s2), update));
+}
+
+// Lane k of a 4-, 8- or 16-triangle block (vertices v[3k + c], update x y z 1): its three corners' sums (group
+// - where bit k of gc is set, the block having made the minus sums), in triangle order; or the scalar triangle
+// where float could not judge it.
+template <Weighting W>
+TSPACE_INLINE void fast_lane(const MeshInput& m, const std::uint32_t* v, int k, __m128 update, unsigned ok_bits, unsigned g0,
+                             unsigned g1, unsigned g2, std::size_t t, const FastLoopArgs& a, FastCounts& n) {
+    if (!(ok_bits >> k & 1)) {
+        fast_triangle_out_of_line<W>(m, v + 3 * k, t + std::size_t(k), a, n);
+        return;
+    }
+    add_update3(a.sums->plus, a.sums->minus, v + 3 * k, update, g0 >> k, g1 >> k, g2 >> k);
 }
 
 // Triangles t .. t + 3 with vertices v[3k + c] (all in range; `overread`: none is the last vertex); each
