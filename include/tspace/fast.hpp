@@ -471,6 +471,16 @@ TSPACE_TARGET_AVX512 TSPACE_INLINE void fast_block16(const MeshInput& m, const B
         });
 }
 
+// Sixteen triangles as two 8-wide blocks (the block holding the last vertex, once per mesh at most). Out of line:
+// inlined, its two copies of fast_block8 made GCC's register allocation of the whole 16-wide loop depend on the
+// translation unit (fast with no weighting ran at 8.5-8.9 instead of 6.0 ns/tri in accuracy_vs_time at -O3).
+template <Weighting W, class Steps>
+TSPACE_NOINLINE TSPACE_TARGET_AVX2 void fast_two_blocks8(const MeshInput& m, const BlockStreams<Steps>& s, const std::uint32_t* v,
+                                                         std::size_t t, const FastLoopArgs& a, FastCounts& n) {
+    fast_block8<W>(m, s, v, false, t, a, n);
+    fast_block8<W>(m, s, v + 24, false, t + 8, a, n);
+}
+
 // fast_blocks8 with groups of sixteen (called only where cpu_has_avx512()).
 template <Weighting W, class Corners, class Steps>
 TSPACE_TARGET_AVX512 std::size_t fast_blocks16(const MeshInput& m, const Corners corners, const BlockStreams<Steps> streams,
@@ -484,8 +494,7 @@ TSPACE_TARGET_AVX512 std::size_t fast_blocks16(const MeshInput& m, const Corners
         if (max_index + 1 < nv) {
             fast_block16<W>(m, streams, v, t, a, n);
         } else {  // the last vertex, whose 16-byte loads would read past the streams: two 8-wide blocks
-            fast_block8<W>(m, streams, v, false, t, a, n);
-            fast_block8<W>(m, streams, v + 24, false, t + 8, a, n);
+            fast_two_blocks8<W>(m, streams, v, t, a, n);
         }
     }
     return t;
