@@ -228,6 +228,17 @@ TSPACE_TARGET_AVX512 TSPACE_INLINE void flat_block16(const MeshInput& m, const T
     }
 }
 
+// Sixteen triangles as two 8-wide blocks (the block holding the last vertex, once per mesh at most). Out of line,
+// as fast_two_blocks8 is: two inlined copies of flat_block8 inside the 16-wide loop leave that loop's register
+// allocation to whatever else the translation unit holds.
+template <class Corners, class Steps>
+TSPACE_NOINLINE TSPACE_TARGET_AVX2 void flat_two_blocks8(const MeshInput& m, const TangentOutput& out, const Prescale& pre,
+                                                         const BlockStreams<Steps>& s, const Corners& corners,
+                                                         const std::uint32_t* v, std::size_t t, Report& r) {
+    flat_block8(m, out, pre, s, corners, v, false, t, r);
+    flat_block8(m, out, pre, s, corners, v + 24, false, t + 8, r);
+}
+
 // The 16-wide blocks over all whole groups of sixteen from t on (indices validated); returns where they stop.
 template <class Corners, class Steps>
 TSPACE_TARGET_AVX512 std::size_t flat_blocks16(const MeshInput& m, const TangentOutput& out, const Prescale& pre,
@@ -239,8 +250,7 @@ TSPACE_TARGET_AVX512 std::size_t flat_blocks16(const MeshInput& m, const Tangent
         if (max_index + 1 < m.vertex_count) {
             flat_block16(m, out, pre, s, corners, v, t, r);
         } else {  // the last vertex, whose 16-byte loads would read past the streams: two 8-wide blocks
-            flat_block8(m, out, pre, s, corners, v, false, t, r);
-            flat_block8(m, out, pre, s, corners, v + 24, false, t + 8, r);
+            flat_two_blocks8(m, out, pre, s, corners, v, t, r);
         }
     }
     return t;
