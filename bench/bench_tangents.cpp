@@ -2,13 +2,15 @@
 // one thread, each beside a memcpy of the same input and output bytes measured in the same run.
 //   cmake -S . -B build-bench -DCMAKE_BUILD_TYPE=Release -DTSPACE_BUILD_BENCH=ON && cmake --build build-bench
 //   build-bench/bench/tspace_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
-// Counters: ns_per_tri (time / triangles) and x_memcpy (time / memcpy time of this run's same bytes).
+// Counters: ns_per_tri (time / triangles) and x_memcpy (time / memcpy time of this run's same bytes: BM_memcpy's
+// when the filter kept it, else ten copies timed on first use), so every ratio comes from one process.
 #define DOCTEST_CONFIG_DISABLE
 #include "../tests/support.hpp"
 
 #include <benchmark/benchmark.h>
 
 #include <atomic>
+#include <chrono>
 #include <malloc.h>
 #include <cstdlib>
 #include <cstring>
@@ -71,15 +73,46 @@ std::size_t io_bytes() {
     return m.positions.size() * (12 + 12 + 8 + 16) + m.indices.size() * 4 * 2;
 }
 
+std::size_t triangles() { return mesh().indices.size() / 3; }
+
+void copy_io_bytes(std::vector<char>& dst, const std::vector<char>& src) {
+    std::memcpy(dst.data(), src.data(), src.size());
+    benchmark::DoNotOptimize(dst.data());
+    benchmark::ClobberMemory();
+}
+
+// The memcpy's ns per triangle in this process: BM_memcpy's mean when it ran, else (a filter left it out) the mean
+// of ten copies measured on first use. Every method's x_memcpy divides by it.
+double g_memcpy_ns_per_tri = 0;
+
+double memcpy_ns_per_tri() {
+    if (g_memcpy_ns_per_tri == 0) {
+        std::vector<char> src(io_bytes(), 1), dst(io_bytes());
+        copy_io_bytes(dst, src);  // first touch of dst outside the timing
+        const auto start = std::chrono::steady_clock::now();
+        for (int i = 0; i < 10; ++i) copy_io_bytes(dst, src);
+        const std::chrono::duration<double, std::nano> elapsed = std::chrono::steady_clock::now() - start;
+        g_memcpy_ns_per_tri = elapsed.count() / 10 / double(triangles());
+    }
+    return g_memcpy_ns_per_tri;
+}
+
+// ns_per_tri of the loop just run (wall clock: the two-thread benchmark's figure), and x_memcpy beside it.
+void set_time_counters(benchmark::State& state, std::chrono::steady_clock::time_point start, bool relative_to_memcpy = true) {
+    const std::chrono::duration<double, std::nano> elapsed = std::chrono::steady_clock::now() - start;
+    const double ns_per_tri = elapsed.count() / double(state.iterations()) / double(triangles());
+    state.counters["ns_per_tri"] = ns_per_tri;
+    if (relative_to_memcpy) state.counters["x_memcpy"] = ns_per_tri / memcpy_ns_per_tri();
+}
+
 void BM_memcpy(benchmark::State& state) {
     const std::size_t n = io_bytes();
     std::vector<char> src(n, 1), dst(n);
-    for (auto _ : state) {
-        std::memcpy(dst.data(), src.data(), n);
-        benchmark::DoNotOptimize(dst.data());
-        benchmark::ClobberMemory();
-    }
-    state.counters["ns_per_tri"] = benchmark::Counter(double(mesh().indices.size() / 3), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+    copy_io_bytes(dst, src);
+    const auto start = std::chrono::steady_clock::now();
+    for (auto _ : state) copy_io_bytes(dst, src);
+    set_time_counters(state, start, false);
+    g_memcpy_ns_per_tri = state.counters["ns_per_tri"];
     state.SetBytesProcessed(std::int64_t(state.iterations()) * std::int64_t(n));
 }
 
@@ -108,12 +141,13 @@ void BM_method(benchmark::State& state, tspace::Method method, tspace::Weighting
     });
     tspace::Workspace ws;  // reused: steady state, as an engine importing many meshes sees it
     tspace::generate_tangents(in, out, {method, weighting}, &ws);
+    const auto start = std::chrono::steady_clock::now();
     for (auto _ : state) {
         const tspace::Report r = tspace::generate_tangents(in, out, {method, weighting}, &ws);
         benchmark::DoNotOptimize(r);
         benchmark::ClobberMemory();
     }
-    state.counters["ns_per_tri"] = benchmark::Counter(double(m.indices.size() / 3), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+    set_time_counters(state, start);
     state.counters["scratch_B_per_tri"] = scratch;
 }
 
@@ -133,6 +167,7 @@ void BM_fast_data_movement_floor(benchmark::State& state) {
     std::vector<std::uint8_t> tags(nt);
     std::vector<glm::vec4> tangents(nv);
     std::vector<std::uint32_t> indices(m.indices.size());
+    const auto start = std::chrono::steady_clock::now();
     for (auto _ : state) {
         std::memset(sums.data(), 0, sums.size() * sizeof(float));
         for (std::size_t t = 0; t < nt; ++t) {
@@ -163,7 +198,7 @@ void BM_fast_data_movement_floor(benchmark::State& state) {
         benchmark::DoNotOptimize(indices.data());
         benchmark::ClobberMemory();
     }
-    state.counters["ns_per_tri"] = benchmark::Counter(double(nt), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+    set_time_counters(state, start);
 }
 
 // MikkTSpace per corner (the reference's own output form); the vertex API adds a weld on top.
@@ -177,12 +212,13 @@ void BM_mikktspace(benchmark::State& state, unsigned threads) {
     });
     tspace::Workspace ws;
     tspace::generate_mikktspace_corners(in, corners.data(), {}, &ws, threads);  // warm: the workspace has its size
+    const auto start = std::chrono::steady_clock::now();
     for (auto _ : state) {
         const tspace::Report r = tspace::generate_mikktspace_corners(in, corners.data(), {}, &ws, threads);
         benchmark::DoNotOptimize(r);
         benchmark::ClobberMemory();
     }
-    state.counters["ns_per_tri"] = benchmark::Counter(double(m.indices.size() / 3), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+    set_time_counters(state, start);
     state.counters["scratch_B_per_tri"] = scratch;
 }
 
