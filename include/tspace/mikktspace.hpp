@@ -1625,7 +1625,9 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
             std::uint64_t w;
             std::memcpy(&w, &flags[t], 8);
             const std::uint64_t m8 = w & ((kDegenerate | kGroupWithAny | kOrientPreserving) * kLow);
-            r.mirrored += std::size_t(__builtin_popcountll(~(m8 | m8 >> 2 | m8 >> 3) & kLow));
+            // Bytes of 0 or 1, summed into the top byte by the multiply (at most 8: no carry); a popcount here is a
+            // libgcc call in baseline x86-64 code.
+            r.mirrored += std::size_t(((~(m8 | m8 >> 2 | m8 >> 3) & kLow) * kLow) >> 56);
         }
         for (; t < nt; ++t) r.mirrored += !(flags[t] & (kDegenerate | kOrientPreserving | kGroupWithAny));
     }
