@@ -97,12 +97,17 @@ double memcpy_ns_per_tri() {
     return g_memcpy_ns_per_tri;
 }
 
-// ns_per_tri of the loop just run (wall clock: the two-thread benchmark's figure), and x_memcpy beside it.
-void set_time_counters(benchmark::State& state, std::chrono::steady_clock::time_point start, bool relative_to_memcpy = true) {
+// ns per triangle of the loop just run (wall clock: the two-thread benchmark's figure), set as ns_per_tri.
+double set_ns_per_tri(benchmark::State& state, std::chrono::steady_clock::time_point start) {
     const std::chrono::duration<double, std::nano> elapsed = std::chrono::steady_clock::now() - start;
     const double ns_per_tri = elapsed.count() / double(state.iterations()) / double(triangles());
     state.counters["ns_per_tri"] = ns_per_tri;
-    if (relative_to_memcpy) state.counters["x_memcpy"] = ns_per_tri / memcpy_ns_per_tri();
+    return ns_per_tri;
+}
+
+// ns_per_tri, and x_memcpy beside it.
+void set_time_counters(benchmark::State& state, std::chrono::steady_clock::time_point start) {
+    state.counters["x_memcpy"] = set_ns_per_tri(state, start) / memcpy_ns_per_tri();
 }
 
 void BM_memcpy(benchmark::State& state) {
@@ -111,8 +116,7 @@ void BM_memcpy(benchmark::State& state) {
     copy_io_bytes(dst, src);
     const auto start = std::chrono::steady_clock::now();
     for (auto _ : state) copy_io_bytes(dst, src);
-    set_time_counters(state, start, false);
-    g_memcpy_ns_per_tri = state.counters["ns_per_tri"];
+    g_memcpy_ns_per_tri = set_ns_per_tri(state, start);
     state.SetBytesProcessed(std::int64_t(state.iterations()) * std::int64_t(n));
 }
 
