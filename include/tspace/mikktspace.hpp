@@ -1231,13 +1231,27 @@ TSPACE_TARGET_AVX512 TSPACE_INLINE bool one_group_sum8(const std::uint8_t* flags
     const __mmask8 k0 = _mm256_cmpeq_epi32_mask(k, _mm256_setzero_si256()), k2 = _mm256_cmpeq_epi32_mask(k, two);
     const __m256i next_c = _mm256_mask_sub_epi32(_mm256_add_epi32(c, one), k2, c, two);
     const __m256i prev_c = _mm256_mask_add_epi32(_mm256_sub_epi32(c, one), k0, c, two);
-    const int* ids = reinterpret_cast<const int*>(corner_id);
-    const __m256i next = _mm256_mmask_i32gather_epi32(_mm256_setzero_si256(), valid, next_c, ids, 4);
-    const __m256i prev = _mm256_mmask_i32gather_epi32(_mm256_setzero_si256(), valid, prev_c, ids, 4);
+    alignas(32) std::uint32_t slot[8], tri[8];
+    _mm256_store_si256(reinterpret_cast<__m256i*>(slot), c);
+    _mm256_store_si256(reinterpret_cast<__m256i*>(tri), t);
+    // The next and prev corners' welded ids from one 16-byte load of each entry's triangle (ids 3t .. 3t + 3:
+    // corner_id has an entry of padding past the last triangle), entry a's at dwords 4a .. 4a + 3 of two
+    // registers, picked by one two-table permute: next in lanes 0-7, prev in 8-15. (Two 8-lane gathers of the
+    // same ids took a quarter of this function's time.)
+    // (Loads named one by one: as an array GCC stores them to the stack and reloads them.)
+    auto ids = [&](int a) { return _mm_loadu_si128(reinterpret_cast<const __m128i*>(corner_id + 3 * std::size_t(tri[a]))); };
+    const __m512i table_lo = _mm512_inserti64x4(_mm512_castsi256_si512(_mm256_set_m128i(ids(1), ids(0))), _mm256_set_m128i(ids(3), ids(2)), 1);
+    const __m512i table_hi = _mm512_inserti64x4(_mm512_castsi256_si512(_mm256_set_m128i(ids(5), ids(4))), _mm256_set_m128i(ids(7), ids(6)), 1);
+    const __m256i first = _mm256_sub_epi32(c, k), entry_base = _mm256_setr_epi32(0, 4, 8, 12, 16, 20, 24, 28);
+    const __m512i pick = _mm512_inserti64x4(_mm512_castsi256_si512(_mm256_add_epi32(entry_base, _mm256_sub_epi32(next_c, first))),
+                                            _mm256_add_epi32(entry_base, _mm256_sub_epi32(prev_c, first)), 1);
+    const __m512i next_prev = _mm512_permutex2var_epi32(table_lo, pick, table_hi);
+    const __m256i next = _mm512_castsi512_si256(next_prev), prev = _mm512_extracti64x4_epi64(next_prev, 1);
 
     // Lane j of conflict() has bit i set where lane i < j holds the same value: bits 0-7 of a next lane are
-    // earlier next lanes, of a prev lane b the entries a with next[a] == prev[b] (lanes >= n masked off).
-    const __m512i conflicts = _mm512_conflict_epi32(_mm512_inserti64x4(_mm512_castsi256_si512(next), prev, 1));
+    // earlier next lanes, of a prev lane b the entries a with next[a] == prev[b] (lanes >= n, which repeat
+    // entry 0, masked off).
+    const __m512i conflicts = _mm512_conflict_epi32(next_prev);
     const __m512i same_stream = _mm512_inserti64x4(_mm512_set1_epi32(0xFF), _mm256_set1_epi32(0xFF00), 1);
     const __mmask16 shared = _mm512_test_epi32_mask(conflicts, same_stream) & __mmask16(valid | valid << 8);
     const __m256i links = _mm256_and_si256(_mm512_extracti64x4_epi64(conflicts, 1), _mm256_set1_epi32(valid));
@@ -1251,9 +1265,6 @@ TSPACE_TARGET_AVX512 TSPACE_INLINE bool one_group_sum8(const std::uint8_t* flags
     }
     const bool one_component = (_mm256_cmpeq_epi32_mask(chain, _mm256_set1_epi32(valid)) & valid) != 0;
 
-    alignas(32) std::uint32_t slot[8], tri[8];
-    _mm256_store_si256(reinterpret_cast<__m256i*>(slot), c);
-    _mm256_store_si256(reinterpret_cast<__m256i*>(tri), t);
     // Flag bytes one per byte of a word (lanes >= n read entry 0's): any group-with-anything triangle or a
     // change of orientation refuses the vertex.
     std::uint64_t f = 0;
@@ -1457,7 +1468,8 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
         corner_id.clear();
     } else {
         m.derivative.clear();
-        corner_id.resize(nc);
+        corner_id.resize(nc + 1);
+        corner_id[nc] = 0;  // padding: one_group_sum8 reads each triangle's ids as four
     }
     auto id_of = [&](std::size_t t, int k) { return m.has_quads() ? m.id(t, k) : corner_id[3 * t + std::size_t(k)]; };
 
