@@ -4,6 +4,9 @@
 //   build-bench/bench/tspace_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 // Counters: ns_per_tri (time / triangles) and x_memcpy (time / memcpy time of this run's same bytes: BM_memcpy's
 // when the filter kept it, else ten copies timed on first use), so every ratio comes from one process.
+// x_memcpy_paired: the method's time over the memcpy's with the two run in turn, call by call, after the
+// timed loop; on a shared VM memcpy alone drifts (2.0-3.6 ns/tri within minutes on one), and a paired ratio
+// sees both under the same conditions (each after the other has evicted its data: the colder figure).
 #define DOCTEST_CONFIG_DISABLE
 #include "../tests/support.hpp"
 
@@ -110,6 +113,24 @@ void set_time_counters(benchmark::State& state, std::chrono::steady_clock::time_
     state.counters["x_memcpy"] = set_ns_per_tri(state, start) / memcpy_ns_per_tri();
 }
 
+// x_memcpy_paired: `pairs` rounds of one memcpy of the I/O bytes and one call, each timed; the ratio of the sums.
+template <class Call>
+void set_paired_ratio(benchmark::State& state, Call&& call, int pairs = 10) {
+    std::vector<char> src(io_bytes(), 1), dst(io_bytes());
+    copy_io_bytes(dst, src);
+    std::chrono::steady_clock::duration copies{}, calls{};
+    for (int i = 0; i < pairs; ++i) {
+        const auto t0 = std::chrono::steady_clock::now();
+        copy_io_bytes(dst, src);
+        const auto t1 = std::chrono::steady_clock::now();
+        call();
+        benchmark::ClobberMemory();
+        copies += t1 - t0;
+        calls += std::chrono::steady_clock::now() - t1;
+    }
+    state.counters["x_memcpy_paired"] = double(calls.count()) / double(copies.count());
+}
+
 void BM_memcpy(benchmark::State& state) {
     const std::size_t n = io_bytes();
     std::vector<char> src(n, 1), dst(n);
@@ -152,6 +173,10 @@ void BM_method(benchmark::State& state, tspace::Method method, tspace::Weighting
         benchmark::ClobberMemory();
     }
     set_time_counters(state, start);
+    set_paired_ratio(state, [&] {
+        const tspace::Report r = tspace::generate_tangents(in, out, {method, weighting}, &ws);
+        benchmark::DoNotOptimize(r);
+    });
     state.counters["scratch_B_per_tri"] = scratch;
 }
 
@@ -171,8 +196,7 @@ void BM_fast_data_movement_floor(benchmark::State& state) {
     std::vector<std::uint8_t> tags(nt);
     std::vector<glm::vec4> tangents(nv);
     std::vector<std::uint32_t> indices(m.indices.size());
-    const auto start = std::chrono::steady_clock::now();
-    for (auto _ : state) {
+    auto one_pass = [&] {
         std::memset(sums.data(), 0, sums.size() * sizeof(float));
         for (std::size_t t = 0; t < nt; ++t) {
             const std::uint32_t* v = &m.indices[3 * t];
@@ -201,8 +225,11 @@ void BM_fast_data_movement_floor(benchmark::State& state) {
         benchmark::DoNotOptimize(tags.data());
         benchmark::DoNotOptimize(indices.data());
         benchmark::ClobberMemory();
-    }
+    };
+    const auto start = std::chrono::steady_clock::now();
+    for (auto _ : state) one_pass();
     set_time_counters(state, start);
+    set_paired_ratio(state, one_pass);
 }
 
 // MikkTSpace per corner (the reference's own output form); the vertex API adds a weld on top.
@@ -223,6 +250,10 @@ void BM_mikktspace(benchmark::State& state, unsigned threads) {
         benchmark::ClobberMemory();
     }
     set_time_counters(state, start);
+    set_paired_ratio(state, [&] {
+        const tspace::Report r = tspace::generate_mikktspace_corners(in, corners.data(), {}, &ws, threads);
+        benchmark::DoNotOptimize(r);
+    });
     state.counters["scratch_B_per_tri"] = scratch;
 }
 
