@@ -5,7 +5,7 @@
 // Counters: ns_per_tri (time / triangles) and x_memcpy (time / memcpy time of this run's same bytes: BM_memcpy's
 // when the filter kept it, else ten copies timed on first use), so every ratio comes from one process.
 // x_memcpy_paired: the method's time over the memcpy's with the two run in turn, call by call, after the
-// timed loop; on a shared VM memcpy alone drifts (2.0-3.6 ns/tri within minutes on one), and a paired ratio
+// timed loop; on a shared VM memcpy alone drifts (2.1-4.2 ns/tri within an hour on one), and a paired ratio
 // sees both under the same conditions (each after the other has evicted its data: the colder figure).
 #define DOCTEST_CONFIG_DISABLE
 #include "../tests/support.hpp"
