@@ -9,6 +9,8 @@
 
 #include <algorithm>
 #include <array>
+#include <cstring>
+#include <iterator>
 #include <map>
 #include <cstdlib>
 #include <limits>
@@ -441,6 +443,53 @@ TEST_CASE("mikktspace weld: one class per value as floats compare (+0 == -0, NaN
     std::size_t big_merged = 0;
     for (std::size_t v = 0; v < weld.size(); ++v) big_merged += weld[v] != v;
     CHECK(big_merged > 40000);
+
+#if TSPACE_HAVE_AVX2_DISPATCH
+    // The AVX-512 hash (eight packed vertices at a time) gives the scalar hash's bits: on the mesh above (zeros of
+    // both signs, NaN) and on random bit patterns with the specials mixed in (NaNs of both signs and any payload,
+    // infinities, subnormals, -0).
+    if (tspace::detail::cpu_has_avx512()) {
+        using tspace::detail::mikk::kWeldHasNan;
+        test::Mesh bits = r;
+        const std::uint32_t specials[] = {0x7FC00000u, 0xFFC00000u, 0x7F800001u, 0xFF800001u, 0x7F800000u, 0xFF800000u,
+                                          0x80000000u, 0x00000001u, 0x807FFFFFu, 0x7F7FFFFFu};
+        auto bit_float = [&] {
+            const std::uint32_t u = rng() % 4 ? std::uint32_t(rng()) : specials[rng() % std::size(specials)];
+            float f;
+            std::memcpy(&f, &u, 4);
+            return f;
+        };
+        for (int i = 0; i < 4000; ++i) {
+            bits.positions.push_back({bit_float(), bit_float(), bit_float()});
+            bits.normals.push_back({bit_float(), bit_float(), bit_float()});
+            bits.uvs.push_back({bit_float(), bit_float()});
+        }
+        const char* pos = reinterpret_cast<const char*>(bits.positions.data());
+        const char* nrm = reinterpret_cast<const char*>(bits.normals.data());
+        const char* uv = reinterpret_cast<const char*>(bits.uvs.data());
+        std::vector<std::uint32_t> lanes(bits.positions.size());
+        for (std::size_t v = 0; v + 8 <= lanes.size(); v += 8) tspace::detail::mikk::weld_hash8(pos, nrm, uv, v, lanes.data());
+        std::size_t differ = 0, nan_hashes = 0;
+        for (std::size_t v = 0; v < lanes.size(); ++v) {
+            const std::uint32_t expect = tspace::detail::mikk::weld_hash(pos, nrm, uv, 12, 12, 8, v);
+            differ += lanes[v] != expect;
+            nan_hashes += expect == kWeldHasNan;
+        }
+        CHECK(lanes.size() % 8 == 0);
+        CHECK(differ == 0);
+        CHECK(nan_hashes > 1000);  // NaN in 1 of 20 mesh vertices, and most random ones hold a special NaN
+        // -0 and +0 hash alike, and an all-zero vertex's hash is not the NaN marker.
+        const float plus[8] = {0, 0, 0, 0, 0, 0, 0, 0}, minus[8] = {-0.0f, -0.0f, -0.0f, -0.0f, -0.0f, -0.0f, -0.0f, -0.0f};
+        auto one = [](const float* f) {
+            const char* c = reinterpret_cast<const char*>(f);
+            return tspace::detail::mikk::weld_hash(c, c + 12, c + 24, 12, 12, 8, 0);
+        };
+        CHECK(one(plus) == one(minus));
+        CHECK(one(plus) != kWeldHasNan);
+    } else {
+        MESSAGE("this CPU has no AVX-512: weld_hash8 never runs here");
+    }
+#endif
 }
 
 TEST_CASE("mikktspace report: zero frames and non-finite frames counted per corner, copies included") {

@@ -122,42 +122,104 @@ struct Mesh {
     glm::vec2 uv(std::size_t t, int k) const { return in.uvs[vertex(t, k)]; }
 };
 
+// The weld's hash of vertex v (weld_vertices): its eight floats as four 64-bit words (position x y, z and normal
+// x, normal y z, UV), -0 as +0; kWeldHasNan where any float is NaN, which no other hash takes.
+constexpr std::uint32_t kWeldHasNan = UINT32_MAX;
+constexpr std::uint64_t kWeldMul[4] = {0x9E3779B97F4A7C15ull, 0xC2B2AE3D27D4EB4Full, 0x165667B19E3779F9ull, 0xD6E8FEB86659FD93ull};
+inline std::uint32_t weld_hash(const char* pos, const char* nrm, const char* uv, std::size_t ps, std::size_t ns, std::size_t us,
+                               std::size_t v) {
+    // Integer tests in registers (an array of the eight floats would be reloaded as 64-bit words, a
+    // store-forwarding stall): NaN has all exponent bits and a mantissa bit; -0 hashes as +0.
+    bool has_nan = false;
+    auto bits = [&](const char* base, std::size_t step, int i) {
+        std::uint32_t u;
+        std::memcpy(&u, base + v * step + 4 * std::size_t(i), sizeof u);
+        has_nan |= (u & 0x7FFFFFFFu) > 0x7F800000u;
+        return std::uint64_t((u << 1) ? u : 0u);
+    };
+    const std::uint64_t w0 = bits(pos, ps, 0) | bits(pos, ps, 1) << 32, w1 = bits(pos, ps, 2) | bits(nrm, ns, 0) << 32;
+    const std::uint64_t w2 = bits(nrm, ns, 1) | bits(nrm, ns, 2) << 32, w3 = bits(uv, us, 0) | bits(uv, us, 1) << 32;
+    // Four independent odd multipliers (a bijection each), one splitmix finaliser to spread the bits.
+    const std::uint64_t h = mix64(w0 * kWeldMul[0] + w1 * kWeldMul[1] + w2 * kWeldMul[2] + w3 * kWeldMul[3]);
+    const std::uint32_t h32 = std::uint32_t(h >> 32);
+    return has_nan ? kWeldHasNan : h32 == kWeldHasNan ? kWeldHasNan - 1 : h32;
+}
+
+#if TSPACE_HAVE_AVX2_DISPATCH
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wuninitialized"  // as for triangles16 (GCC 12's _mm512_undefined_epi32 in its intrinsics)
+#endif
+TSPACE_TARGET_AVX512 TSPACE_INLINE __mmask16 weld_nan16(__m512i u) {
+    return _mm512_cmpgt_epi32_mask(_mm512_and_si512(u, _mm512_set1_epi32(0x7FFFFFFF)), _mm512_set1_epi32(0x7F800000));
+}
+TSPACE_TARGET_AVX512 TSPACE_INLINE __m512i weld_plus_zero16(__m512i u) {  // -0 as +0
+    return _mm512_maskz_mov_epi32(_mm512_test_epi32_mask(u, _mm512_set1_epi32(0x7FFFFFFF)), u);
+}
+TSPACE_TARGET_AVX512 TSPACE_INLINE __m512i weld_mul64(__m512i w, std::uint64_t k) {
+    return _mm512_mullo_epi64(w, _mm512_set1_epi64(static_cast<long long>(k)));
+}
+
+// weld_hash of vertices v .. v + 7 in AVX-512 lanes (F, DQ, VL), one 64-bit lane per vertex, for packed streams
+// (positions and normals 12 bytes apart, UVs 8): the four words come from two-table permutes of the 96, 96 and
+// 64 bytes the eight vertices span, then the same products and finaliser, so the same hashes (the scalar hash
+// is ~40 instructions a vertex). Called only where cpu_has_avx512().
+TSPACE_TARGET_AVX512 inline void weld_hash8(const char* pos, const char* nrm, const char* uv, std::size_t v, std::uint32_t* out) {
+    const __m512i p0 = _mm512_loadu_si512(pos + 12 * v), n0 = _mm512_loadu_si512(nrm + 12 * v), w3 = _mm512_loadu_si512(uv + 8 * v);
+    const __m512i p1 = _mm512_zextsi256_si512(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(pos + 12 * v + 64)));
+    const __m512i n1 = _mm512_zextsi256_si512(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(nrm + 12 * v + 64)));
+    // Float 3 i + c of the eight vertices is dword 3 i + c of (p0, p1); lane i takes dwords 2 i, 2 i + 1.
+    const __m512i w0 = _mm512_permutex2var_epi32(p0, _mm512_setr_epi32(0, 1, 3, 4, 6, 7, 9, 10, 12, 13, 15, 16, 18, 19, 21, 22), p1);
+    const __m512i w1 = _mm512_mask_blend_epi32(
+        0xAAAA, _mm512_permutex2var_epi32(p0, _mm512_setr_epi32(2, 2, 5, 5, 8, 8, 11, 11, 14, 14, 17, 17, 20, 20, 23, 23), p1),
+        _mm512_permutex2var_epi32(n0, _mm512_setr_epi32(0, 0, 3, 3, 6, 6, 9, 9, 12, 12, 15, 15, 18, 18, 21, 21), n1));
+    const __m512i w2 = _mm512_permutex2var_epi32(n0, _mm512_setr_epi32(1, 2, 4, 5, 7, 8, 10, 11, 13, 14, 16, 17, 19, 20, 22, 23), n1);
+    const __m512i nan_dwords = _mm512_movm_epi32(__mmask16(weld_nan16(w0) | weld_nan16(w1) | weld_nan16(w2) | weld_nan16(w3)));
+    const __mmask8 has_nan = _mm512_test_epi64_mask(nan_dwords, nan_dwords);
+    __m512i h = _mm512_add_epi64(_mm512_add_epi64(weld_mul64(weld_plus_zero16(w0), kWeldMul[0]), weld_mul64(weld_plus_zero16(w1), kWeldMul[1])),
+                                 _mm512_add_epi64(weld_mul64(weld_plus_zero16(w2), kWeldMul[2]), weld_mul64(weld_plus_zero16(w3), kWeldMul[3])));
+    // mix64
+    h = weld_mul64(_mm512_xor_si512(h, _mm512_srli_epi64(h, 30)), 0xbf58476d1ce4e5b9ull);
+    h = weld_mul64(_mm512_xor_si512(h, _mm512_srli_epi64(h, 27)), 0x94d049bb133111ebull);
+    h = _mm512_xor_si512(h, _mm512_srli_epi64(h, 31));
+    __m256i h32 = _mm512_cvtepi64_epi32(_mm512_srli_epi64(h, 32));
+    const __m256i has_nan_value = _mm256_set1_epi32(static_cast<int>(kWeldHasNan));
+    h32 = _mm256_mask_mov_epi32(h32, _mm256_cmpeq_epi32_mask(h32, has_nan_value), _mm256_set1_epi32(static_cast<int>(kWeldHasNan - 1)));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(out + v), _mm256_mask_mov_epi32(h32, has_nan, has_nan_value));
+}
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
+#endif
+
 // Position, normal and UV equal as floats (so +0 == -0 and NaN equals nothing): one class per value, named
 // by its lowest vertex (whatever the hash, linear probing finds the class's first vertex, so the hash only
-// decides speed). Two passes: each vertex's 32-bit hash is written into weld[] first (a streaming pass), then
-// the probes run with the table line of a vertex 16 ahead prefetched, since each probe is a cache miss. A slot
-// holds (vertex, hash): its home slot is the hash's low bits, and a probe reads the slot vertex's attributes
-// (up to three more cache misses) only where the whole hash matches, almost only for a true duplicate.
+// decides speed). Two passes: each vertex's 32-bit hash is written into weld[] first (a streaming pass, eight
+// vertices at a time in AVX-512 where the streams are packed), then the probes run with the table line of a
+// vertex 16 ahead prefetched, since each probe is a cache miss. A slot holds (vertex, hash): its home slot is
+// the hash's low bits, and a probe reads the slot vertex's attributes (up to three more cache misses) only
+// where the whole hash matches, almost only for a true duplicate.
 // With threads > 1 (and many vertices) a second thread hashes half the vertices while the table is cleared.
 inline void weld_vertices(const MeshInput& m, std::vector<std::uint32_t>& weld, std::vector<std::uint32_t>& table,
                           unsigned threads = 1) {
     const std::size_t n = m.vertex_count;
     weld.resize(n);
     const std::size_t size = table_size_for(n), mask = size - 1;  // n < 2^30: slots fit below UINT32_MAX
-    constexpr std::uint32_t kHasNan = UINT32_MAX;  // (no hash takes this value)
+    constexpr std::uint32_t kHasNan = kWeldHasNan;
     const char* pos = static_cast<const char*>(m.positions.data);
     const char* nrm = static_cast<const char*>(m.normals.data);
     const char* uv = static_cast<const char*>(m.uvs.data);
     const std::size_t ps = m.positions.step(), ns = m.normals.step(), us = m.uvs.step();
+#if TSPACE_HAVE_AVX2_DISPATCH
+    const bool lanes8 = ps == 12 && ns == 12 && us == 8 && cpu_has_avx512();
+#endif
     auto hash_range = [&](std::size_t v0, std::size_t v1) {
-        for (std::size_t v = v0; v < v1; ++v) {
-            // Integer tests in registers (an array of the eight floats would be reloaded as 64-bit words, a
-            // store-forwarding stall): NaN has all exponent bits and a mantissa bit; -0 hashes as +0.
-            bool has_nan = false;
-            auto bits = [&](const char* base, std::size_t step, int i) {
-                std::uint32_t u;
-                std::memcpy(&u, base + v * step + 4 * std::size_t(i), sizeof u);
-                has_nan |= (u & 0x7FFFFFFFu) > 0x7F800000u;
-                return std::uint64_t((u << 1) ? u : 0u);
-            };
-            const std::uint64_t w0 = bits(pos, ps, 0) | bits(pos, ps, 1) << 32, w1 = bits(pos, ps, 2) | bits(nrm, ns, 0) << 32;
-            const std::uint64_t w2 = bits(nrm, ns, 1) | bits(nrm, ns, 2) << 32, w3 = bits(uv, us, 0) | bits(uv, us, 1) << 32;
-            // Four independent odd multipliers (a bijection each), one splitmix finaliser to spread the bits.
-            const std::uint64_t h = mix64(w0 * 0x9E3779B97F4A7C15ull + w1 * 0xC2B2AE3D27D4EB4Full + w2 * 0x165667B19E3779F9ull +
-                                          w3 * 0xD6E8FEB86659FD93ull);
-            const std::uint32_t h32 = std::uint32_t(h >> 32);
-            weld[v] = has_nan ? kHasNan : h32 == kHasNan ? kHasNan - 1 : h32;
-        }
+        std::size_t v = v0;
+#if TSPACE_HAVE_AVX2_DISPATCH
+        if (lanes8)
+            for (; v + 8 <= v1; v += 8) weld_hash8(pos, nrm, uv, v, weld.data());
+#endif
+        for (; v < v1; ++v) weld[v] = weld_hash(pos, nrm, uv, ps, ns, us, v);
     };
     // table[2 s]: the vertex in slot s (UINT32_MAX: empty), table[2 s + 1]: its hash
     if (threads > 1 && n >= 65536) {
