@@ -124,8 +124,8 @@ struct Mesh {
 
 // The weld's hash of vertex v (weld_vertices): its eight floats as four 64-bit words (position x y, z and normal
 // x, normal y z, UV), -0 as +0; kWeldHasNan where any float is NaN, which no other hash takes.
-constexpr std::uint32_t kWeldHasNan = UINT32_MAX;
-constexpr std::uint64_t kWeldMul[4] = {0x9E3779B97F4A7C15ull, 0xC2B2AE3D27D4EB4Full, 0x165667B19E3779F9ull, 0xD6E8FEB86659FD93ull};
+inline constexpr std::uint32_t kWeldHasNan = UINT32_MAX;
+inline constexpr std::uint64_t kWeldMul[4] = {0x9E3779B97F4A7C15ull, 0xC2B2AE3D27D4EB4Full, 0x165667B19E3779F9ull, 0xD6E8FEB86659FD93ull};
 inline std::uint32_t weld_hash(const char* pos, const char* nrm, const char* uv, std::size_t ps, std::size_t ns, std::size_t us,
                                std::size_t v) {
     // Integer tests in registers (an array of the eight floats would be reloaded as 64-bit words, a
@@ -205,7 +205,6 @@ inline void weld_vertices(const MeshInput& m, std::vector<std::uint32_t>& weld, 
     const std::size_t n = m.vertex_count;
     weld.resize(n);
     const std::size_t size = table_size_for(n), mask = size - 1;  // n < 2^30: slots fit below UINT32_MAX
-    constexpr std::uint32_t kHasNan = kWeldHasNan;
     const char* pos = static_cast<const char*>(m.positions.data);
     const char* nrm = static_cast<const char*>(m.normals.data);
     const char* uv = static_cast<const char*>(m.uvs.data);
@@ -237,11 +236,11 @@ inline void weld_vertices(const MeshInput& m, std::vector<std::uint32_t>& weld, 
     constexpr std::size_t kAhead = 16;
     for (std::size_t v = 0; v < n; ++v) {
 #if defined(__GNUC__) || defined(__clang__)
-        if (v + kAhead < n && weld[v + kAhead] != kHasNan) __builtin_prefetch(&table[2 * (weld[v + kAhead] & mask)], 1);
+        if (v + kAhead < n && weld[v + kAhead] != kWeldHasNan) __builtin_prefetch(&table[2 * (weld[v + kAhead] & mask)], 1);
 #endif
         const std::uint32_t hash = weld[v];
         weld[v] = static_cast<std::uint32_t>(v);
-        if (hash == kHasNan) continue;  // never equal to anything, itself included
+        if (hash == kWeldHasNan) continue;  // never equal to anything, itself included
         for (std::size_t i = hash & mask;; i = (i + 1) & mask) {
             const std::uint32_t there = table[2 * i];
             if (there == UINT32_MAX) {
