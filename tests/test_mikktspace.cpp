@@ -468,7 +468,7 @@ TEST_CASE("mikktspace weld: one class per value as floats compare (+0 == -0, NaN
         const char* nrm = reinterpret_cast<const char*>(bits.normals.data());
         const char* uv = reinterpret_cast<const char*>(bits.uvs.data());
         std::vector<std::uint32_t> lanes(bits.positions.size());
-        for (std::size_t v = 0; v + 8 <= lanes.size(); v += 8) tspace::detail::mikk::weld_hash8(pos, nrm, uv, v, lanes.data());
+        CHECK(tspace::detail::mikk::weld_hash8(pos, nrm, uv, 0, lanes.size(), lanes.data()) == lanes.size());
         std::size_t differ = 0, nan_hashes = 0;
         for (std::size_t v = 0; v < lanes.size(); ++v) {
             const std::uint32_t expect = tspace::detail::mikk::weld_hash(pos, nrm, uv, 12, 12, 8, v);

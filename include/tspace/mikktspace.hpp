@@ -149,6 +149,7 @@ inline std::uint32_t weld_hash(const char* pos, const char* nrm, const char* uv,
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wuninitialized"  // as for triangles16 (GCC 12's _mm512_undefined_epi32 in its intrinsics)
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #endif
 TSPACE_TARGET_AVX512 TSPACE_INLINE __mmask16 weld_nan16(__m512i u) {
     return _mm512_cmpgt_epi32_mask(_mm512_and_si512(u, _mm512_set1_epi32(0x7FFFFFFF)), _mm512_set1_epi32(0x7F800000));
@@ -160,11 +161,8 @@ TSPACE_TARGET_AVX512 TSPACE_INLINE __m512i weld_mul64(__m512i w, std::uint64_t k
     return _mm512_mullo_epi64(w, _mm512_set1_epi64(static_cast<long long>(k)));
 }
 
-// weld_hash of vertices v .. v + 7 in AVX-512 lanes (F, DQ, VL), one 64-bit lane per vertex, for packed streams
-// (positions and normals 12 bytes apart, UVs 8): the four words come from two-table permutes of the 96, 96 and
-// 64 bytes the eight vertices span, then the same products and finaliser, so the same hashes (the scalar hash
-// is ~40 instructions a vertex). Called only where cpu_has_avx512().
-TSPACE_TARGET_AVX512 inline void weld_hash8(const char* pos, const char* nrm, const char* uv, std::size_t v, std::uint32_t* out) {
+// weld_hash8's block: vertices v .. v + 7.
+TSPACE_TARGET_AVX512 TSPACE_INLINE void weld_hash_block8(const char* pos, const char* nrm, const char* uv, std::size_t v, std::uint32_t* out) {
     const __m512i p0 = _mm512_loadu_si512(pos + 12 * v), n0 = _mm512_loadu_si512(nrm + 12 * v), w3 = _mm512_loadu_si512(uv + 8 * v);
     const __m512i p1 = _mm512_zextsi256_si512(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(pos + 12 * v + 64)));
     const __m512i n1 = _mm512_zextsi256_si512(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(nrm + 12 * v + 64)));
@@ -186,6 +184,19 @@ TSPACE_TARGET_AVX512 inline void weld_hash8(const char* pos, const char* nrm, co
     const __m256i has_nan_value = _mm256_set1_epi32(static_cast<int>(kWeldHasNan));
     h32 = _mm256_mask_mov_epi32(h32, _mm256_cmpeq_epi32_mask(h32, has_nan_value), _mm256_set1_epi32(static_cast<int>(kWeldHasNan - 1)));
     _mm256_storeu_si256(reinterpret_cast<__m256i*>(out + v), _mm256_mask_mov_epi32(h32, has_nan, has_nan_value));
+}
+
+// weld_hash of vertices v0 .. v1 eight at a time in AVX-512 lanes (F, DQ, VL), one 64-bit lane per vertex, for
+// packed streams (positions and normals 12 bytes apart, UVs 8): the four words come from two-table permutes of
+// the 96, 96 and 64 bytes eight vertices span, then the same products and finaliser, so the same hashes (the
+// scalar hash is ~40 instructions a vertex). Returns the first vertex left for weld_hash (fewer than eight
+// remain). Out of line, so that the diagnostics above hold where it is compiled (-march=native would inline it).
+// Called only where cpu_has_avx512().
+TSPACE_NOINLINE TSPACE_TARGET_AVX512 inline std::size_t weld_hash8(const char* pos, const char* nrm, const char* uv, std::size_t v0,
+                                                                   std::size_t v1, std::uint32_t* out) {
+    std::size_t v = v0;
+    for (; v + 8 <= v1; v += 8) weld_hash_block8(pos, nrm, uv, v, out);
+    return v;
 }
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic pop
@@ -215,8 +226,7 @@ inline void weld_vertices(const MeshInput& m, std::vector<std::uint32_t>& weld, 
     auto hash_range = [&](std::size_t v0, std::size_t v1) {
         std::size_t v = v0;
 #if TSPACE_HAVE_AVX2_DISPATCH
-        if (lanes8)
-            for (; v + 8 <= v1; v += 8) weld_hash8(pos, nrm, uv, v, weld.data());
+        if (lanes8) v = weld_hash8(pos, nrm, uv, v0, v1, weld.data());
 #endif
         for (; v < v1; ++v) weld[v] = weld_hash(pos, nrm, uv, ps, ns, us, v);
     };
