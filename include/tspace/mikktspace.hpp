@@ -176,10 +176,10 @@ TSPACE_TARGET_AVX512 TSPACE_INLINE void weld_hash_block8(const char* pos, const 
     const __mmask8 has_nan = _mm512_test_epi64_mask(nan_dwords, nan_dwords);
     __m512i h = _mm512_add_epi64(_mm512_add_epi64(weld_mul64(weld_plus_zero16(w0), kWeldMul[0]), weld_mul64(weld_plus_zero16(w1), kWeldMul[1])),
                                  _mm512_add_epi64(weld_mul64(weld_plus_zero16(w2), kWeldMul[2]), weld_mul64(weld_plus_zero16(w3), kWeldMul[3])));
-    // mix64
-    h = weld_mul64(_mm512_xor_si512(h, _mm512_srli_epi64(h, 30)), 0xbf58476d1ce4e5b9ull);
-    h = weld_mul64(_mm512_xor_si512(h, _mm512_srli_epi64(h, 27)), 0x94d049bb133111ebull);
-    h = _mm512_xor_si512(h, _mm512_srli_epi64(h, 31));
+    // mix64, lane by lane
+    h = weld_mul64(_mm512_xor_si512(h, _mm512_srli_epi64(h, kMix64Shift[0])), kMix64Mul[0]);
+    h = weld_mul64(_mm512_xor_si512(h, _mm512_srli_epi64(h, kMix64Shift[1])), kMix64Mul[1]);
+    h = _mm512_xor_si512(h, _mm512_srli_epi64(h, kMix64Shift[2]));
     __m256i h32 = _mm512_cvtepi64_epi32(_mm512_srli_epi64(h, 32));
     const __m256i has_nan_value = _mm256_set1_epi32(static_cast<int>(kWeldHasNan));
     h32 = _mm256_mask_mov_epi32(h32, _mm256_cmpeq_epi32_mask(h32, has_nan_value), _mm256_set1_epi32(static_cast<int>(kWeldHasNan - 1)));

@@ -30,10 +30,15 @@ inline std::uint32_t float_bits(float f) {
     return u;
 }
 
-inline std::uint64_t mix64(std::uint64_t x) {  // splitmix64 finaliser: a cheap, well-spread hash
-    x ^= x >> 30; x *= 0xbf58476d1ce4e5b9ull;
-    x ^= x >> 27; x *= 0x94d049bb133111ebull;
-    return x ^ (x >> 31);
+// splitmix64's finaliser (Steele, Lea, Flood 2014): shifts and multipliers, named once so that vector forms
+// (mikktspace.hpp's weld_hash_block8) compute the same function.
+inline constexpr unsigned kMix64Shift[3] = {30, 27, 31};
+inline constexpr std::uint64_t kMix64Mul[2] = {0xbf58476d1ce4e5b9ull, 0x94d049bb133111ebull};
+
+inline std::uint64_t mix64(std::uint64_t x) {  // a cheap, well-spread hash
+    x ^= x >> kMix64Shift[0]; x *= kMix64Mul[0];
+    x ^= x >> kMix64Shift[1]; x *= kMix64Mul[1];
+    return x ^ (x >> kMix64Shift[2]);
 }
 
 inline std::size_t table_size_for(std::size_t n) {
