@@ -42,6 +42,20 @@
 #define TSPACE_EXACT_FP_END
 #endif
 
+// The AVX-512 regions (fast, flat, simd, mikktspace) open TSPACE_AVX512_REGION_BEGIN and close it with
+// TSPACE_AVX512_REGION_END. GCC 12's _mm512_undefined_* (used inside its gather, sqrt, insert and extract
+// intrinsics) initialise a variable from itself, which raises -Wuninitialized, or -Wmaybe-uninitialized
+// where the region is inlined into a caller (-march=native). One definition, so no region misses one.
+#if defined(__GNUC__) && !defined(__clang__)
+#define TSPACE_AVX512_REGION_BEGIN                                                                            \
+    _Pragma("GCC diagnostic push") _Pragma("GCC diagnostic ignored \"-Wuninitialized\"")                  \
+        _Pragma("GCC diagnostic ignored \"-Wmaybe-uninitialized\"")
+#define TSPACE_AVX512_REGION_END _Pragma("GCC diagnostic pop")
+#else
+#define TSPACE_AVX512_REGION_BEGIN
+#define TSPACE_AVX512_REGION_END
+#endif
+
 // Square roots in the hot loops. std::sqrt must set errno for a negative argument, so unless the caller
 // builds with -fno-math-errno, GCC calls libm's sqrtf from every site it cannot prove non-negative, and
 // every vector register is spilled around the call (the fast loop spent a quarter of its time there).

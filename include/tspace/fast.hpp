@@ -424,11 +424,7 @@ TSPACE_TARGET_AVX2 std::size_t fast_blocks8(const MeshInput& m, const Corners co
 // lane by lane, so the same bits. The corners' elements are 16-byte loads put together in quarters and
 // transposed (vgatherdps, tried, was ~40 % slower per triangle on Zen 5); none is the last vertex (gather16_float3).
 // Called only where cpu_has_avx512().
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wuninitialized"  // GCC 12's _mm512_undefined_* (in gathers, sqrt, extract) initialise from themselves
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-#endif
+TSPACE_AVX512_REGION_BEGIN
 template <Weighting W, class Steps>
 TSPACE_TARGET_AVX512 TSPACE_INLINE void fast_block16(const MeshInput& m, const BlockStreams<Steps>& s, const std::uint32_t* v,
                                                      std::size_t t, const FastLoopArgs& a, FastCounts& n) {
@@ -572,9 +568,7 @@ TSPACE_TARGET_AVX512 inline bool FastEmitBlock16::write(std::size_t i) const {
         for (int k = 0; k < 16; ++k) out.remap[i + std::size_t(k)] = std::uint32_t(i + std::size_t(k));
     return true;
 }
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic pop
-#endif
+TSPACE_AVX512_REGION_END
 #endif
 
 // The fast method's triangle pass. The mesh comes by value and the outputs as raw pointers: byte stores

@@ -181,11 +181,7 @@ TSPACE_TARGET_AVX2 std::size_t flat_blocks8(const MeshInput& m, const TangentOut
     return t;
 }
 
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wuninitialized"  // GCC 12's _mm512_undefined_* (in insert, extract) initialise from themselves
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-#endif
+TSPACE_AVX512_REGION_BEGIN
 // flat_block4 with sixteen triangles t .. t + 15 (vertices v[3k + c], in range, none the last) in AVX-512 lanes: the same
 // operations lane by lane (solve16, gram_schmidt16), so the same bits. Called only where cpu_has_avx512().
 template <class Corners, class Steps>
@@ -255,9 +251,7 @@ TSPACE_TARGET_AVX512 std::size_t flat_blocks16(const MeshInput& m, const Tangent
     }
     return t;
 }
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic pop
-#endif
+TSPACE_AVX512_REGION_END
 #endif
 
 template <int kLanes, class Corners>

@@ -146,11 +146,7 @@ inline std::uint32_t weld_hash(const char* pos, const char* nrm, const char* uv,
 }
 
 #if TSPACE_HAVE_AVX2_DISPATCH
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wuninitialized"  // as for triangles16 (GCC 12's _mm512_undefined_epi32 in its intrinsics)
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-#endif
+TSPACE_AVX512_REGION_BEGIN
 TSPACE_TARGET_AVX512 TSPACE_INLINE __mmask16 weld_nan16(__m512i u) {
     return _mm512_cmpgt_epi32_mask(_mm512_and_si512(u, _mm512_set1_epi32(0x7FFFFFFF)), _mm512_set1_epi32(0x7F800000));
 }
@@ -198,9 +194,7 @@ TSPACE_NOINLINE TSPACE_TARGET_AVX512 inline std::size_t weld_hash8(const char* p
     for (; v + 8 <= v1; v += 8) weld_hash_block8(pos, nrm, uv, v, out);
     return v;
 }
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic pop
-#endif
+TSPACE_AVX512_REGION_END
 #endif
 
 // Position, normal and UV equal as floats (so +0 == -0 and NaN equals nothing): one class per value, named
@@ -985,10 +979,7 @@ TSPACE_TARGET_AVX2 inline void triangles8(const Mesh& m, std::size_t t, std::uin
 // triangles8 with triangles t .. t + 15 in AVX-512 lanes (F, DQ, CD, VL; no contraction, config.hpp): the same
 // operations lane by lane, so the same bits. The loads and the stores run as two 8-lane halves, the corner
 // angles in double lanes of eight (corner_angle16). Called only where cpu_has_avx512().
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wuninitialized"  // GCC 12's _mm512_undefined_ps (in sqrt, extract) initialises from itself
-#endif
+TSPACE_AVX512_REGION_BEGIN
 TSPACE_TARGET_AVX512 TSPACE_INLINE __m512 join16(__m256 lo, __m256 hi) { return _mm512_insertf32x8(_mm512_castps256_ps512(lo), hi, 1); }
 TSPACE_TARGET_AVX512 TSPACE_INLINE Avx16x3 join16(const Avx3& lo, const Avx3& hi) {
     return {join16(lo.x, hi.x), join16(lo.y, hi.y), join16(lo.z, hi.z)};
@@ -1137,9 +1128,7 @@ TSPACE_TARGET_AVX512 inline void triangles16(const Mesh& m, std::size_t t, std::
         }
     }
 }
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic pop
-#endif
+TSPACE_AVX512_REGION_END
 #endif
 
 // The common vertex without a fan or a walk: when all its triangles have one orientation and none groups
@@ -1277,11 +1266,7 @@ inline void write_one_group(const V3& tangent, std::uint8_t* flags, const std::u
 // (next, prev) finds the shared vertices and each entry's predecessor at once; pointer doubling (three
 // rounds reach 2^3 = 8 entries back) then gives each entry the set of entries on its backward chain, and
 // one component holds all n exactly when some entry's chain does.
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wuninitialized"  // as for triangles16 (_mm512_undefined_epi32 in insert, extract)
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-#endif
+TSPACE_AVX512_REGION_BEGIN
 // one_group_sum8 is the test and the sum (x y z of `sum`; kShared: `own`, as one_group_vertex's); the
 // frame is written by one_group_vertex8 at once, or by flush_one_groups for 16 vertices at a time.
 template <bool kShared>
@@ -1429,9 +1414,7 @@ TSPACE_TARGET_AVX512 inline void flush_one_groups(OneGroupBatch& b, std::uint8_t
     }
     b.count = 0;
 }
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic pop
-#endif
+TSPACE_AVX512_REGION_END
 #endif
 
 // Whether one_group_vertex8 takes a fan of n entries (1 to 8, under one_group_vertex's threshold condition).

@@ -347,11 +347,7 @@ TSPACE_TARGET_AVX512 TSPACE_INLINE Avx16x3 scale16(const Avx16x3& a, __m512 s) {
     return {a.x * s, a.y * s, a.z * s};
 }
 
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wuninitialized"  // GCC 12's _mm512_undefined_* (in sqrt, insert, extract) initialise from themselves
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-#endif
+TSPACE_AVX512_REGION_BEGIN
 // _MM_TRANSPOSE4_PS of each 128-bit quarter: rows a b c d in, columns x y z w out.
 TSPACE_TARGET_AVX512 TSPACE_INLINE void transpose_quarters(__m512 a, __m512 b, __m512 c, __m512 d, __m512& x, __m512& y,
                                                            __m512& z, __m512& w) {
@@ -485,9 +481,7 @@ TSPACE_TARGET_AVX512 TSPACE_INLINE __mmask16 gram_schmidt16(const Avx16x3& t, co
     T = scale16(p, one / _mm512_sqrt_ps(p2));
     return in_range & _mm512_cmp_ps_mask(p2, _mm512_set1_ps(0.25f) * t2, _CMP_GT_OQ);
 }
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic pop
-#endif
+TSPACE_AVX512_REGION_END
 #endif
 
 }  // namespace tspace::detail
