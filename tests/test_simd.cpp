@@ -1,4 +1,4 @@
-// The vector passes (fast's 4- and 8-wide triangle and vertex blocks, flat's 4-wide blocks) against the scalar
+// The vector passes (fast's 4-, 8- and 16-wide triangle and vertex blocks, flat's blocks) against the scalar
 // passes they replace:
 // the same IEEE operations in the same order, so every output byte and every report count must be equal, on
 // meshes that take the vector path throughout (smooth tori) and on meshes that keep leaving it (NaN, huge
@@ -8,6 +8,9 @@
 
 #include <cstring>
 #include <random>
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
 
 using tspace::Method;
 using tspace::Weighting;
@@ -202,12 +205,52 @@ TEST_CASE("fast's and flat's vector blocks give the scalar passes' bits") {
         for (const std::size_t corner : {std::size_t(0), std::size_t(13), std::size_t(3 * 41 + 2), m.indices.size() - 1}) {
             test::Mesh bad = m;
             bad.indices[corner] = std::uint32_t(bad.positions.size());
-            const Output vec = run_fast<Weighting::area, 8>(bad.view(), false, 16);
-            CHECK(vec.report.status == tspace::Status::index_out_of_range);
-            CHECK(vec.report.bad_triangle == corner / 3);
-            check_same_report(vec.report, run_fast<Weighting::area, 1>(bad.view(), false, 16).report);
+            for (const Output& vec : {run_fast<Weighting::area, 8>(bad.view(), false, 16), run_fast<Weighting::area, 16>(bad.view(), false, 16)}) {
+                CHECK(vec.report.status == tspace::Status::index_out_of_range);
+                CHECK(vec.report.bad_triangle == corner / 3);
+                check_same_report(vec.report, run_fast<Weighting::area, 1>(bad.view(), false, 16).report);
+            }
         }
     }
+    SUBCASE("unindexed corners") {
+        const test::Mesh torus = test::torus(20, 9, 0.2);
+        test::Mesh m;
+        for (const std::uint32_t v : torus.indices) {
+            m.positions.push_back(torus.positions[v]);
+            m.normals.push_back(torus.normals[v]);
+            m.uvs.push_back(torus.uvs[v]);
+        }
+        tspace::MeshInput in = m.view();
+        REQUIRE(!in.indexed());
+        check_both_weightings(in, "unindexed");
+    }
+#if defined(__linux__)
+    SUBCASE("vertices 2^27 bytes apart: byte offsets past 32 bits") {
+        // fast's 16-wide blocks address by 32-bit byte offsets; with this stride an index above 31 is past
+        // 2^32 bytes, so the blocks holding one must go as two 8-wide blocks (a wrapped offset would read
+        // another vertex). 45 vertices in a 6 GB reservation of which only their pages are touched.
+        const test::Mesh m = test::torus(8, 4, 0.1);
+        REQUIRE(m.positions.size() > 32);
+        const std::size_t step = std::size_t(1) << 27, bytes = step * m.positions.size();
+        void* const mem = mmap(nullptr, bytes, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS | MAP_NORESERVE, -1, 0);
+        REQUIRE(mem != MAP_FAILED);
+        char* const base = static_cast<char*>(mem);
+        for (std::size_t v = 0; v < m.positions.size(); ++v) {
+            std::memcpy(base + v * step, &m.positions[v], 12);
+            std::memcpy(base + v * step + 12, &m.normals[v], 12);
+            std::memcpy(base + v * step + 24, &m.uvs[v], 8);
+        }
+        tspace::MeshInput in = m.view();
+        in.positions = {base, step};
+        in.normals = {base + 12, step};
+        in.uvs = {base + 24, step};
+        check_both_weightings(in, "2^27-byte stride");
+        // And the same frames as the packed mesh.
+        const Output wide = run_fast<Weighting::area, 16>(in, false, 16), packed = run_fast<Weighting::area, 1>(m.view(), false, 16);
+        CHECK(same_bytes(wide.tangents, packed.tangents));
+        munmap(mem, bytes);
+    }
+#endif
     SUBCASE("interleaved streams, the last vertex at the very end of its buffer") {
         // 32-byte vertices with the position last: a 16-byte read of the last position would leave the
         // buffer (ASan fails the suite if it does).

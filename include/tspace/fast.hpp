@@ -125,22 +125,24 @@ TSPACE_INLINE void need_minus(unsigned g0, unsigned g1, unsigned g2, unsigned ok
 // minus ones where bit 0 of gc is set. fast_lane passes the sums' pointers re-read per lane (its scalar triangle
 // may make the minus sums mid-block); the blocks below pass them once, where no lane needs the scalar triangle.
 // Written out: GCC -O2 keeps a three-corner loop here.
+template <std::size_t kScale = 4>
 TSPACE_INLINE void add_update3(float* plus, float* minus, const std::uint32_t* v, __m128 update, unsigned g0, unsigned g1,
                                unsigned g2) {
-    float* const s0 = (g0 & 1 ? minus : plus) + 4 * std::size_t(v[0]);
+    float* const s0 = (g0 & 1 ? minus : plus) + kScale * std::size_t(v[0]);
     _mm_storeu_ps(s0, _mm_add_ps(_mm_loadu_ps(s0), update));
-    float* const s1 = (g1 & 1 ? minus : plus) + 4 * std::size_t(v[1]);
+    float* const s1 = (g1 & 1 ? minus : plus) + kScale * std::size_t(v[1]);
     _mm_storeu_ps(s1, _mm_add_ps(_mm_loadu_ps(s1), update));
-    float* const s2 = (g2 & 1 ? minus : plus) + 4 * std::size_t(v[2]);
+    float* const s2 = (g2 & 1 ? minus : plus) + kScale * std::size_t(v[2]);
     _mm_storeu_ps(s2, _mm_add_ps(_mm_loadu_ps(s2), update));
 }
 // ... and where every corner of the block is w = +1 (most blocks of most meshes): no selection at all.
+template <std::size_t kScale = 4>
 TSPACE_INLINE void add_update3(float* plus, const std::uint32_t* v, __m128 update) {
-    float* const s0 = plus + 4 * std::size_t(v[0]);
+    float* const s0 = plus + kScale * std::size_t(v[0]);
     _mm_storeu_ps(s0, _mm_add_ps(_mm_loadu_ps(s0), update));
-    float* const s1 = plus + 4 * std::size_t(v[1]);
+    float* const s1 = plus + kScale * std::size_t(v[1]);
     _mm_storeu_ps(s1, _mm_add_ps(_mm_loadu_ps(s1), update));
-    float* const s2 = plus + 4 * std::size_t(v[2]);
+    float* const s2 = plus + kScale * std::size_t(v[2]);
     _mm_storeu_ps(s2, _mm_add_ps(_mm_loadu_ps(s2), update));
 }
 
@@ -420,17 +422,83 @@ TSPACE_TARGET_AVX2 std::size_t fast_blocks8(const MeshInput& m, const Corners co
     return t;
 }
 
-// fast_block8 with sixteen triangles in AVX-512 lanes (F, DQ, CD, VL; no contraction, config.hpp): the same operations
-// lane by lane, so the same bits. The corners' elements are 16-byte loads put together in quarters and
-// transposed (vgatherdps, tried, was ~40 % slower per triangle on Zen 5); none is the last vertex (gather16_float3).
-// Called only where cpu_has_avx512().
 TSPACE_AVX512_REGION_BEGIN
-template <Weighting W, class Steps>
-TSPACE_TARGET_AVX512 TSPACE_INLINE void fast_block16(const MeshInput& m, const BlockStreams<Steps>& s, const std::uint32_t* v,
-                                                     std::size_t t, const FastLoopArgs& a, FastCounts& n) {
+// The 16-wide blocks address their loads by byte offsets instead of indices (OffsetSteps): for triangles
+// t .. t + 15, 12 v (or v times the stream's step) for the positions and again for the normals, 8 v for the UVs,
+// 4 v for the sums (in floats), and for 16-bit or no indices the vertices v themselves, for the lanes the scalar
+// triangle takes. One array per use, so that no load of one serves another: with indices, GCC kept each of the 48
+// in a register from the positions to the sums and spilled most (index handling was a third of the block's
+// instructions; now each address is one load).
+struct BlockOffsets16 {
+    alignas(64) std::uint32_t pos[48], nrm[48], uv[48], sum[48], index[48];
+};
+// Indices 16 q .. 16 q + 15 of triangles t .. t + 15 (q = 0, 1, 2).
+template <class Corners>
+TSPACE_TARGET_AVX512 TSPACE_INLINE __m512i load_indices16(const Corners& corners, std::size_t t, int q) {
+    if constexpr (std::is_same_v<Corners, U32Corners>) {
+        return _mm512_loadu_si512(corners.p + 3 * t + std::size_t(16 * q));
+    } else if constexpr (std::is_same_v<Corners, U16Corners>) {
+        return _mm512_cvtepu16_epi32(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(corners.p + 3 * t + std::size_t(16 * q))));
+    } else {
+        const __m512i lanes = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+        return _mm512_add_epi32(_mm512_set1_epi32(int(std::uint32_t(3 * t + std::size_t(16 * q)))), lanes);
+    }
+}
+// v times a stream's step: shifts for the packed layout's 12 and 8, a multiply for a caller's stride.
+TSPACE_TARGET_AVX512 TSPACE_INLINE __m512i times(__m512i v, std::integral_constant<std::size_t, 12>) {
+    return _mm512_add_epi32(_mm512_slli_epi32(v, 3), _mm512_slli_epi32(v, 2));
+}
+TSPACE_TARGET_AVX512 TSPACE_INLINE __m512i times(__m512i v, std::integral_constant<std::size_t, 8>) { return _mm512_slli_epi32(v, 3); }
+TSPACE_TARGET_AVX512 TSPACE_INLINE __m512i times(__m512i v, std::size_t step) {
+    return _mm512_mullo_epi32(v, _mm512_set1_epi32(int(std::uint32_t(step))));
+}
+// Entries 16 q .. 16 q + 15 of o from their indices v.
+template <bool kIndex, class Steps>
+TSPACE_TARGET_AVX512 TSPACE_INLINE void store_offsets16(const Steps& step, __m512i v, int q, BlockOffsets16& o) {
+    if (kIndex) _mm512_store_si512(o.index + 16 * q, v);
+    _mm512_store_si512(o.sum + 16 * q, _mm512_slli_epi32(v, 2));
+    if constexpr (std::is_same_v<Steps, PackedSteps>) {
+        const __m512i p = times(v, std::integral_constant<std::size_t, 12>{});
+        _mm512_store_si512(o.pos + 16 * q, p);
+        _mm512_store_si512(o.nrm + 16 * q, p);
+        _mm512_store_si512(o.uv + 16 * q, times(v, std::integral_constant<std::size_t, 8>{}));
+    } else {
+        _mm512_store_si512(o.pos + 16 * q, times(v, step.pos));
+        _mm512_store_si512(o.nrm + 16 * q, times(v, step.nrm));
+        _mm512_store_si512(o.uv + 16 * q, times(v, step.uv));
+    }
+}
+// Writes o for triangles t .. t + 15 and returns their largest index. Offsets are 32-bit: a block whose largest
+// index is above max_offset_index (its offsets would wrap) goes as two 8-wide blocks instead.
+template <class Corners, class Steps>
+TSPACE_TARGET_AVX512 TSPACE_INLINE std::uint32_t block16_offsets(const Corners& corners, std::size_t t, const Steps& step,
+                                                                 BlockOffsets16& o) {
+    // (Three named vectors: GCC -O2 keeps an array of vectors written in a loop in memory.)
+    const __m512i v0 = load_indices16(corners, t, 0), v1 = load_indices16(corners, t, 1), v2 = load_indices16(corners, t, 2);
+    constexpr bool kIndex = !std::is_same_v<Corners, U32Corners>;  // 32-bit indices are read where they are
+    store_offsets16<kIndex>(step, v0, 0, o);
+    store_offsets16<kIndex>(step, v1, 1, o);
+    store_offsets16<kIndex>(step, v2, 2, o);
+    return _mm512_reduce_max_epu32(_mm512_max_epu32(_mm512_max_epu32(v0, v1), v2));
+}
+// The largest index whose offsets fit in 32 bits: 16-byte loads at v times each step, the sums at 4 v floats.
+template <class Steps>
+inline std::uint32_t max_offset_index(const Steps& step) {
+    constexpr std::size_t kMax = 0xFFFFFFFFu;
+    const std::size_t widest = std::max({step.pos, step.nrm, step.uv});  // >= 12 where the blocks run
+    return std::uint32_t(std::min((kMax - 16) / widest, kMax / 4));
+}
+
+// fast_block8 with sixteen triangles in AVX-512 lanes (F, DQ, CD, VL; no contraction, config.hpp): the same operations
+// lane by lane, so the same bits. The corners' elements are 16-byte loads at the offsets o put together in quarters
+// and transposed (vgatherdps, tried, was ~40 % slower per triangle on Zen 5); none is the last vertex
+// (gather16_float3). v: the 48 vertices, for lanes the scalar triangle takes. Called only where cpu_has_avx512().
+template <Weighting W>
+TSPACE_TARGET_AVX512 TSPACE_INLINE void fast_block16(const MeshInput& m, const BlockStreams<OffsetSteps>& s, const BlockOffsets16& o,
+                                                     const std::uint32_t* v, std::size_t t, const FastLoopArgs& a, FastCounts& n) {
     // (The arithmetic is written with vector operators: see simd.hpp on Clang and intrinsics.)
     static_assert(W == Weighting::none || W == Weighting::area, "angle weights take the scalar pass");
-    const Solve16 S = solve16(s, v, a.ps, a.float_ok);
+    const Solve16 S = solve16(s, o.pos, o.uv, a.ps, a.float_ok);
     const Avx16x3& fn = S.fn;
     const Avx16x3& dir = S.dir;
     const __mmask16 mirrored = S.mirrored;
@@ -438,9 +506,9 @@ TSPACE_TARGET_AVX512 TSPACE_INLINE void fast_block16(const MeshInput& m, const B
     const unsigned ok_bits = S.ok_bits;
     const __m512 weight = W == Weighting::area ? _mm512_sqrt_ps(S.fn2 / S.dir2) : _mm512_set1_ps(1.0f) / _mm512_sqrt_ps(S.dir2);
     // Corner c's lanes in the w = -1 group: mirrored != (N . (E1 x E2) < 0).
-    const unsigned g0 = mirrored ^ lt16(dot16(gather16_float3(s.nrm, s.step.nrm, v), fn), zero);
-    const unsigned g1 = mirrored ^ lt16(dot16(gather16_float3(s.nrm, s.step.nrm, v + 1), fn), zero);
-    const unsigned g2 = mirrored ^ lt16(dot16(gather16_float3(s.nrm, s.step.nrm, v + 2), fn), zero);
+    const unsigned g0 = mirrored ^ lt16(dot16(gather16_float3(s.nrm, s.step.nrm, o.nrm), fn), zero);
+    const unsigned g1 = mirrored ^ lt16(dot16(gather16_float3(s.nrm, s.step.nrm, o.nrm + 1), fn), zero);
+    const unsigned g2 = mirrored ^ lt16(dot16(gather16_float3(s.nrm, s.step.nrm, o.nrm + 2), fn), zero);
     // The sixteen tags, one byte per triangle (a lane the scalar triangle takes overwrites its own).
     const __m512i tag = _mm512_or_si512(_mm512_or_si512(_mm512_maskz_mov_epi32(__mmask16(g0), _mm512_set1_epi32(1)),
                                                         _mm512_maskz_mov_epi32(__mmask16(g1), _mm512_set1_epi32(2))),
@@ -456,10 +524,10 @@ TSPACE_TARGET_AVX512 TSPACE_INLINE void fast_block16(const MeshInput& m, const B
     float* const plus = a.sums->plus;
     float* const minus = a.sums->minus;
     if (ok_bits == 0xffffu && !(g0 | g1 | g2))
-        for_each_row16(r0, r1, r2, r3, [&](int k, __m128 update) TSPACE_LAMBDA_INLINE { add_update3(plus, v + 3 * k, update); });
+        for_each_row16(r0, r1, r2, r3, [&](int k, __m128 update) TSPACE_LAMBDA_INLINE { add_update3<1>(plus, o.sum + 3 * k, update); });
     else if (ok_bits == 0xffffu)
         for_each_row16(r0, r1, r2, r3, [&](int k, __m128 update) TSPACE_LAMBDA_INLINE {
-            add_update3(plus, minus, v + 3 * k, update, g0 >> k, g1 >> k, g2 >> k);
+            add_update3<1>(plus, minus, o.sum + 3 * k, update, g0 >> k, g1 >> k, g2 >> k);
         });
     else
         for_each_row16(r0, r1, r2, r3, [&](int k, __m128 update) TSPACE_LAMBDA_INLINE {
@@ -477,19 +545,29 @@ TSPACE_NOINLINE TSPACE_TARGET_AVX2 void fast_two_blocks8(const MeshInput& m, con
     fast_block8<W>(m, s, v + 24, false, t + 8, a, n);
 }
 
-// fast_blocks8 with groups of sixteen (called only where cpu_has_avx512()).
+// fast_blocks8 with groups of sixteen (called only where cpu_has_avx512()). Each block's offsets are written one
+// block ahead, so it reads them back long after they were stored (read at once, a 64-byte store does not forward
+// to 4-byte loads).
 template <Weighting W, class Corners, class Steps>
 TSPACE_TARGET_AVX512 std::size_t fast_blocks16(const MeshInput& m, const Corners corners, const BlockStreams<Steps> streams,
                                                std::size_t t, const FastLoopArgs& a, FastCounts& n) {
     const std::size_t nt = m.triangle_count();
+    if (t + 16 > nt) return t;
     const std::uint32_t nv = std::uint32_t(m.vertex_count);
-    for (; t + 16 <= nt; t += 16) {
-        std::uint32_t local[48], max_index;
-        const std::uint32_t* v = block16_vertices(corners, t, local, max_index);
+    const std::uint32_t offset_limit = max_offset_index(streams.step);
+    const BlockStreams<OffsetSteps> by_offset{streams.pos, streams.nrm, streams.uv, {}, streams.nv};
+    BlockOffsets16 o[2];
+    std::uint32_t next_max = block16_offsets(corners, t, streams.step, o[0]);
+    for (int cur = 0; t + 16 <= nt; t += 16, cur ^= 1) {
+        const std::uint32_t max_index = next_max;
         if (max_index >= nv) break;
-        if (max_index + 1 < nv) {
-            fast_block16<W>(m, streams, v, t, a, n);
-        } else {  // the last vertex, whose 16-byte loads would read past the streams: two 8-wide blocks
+        if (t + 32 <= nt) next_max = block16_offsets(corners, t + 16, streams.step, o[cur ^ 1]);
+        const BlockOffsets16& b = o[cur];
+        const std::uint32_t* v = b.index;
+        if constexpr (std::is_same_v<Corners, U32Corners>) v = corners.p + 3 * t;
+        if (max_index + 1 < nv && max_index <= offset_limit) {
+            fast_block16<W>(m, by_offset, b, v, t, a, n);
+        } else {  // the last vertex, whose 16-byte loads would read past the streams, or offsets past 32 bits
             fast_two_blocks8<W>(m, streams, v, t, a, n);
         }
     }

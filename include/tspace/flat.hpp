@@ -188,7 +188,7 @@ template <class Corners, class Steps>
 TSPACE_TARGET_AVX512 TSPACE_INLINE void flat_block16(const MeshInput& m, const TangentOutput& out, const Prescale& pre,
                                                      const BlockStreams<Steps>& s, const Corners& corners, const std::uint32_t* v,
                                                      std::size_t t, Report& r) {
-    const Solve16 S = solve16(s, v, pre.ps, pre.float_ok);
+    const Solve16 S = solve16(s, v, v, pre.ps, pre.float_ok);
     const unsigned ok_bits = S.ok_bits;
     r.mirrored += popcount16(unsigned(S.mirrored) & ok_bits);
     const std::size_t step = out.tangent_stride ? out.tangent_stride : 16;

@@ -87,6 +87,11 @@ struct PackedSteps {
 struct RuntimeSteps {
     std::size_t pos, nrm, uv;
 };
+// Byte offsets in place of indices (fast's 16-wide blocks, BlockOffsets16 in fast.hpp): the entries are v times
+// each stream's step already, so every address is one load and an addressing mode.
+struct OffsetSteps {
+    static constexpr std::size_t pos = 1, nrm = 1, uv = 1;
+};
 template <class Steps>
 struct BlockStreams {
     const char *pos, *nrm, *uv;
@@ -424,8 +429,8 @@ inline unsigned popcount16(unsigned x) {
     return (x & 0xffu) + (x >> 8);
 }
 
-// solve4 (and float_solve) for sixteen triangles t .. t + 15, vertices v[3k + c], their positions (times the
-// prescale ps) and UVs loaded here: the face normal E1 x E2, dir = dP/du |det|, the mirrored lanes, and the
+// solve4 (and float_solve) for sixteen triangles t .. t + 15, vertices v[3k + c] (the positions' entries; vu
+// the UVs', the same for index steps), their positions (times the prescale ps) and UVs loaded here: the face normal E1 x E2, dir = dP/du |det|, the mirrored lanes, and the
 // lanes float can judge (ok_bits, none unless float_ok).
 struct Solve16 {
     Avx16x3 fn, dir;
@@ -434,16 +439,17 @@ struct Solve16 {
     unsigned ok_bits;
 };
 template <class Steps>
-TSPACE_TARGET_AVX512 TSPACE_INLINE Solve16 solve16(const BlockStreams<Steps>& s, const std::uint32_t* v, float ps, bool float_ok) {
+TSPACE_TARGET_AVX512 TSPACE_INLINE Solve16 solve16(const BlockStreams<Steps>& s, const std::uint32_t* v, const std::uint32_t* vu,
+                                                   float ps, bool float_ok) {
     Solve16 r;
     const __m512 ps16 = _mm512_set1_ps(ps);
     const Avx16x3 p0 = scale16(gather16_float3(s.pos, s.step.pos, v), ps16);
     const Avx16x3 p1 = scale16(gather16_float3(s.pos, s.step.pos, v + 1), ps16);
     const Avx16x3 p2 = scale16(gather16_float3(s.pos, s.step.pos, v + 2), ps16);
     __m512 u0, u1, u2, w0, w1, w2;
-    gather16_float2(s.uv, s.step.uv, v, u0, w0);
-    gather16_float2(s.uv, s.step.uv, v + 1, u1, w1);
-    gather16_float2(s.uv, s.step.uv, v + 2, u2, w2);
+    gather16_float2(s.uv, s.step.uv, vu, u0, w0);
+    gather16_float2(s.uv, s.step.uv, vu + 1, u1, w1);
+    gather16_float2(s.uv, s.step.uv, vu + 2, u2, w2);
     // e1, e2, fn and dir as fast_block8 and solve4 form them, lane by lane.
     const Avx16x3 e1 = sub16(p1, p0), e2 = sub16(p2, p0);
     const __m512 d1u = u1 - u0, d1v = w1 - w0;
