@@ -294,6 +294,34 @@ TEST_CASE("mikktspace through the vertex API: welded output reproduces every cor
     CHECK(r.report.split_vertices >= 3);
 }
 
+TEST_CASE("mikktspace through the vertex API: output_capacity has room for unreferenced vertices") {
+    // The lab quad (4 vertices, 6 corners) and 20 vertices no triangle uses: every input vertex keeps its index
+    // (an unreferenced one gets a frame from its normal), so 24 output vertices, more than the 6 corners that
+    // output_capacity used to allow (found by test_workspace's random soups: capacity_too_small).
+    test::Mesh m = test::lab_quad();
+    for (int k = 0; k < 20; ++k) {
+        m.positions.push_back({float(k), 2.0f, 0.0f});
+        m.normals.push_back({0.0f, 0.0f, 1.0f});
+        m.uvs.push_back({0.0f, 0.0f});
+    }
+    const tspace::MeshInput in = m.view();
+    CHECK(tspace::output_capacity(tspace::Method::mikktspace, in) == 24 + 6);
+    const test::Result r = test::run(in, {tspace::Method::mikktspace});
+    REQUIRE(r.report.ok());
+    CHECK(r.report.vertex_count == 24);
+    CHECK(r.report.split_vertices == 0);
+    for (std::size_t c = 0; c < m.indices.size(); ++c) CHECK(r.indices[c] == m.indices[c]);
+    for (std::size_t v = 0; v < 4; ++v) {  // the lab's T = (1, 0, 0), w = +1
+        CHECK(glm::length(glm::vec3(r.tangents[v]) - glm::vec3(1, 0, 0)) <= 1e-6f);
+        CHECK(r.tangents[v].w == 1.0f);
+    }
+    for (std::size_t v = 4; v < 24; ++v) {  // unit, in the normal's plane, each its own input vertex
+        CHECK(std::abs(glm::length(glm::vec3(r.tangents[v])) - 1.0f) <= 1e-6f);
+        CHECK(std::abs(r.tangents[v].z) <= 1e-6f);
+        CHECK(r.remap[v] == v);
+    }
+}
+
 namespace {
 
 std::size_t zero_corners(const std::vector<glm::vec4>& corners) {

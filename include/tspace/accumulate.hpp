@@ -33,10 +33,14 @@ TSPACE_EXACT_FP_BEGIN
 
 namespace tspace {
 
-// Upper bound of output vertices for a method: what TangentOutput::capacity must be to never fail.
+// Upper bound of output vertices for a method: what TangentOutput::capacity must be to never fail. flat writes
+// one vertex per corner; fast and quality keep every input vertex and split it at most once; mikktspace keeps
+// every input vertex too (unreferenced ones included) and appends each further distinct frame of one, at most
+// one per corner.
 inline std::size_t output_capacity(Method method, const MeshInput& mesh) {
-    if (method == Method::flat || method == Method::mikktspace) return mesh.corner_count();
-    return mesh.indexed() ? 2 * mesh.vertex_count : mesh.vertex_count;
+    if (method == Method::flat) return mesh.corner_count();
+    if (!mesh.indexed()) return mesh.vertex_count;
+    return method == Method::mikktspace ? mesh.vertex_count + mesh.corner_count() : 2 * mesh.vertex_count;
 }
 
 // Three floats, the storage of mikktspace.hpp's per-triangle derivatives.
