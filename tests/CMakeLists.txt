@@ -18,6 +18,7 @@ set(TSPACE_TEST_SOURCES
   test_normalmap_cli.cpp
   test_stability.cpp
   test_invariants.cpp
+  test_workspace.cpp
   test_example_scene.cpp
 )
 add_executable(tspace_tests ${TSPACE_TEST_SOURCES})

@@ -1,0 +1,200 @@
+// A Workspace kept from call to call (an engine importing many meshes, the benchmark's steady state) must give
+// what a fresh one gives, bit for bit. Every method runs through one shared workspace over meshes of different
+// sizes, index types and handedness, with failing calls, an empty mesh and the other methods' leftovers in
+// between: sums, tags, split slots, weld tables and incidence lists all stay behind in the workspace, and none
+// of them may leak into the next call.
+#include "hard_cases.hpp"
+#include "support.hpp"
+
+#include <cstring>
+#include <random>
+
+using tspace::IndexType;
+using tspace::Method;
+using tspace::Weighting;
+
+namespace {
+
+// A mesh and the index type it is handed over with (the 16-bit copy and the unindexed corners are built here).
+struct Input {
+    std::string label;
+    test::Mesh mesh;
+    IndexType type = IndexType::u32;
+    std::vector<std::uint16_t> indices16;
+    std::vector<glm::vec3> corner_positions, corner_normals;
+    std::vector<glm::vec2> corner_uvs;
+
+    tspace::MeshInput view() {
+        if (type == IndexType::u32) return mesh.view();
+        if (type == IndexType::u16) {
+            indices16.assign(mesh.indices.begin(), mesh.indices.end());
+            tspace::MeshInput in = mesh.view();
+            in.indices = {indices16.data(), IndexType::u16, indices16.size()};
+            return in;
+        }
+        corner_positions.clear();
+        corner_normals.clear();
+        corner_uvs.clear();
+        for (const std::uint32_t v : mesh.indices) {
+            corner_positions.push_back(mesh.positions[v]);
+            corner_normals.push_back(mesh.normals[v]);
+            corner_uvs.push_back(mesh.uvs[v]);
+        }
+        return tspace::make_mesh(corner_positions.data(), corner_normals.data(), corner_uvs.data(), corner_positions.size());
+    }
+};
+
+Input input(std::string label, test::Mesh mesh, IndexType type = IndexType::u32) {
+    Input in;
+    in.label = std::move(label);
+    in.mesh = std::move(mesh);
+    in.type = type;
+    return in;
+}
+
+// The torus with u run back where x < 0: w = -1 on half the triangles, split vertices at two seams.
+test::Mesh mirrored_torus(int su, int sv) {
+    test::Mesh m = test::torus(su, sv, 0.1);
+    for (std::size_t v = 0; v < m.uvs.size(); ++v)
+        if (m.positions[v].x < 0.0f) m.uvs[v].x = -m.uvs[v].x;
+    return m;
+}
+
+// Random soup: shared positions and UVs, random normals (both groups at most vertices), a zero normal or two.
+test::Mesh soup(std::uint32_t seed) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<float> U(-1, 1);
+    test::Mesh m;
+    const int nv = 3 + int(rng() % 150);
+    for (int i = 0; i < nv; ++i) {
+        glm::vec3 p(U(rng), U(rng), U(rng));
+        if (rng() % 7 == 0 && i) p = m.positions[rng() % std::uint32_t(i)];
+        m.positions.push_back(p);
+        m.uvs.push_back({U(rng), U(rng)});
+        m.normals.push_back(rng() % 13 == 0 ? glm::vec3(0) : glm::vec3(U(rng), U(rng), U(rng)));
+    }
+    const int nt = 1 + int(rng() % 250);
+    for (int i = 0; i < 3 * nt; ++i) m.indices.push_back(std::uint32_t(rng() % std::uint32_t(nv)));
+    return m;
+}
+
+struct Outcome {
+    tspace::Report report;
+    std::vector<float> tangents, bitangents;
+    std::vector<std::uint32_t> remap, indices;
+};
+
+// One call into outputs pre-filled with a marker; capacity 0 means output_capacity's.
+Outcome run(const tspace::MeshInput& in, tspace::Options opt, bool bitangents, std::size_t capacity, tspace::Workspace* ws) {
+    Outcome o;
+    const std::size_t cap = capacity ? capacity : tspace::output_capacity(opt.method, in);
+    o.tangents.assign(4 * cap + 4, -7.0f);
+    if (bitangents) o.bitangents.assign(3 * cap + 3, -7.0f);
+    o.remap.assign(cap + 1, 0xdeadbeef);
+    o.indices.assign(in.corner_count() + 1, 0xdeadbeef);
+    tspace::TangentOutput out;
+    out.tangents = o.tangents.data();
+    out.bitangents = bitangents ? o.bitangents.data() : nullptr;
+    out.capacity = cap;
+    out.remap = o.remap.data();
+    out.indices = o.indices.data();
+    o.report = tspace::generate_tangents(in, out, opt, ws);
+    return o;
+}
+
+bool same_bytes(const std::vector<float>& a, const std::vector<float>& b) {
+    return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0);
+}
+
+void check_same(const tspace::Report& a, const tspace::Report& b) {
+    CHECK(a.status == b.status);
+    CHECK(a.bad_triangle == b.bad_triangle);
+    CHECK(a.vertex_count == b.vertex_count);
+    CHECK(a.triangle_count == b.triangle_count);
+    CHECK(a.uv_degenerate == b.uv_degenerate);
+    CHECK(a.position_degenerate == b.position_degenerate);
+    CHECK(a.non_finite_triangles == b.non_finite_triangles);
+    CHECK(a.mirrored == b.mirrored);
+    CHECK(a.split_vertices == b.split_vertices);
+    CHECK(a.fallback_frames == b.fallback_frames);
+    CHECK(a.invalid_normals == b.invalid_normals);
+    CHECK(a.seam_merged_vertices == b.seam_merged_vertices);
+}
+
+void check_same(const Outcome& a, const Outcome& b) {
+    check_same(a.report, b.report);
+    CHECK(same_bytes(a.tangents, b.tangents));
+    CHECK(same_bytes(a.bitangents, b.bitangents));
+    CHECK(a.remap == b.remap);
+    CHECK(a.indices == b.indices);
+}
+
+std::vector<Input> inputs() {
+    std::vector<Input> list;
+    list.push_back(input("torus 48 x 32", test::torus(48, 32, 0.2)));
+    list.push_back(input("lab quad", test::lab_quad()));
+    list.push_back(input("mirrored torus", mirrored_torus(40, 24)));
+    test::Mesh bad = test::torus(30, 20);
+    bad.indices[3 * 777 + 1] = std::uint32_t(bad.positions.size() + 5);
+    list.push_back(input("torus with an index out of range at triangle 777", bad));
+    list.push_back(input("torus 48 x 32 again", test::torus(48, 32, 0.2)));
+    list.push_back(input("empty", test::Mesh{}));
+    list.push_back(input("sphere, 16-bit indices", test::sphere(33, 17, 0.1), IndexType::u16));
+    list.push_back(input("mirrored torus, unindexed", mirrored_torus(20, 12), IndexType::none));
+    list.push_back(input("lab quad again", test::lab_quad()));
+    for (auto& [name, m] : test::hard_cases()) list.push_back(input(name, m));
+    for (std::uint32_t seed = 1; seed <= 12; ++seed)
+        list.push_back(input("soup " + std::to_string(seed), soup(seed), seed % 3 == 0 ? IndexType::u16 : IndexType::u32));
+    return list;
+}
+
+}  // namespace
+
+TEST_CASE("a reused Workspace gives a fresh one's bits, every method, across meshes and failures") {
+    const std::vector<tspace::Options> methods = {
+        {Method::flat, Weighting::automatic},     {Method::fast, Weighting::area},     {Method::fast, Weighting::none},
+        {Method::fast, Weighting::angle},         {Method::fast, Weighting::angle_area}, {Method::quality, Weighting::automatic},
+        {Method::quality, Weighting::area},       {Method::mikktspace, Weighting::automatic}};
+    tspace::Workspace shared;
+    std::size_t failures = 0, splits = 0, calls = 0;
+    // Each mesh through every method in turn, so a method finds the other methods' (and its own previous
+    // mesh's) leftovers in the workspace; with a bitangent stream every other time.
+    std::vector<Input> list = inputs();
+    for (Input& item : list) {
+        const tspace::MeshInput in = item.view();
+        for (const tspace::Options& opt : methods) {
+            CAPTURE(item.label);
+            CAPTURE(tspace::method_name(opt.method));
+            CAPTURE(int(opt.weighting));
+            const bool bitangents = calls++ % 2 == 1;
+            const Outcome fresh = run(in, opt, bitangents, 0, nullptr);
+            check_same(run(in, opt, bitangents, 0, &shared), fresh);
+            failures += !fresh.report.ok();
+            splits += fresh.report.split_vertices;
+            // The exact capacity where fast and quality split: they count the splits before writing.
+            if (fresh.report.ok() && fresh.report.vertex_count && opt.method != Method::flat && opt.method != Method::mikktspace)
+                check_same(run(in, opt, bitangents, fresh.report.vertex_count, &shared),
+                           run(in, opt, bitangents, fresh.report.vertex_count, nullptr));
+        }
+    }
+    // The sequence did hit what it is meant to: failing calls (every method names triangle 777) and splits.
+    CHECK(failures == methods.size());
+    CHECK(splits > 0);
+}
+
+TEST_CASE("a reused Workspace gives a fresh one's MikkTSpace corners, one and two threads") {
+    tspace::Workspace shared;
+    std::vector<Input> list = inputs();
+    for (Input& item : list) {
+        const tspace::MeshInput in = item.view();
+        for (const unsigned threads : {1u, 2u}) {
+            CAPTURE(item.label);
+            CAPTURE(threads);
+            std::vector<glm::vec4> a(in.corner_count() + 1, glm::vec4(-7.0f)), b = a;
+            const tspace::Report fresh = tspace::generate_mikktspace_corners(in, a.data(), {}, nullptr, threads);
+            const tspace::Report reused = tspace::generate_mikktspace_corners(in, b.data(), {}, &shared, threads);
+            check_same(reused, fresh);
+            CHECK(std::memcmp(a.data(), b.data(), a.size() * sizeof(glm::vec4)) == 0);
+        }
+    }
+}
