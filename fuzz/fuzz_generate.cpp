@@ -1,6 +1,7 @@
 // libFuzzer target: bytes -> a mesh in raw float bit patterns (NaN, Inf, subnormals and huge values all
 // reachable) with random 16/32-bit indices or none, run through every method. Checks the invariants, not
-// only "no crash": a status that is not ok writes nothing; an ok status gives w = +-1 and finite frames
+// only "no crash": a status that is not ok writes nothing and is the input's fault (whole triangles, indices in
+// range: the output is sized by output_capacity); an ok status gives w = +-1 and finite frames
 // everywhere, unit frames for flat/fast/quality, orthogonal to N wherever N is a valid normal.
 #include <tspace/tspace.hpp>
 
@@ -78,6 +79,19 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         const tspace::Report r = tspace::generate_tangents(mesh, out, {method, tspace::Weighting(header >> 4 & 3)});
         if (!r.ok()) {
             for (const glm::vec4& x : t) check(x == glm::vec4(-7.0f));  // nothing half-written
+            for (const std::uint32_t x : idx) check(x == 0xdeadbeef);
+            // At output_capacity with an index buffer, only the input can fail a call: a corner count that is
+            // not whole triangles or no vertex streams (no vertices: an empty vector has no storage), or an index
+            // out of range, the first triangle with one named.
+            const std::size_t nc = mesh.corner_count();
+            if (nc % 3 != 0 || !pos.data() || !nrm.data() || !uv.data()) {
+                check(r.status == tspace::Status::invalid_argument);
+                continue;
+            }
+            std::size_t first_bad = SIZE_MAX;
+            for (std::size_t c = 0; c < nc && first_bad == SIZE_MAX; ++c)
+                if (mesh.corner_vertex(c) >= mesh.vertex_count) first_bad = c / 3;
+            check(r.status == tspace::Status::index_out_of_range && r.bad_triangle == first_bad);
             continue;
         }
         check(r.vertex_count <= cap);
