@@ -65,6 +65,23 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (index_mode == 2) mesh.indices = {i32.data(), tspace::IndexType::u32, ni};
     if (!index_mode) mesh.vertex_count = nv - nv % 3 + (header >> 7 ? nv % 3 : 0);
 
+    // The same mesh interleaved (position, UV, normal and 0-3 floats of padding per vertex, in a buffer that ends
+    // with the last vertex's last float, so ASan sees any read past it), with strided outputs: every method must
+    // give the packed layout's bits (the vector paths read strided streams differently).
+    const std::uint8_t layout = size ? data[size - 1] : 0;
+    const std::size_t stride = 8 + (layout & 3);  // floats
+    std::vector<float> interleaved(mesh.vertex_count * stride, -3.0f);
+    for (std::size_t v = 0; v < mesh.vertex_count; ++v) {
+        std::memcpy(&interleaved[v * stride], &pos[v], 12);
+        std::memcpy(&interleaved[v * stride + 3], &uv[v], 8);
+        std::memcpy(&interleaved[v * stride + 5], &nrm[v], 12);
+    }
+    tspace::MeshInput strided = mesh;
+    const float* base = interleaved.empty() ? nullptr : interleaved.data();
+    strided.positions = {base, stride * 4};
+    strided.uvs = {base ? base + 3 : nullptr, stride * 4};
+    strided.normals = {base ? base + 5 : nullptr, stride * 4};
+
     for (tspace::Method method : {tspace::Method::flat, tspace::Method::fast, tspace::Method::quality, tspace::Method::mikktspace}) {
         const std::size_t cap = tspace::output_capacity(method, mesh);
         std::vector<glm::vec4> t(cap + 1, glm::vec4(-7.0f));
@@ -112,6 +129,25 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
             }
         }
         for (std::size_t c = 0; c < mesh.corner_count(); ++c) check(idx[c] < r.vertex_count);
+
+        // The interleaved layout, tangents 20 and bitangents 16 bytes apart: the same bits.
+        std::vector<float> t2(5 * cap + 5, -7.0f), b2(4 * cap + 4, -7.0f);
+        std::vector<std::uint32_t> remap2(cap + 1, 0xdeadbeef), idx2(mesh.corner_count() + 1, 0xdeadbeef);
+        tspace::TangentOutput out2 = out;
+        out2.tangents = t2.data();
+        out2.tangent_stride = 20;
+        out2.bitangents = out.bitangents ? b2.data() : nullptr;
+        out2.bitangent_stride = 16;
+        out2.remap = remap2.data();
+        out2.indices = idx2.data();
+        const tspace::Report r2 = tspace::generate_tangents(strided, out2, {method, tspace::Weighting(header >> 4 & 3)});
+        check(r2.ok() && r2.vertex_count == r.vertex_count && r2.split_vertices == r.split_vertices &&
+              r2.fallback_frames == r.fallback_frames && r2.mirrored == r.mirrored);
+        for (std::size_t v = 0; v < r.vertex_count; ++v) {
+            check(std::memcmp(&t2[5 * v], &t[v], 16) == 0);
+            if (out.bitangents) check(std::memcmp(&b2[4 * v], &b[v], 12) == 0);
+        }
+        check(remap2 == remap && idx2 == idx);
     }
     return 0;
 }
