@@ -2,6 +2,9 @@
 // (16/32-bit, unindexed, interleaved), the optional bitangent stream and the report's error statuses.
 #include "support.hpp"
 
+#include <algorithm>
+#include <utility>
+
 using tspace::Method;
 using tspace::Weighting;
 
@@ -191,6 +194,40 @@ TEST_CASE("errors are reported and nothing is written") {
         const tspace::Report r = tspace::generate_tangents(m.view(), out, {Method::fast});
         CHECK(r.status == tspace::Status::capacity_too_small);
         CHECK(r.vertex_count == 4);
+    }
+    SUBCASE("output strides below a frame's size are refused (the elements would overlap and overrun)") {
+        for (const Method method : {Method::flat, Method::fast, Method::quality, Method::mikktspace}) {
+            CAPTURE(tspace::method_name(method));
+            for (const auto& [tangent_stride, bitangent_stride] : {std::pair<std::size_t, std::size_t>{12, 0}, {1, 0}, {16, 8}, {0, 4}}) {
+                CAPTURE(tangent_stride);
+                CAPTURE(bitangent_stride);
+                std::vector<float> t(64, -7.0f), b(64, -7.0f);
+                std::vector<std::uint32_t> idx(6, 0xdeadbeefu);
+                tspace::TangentOutput out;
+                out.tangents = t.data();
+                out.tangent_stride = tangent_stride;
+                out.bitangents = b.data();
+                out.bitangent_stride = bitangent_stride;
+                out.capacity = 6;
+                out.indices = idx.data();
+                const tspace::Report r = tspace::generate_tangents(m.view(), out, {method});
+                CHECK(r.status == tspace::Status::invalid_argument);
+                CHECK(std::count(t.begin(), t.end(), -7.0f) == 64);
+                CHECK(std::count(b.begin(), b.end(), -7.0f) == 64);
+                CHECK(std::count(idx.begin(), idx.end(), 0xdeadbeefu) == 6);
+            }
+            // The smallest strides that do not overlap are fine.
+            std::vector<float> t(64), b(64);
+            std::vector<std::uint32_t> idx(6);
+            tspace::TangentOutput out;
+            out.tangents = t.data();
+            out.tangent_stride = 16;
+            out.bitangents = b.data();
+            out.bitangent_stride = 12;
+            out.capacity = 6;
+            out.indices = idx.data();
+            CHECK(tspace::generate_tangents(m.view(), out, {method}).ok());
+        }
     }
     SUBCASE("a split without an index output is refused") {
         m.uvs[3] = {-1, 1};  // triangle (0,2,3) now mirrored: vertices 0 and 2 need splitting

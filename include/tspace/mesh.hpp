@@ -80,9 +80,9 @@ inline MeshInput make_mesh(const glm::vec3* positions, const glm::vec3* normals,
 // them, and remap[i] names the input vertex each output vertex copies its other attributes from.
 struct TangentOutput {
     float* tangents = nullptr;             // xyz + handedness w per output vertex (required)
-    std::size_t tangent_stride = 0;        // bytes, 0 = 4 packed floats
+    std::size_t tangent_stride = 0;        // bytes, 0 = 4 packed floats, else at least 16
     float* bitangents = nullptr;           // optional: w * cross(N, T); only computed when non-null
-    std::size_t bitangent_stride = 0;      // bytes, 0 = 3 packed floats
+    std::size_t bitangent_stride = 0;      // bytes, 0 = 3 packed floats, else at least 12
     std::size_t capacity = 0;              // output vertices the streams can hold; see output_capacity()
     std::uint32_t* remap = nullptr;        // optional: capacity entries, output vertex -> input vertex
     std::uint32_t* indices = nullptr;      // the rewritten index buffer, one entry per input corner; required
@@ -98,7 +98,8 @@ struct TangentOutput {
 
 enum class Status : std::uint8_t {
     ok,
-    invalid_argument,     // a required stream is missing or the corner count is not a multiple of three
+    invalid_argument,     // a required stream is missing, the corner count is not a multiple of three, or an
+                          // output stride is below its element (16 bytes a tangent, 12 a bitangent)
     index_out_of_range,   // Report::bad_triangle names the first triangle with an index >= vertex_count
     capacity_too_small,   // Report::vertex_count says how many output vertices were needed
     needs_index_output,   // vertices must split but TangentOutput::indices is null
@@ -107,7 +108,8 @@ enum class Status : std::uint8_t {
 inline const char* status_message(Status s) {
     switch (s) {
         case Status::ok: return "ok";
-        case Status::invalid_argument: return "invalid argument (missing stream or corner count not a multiple of 3)";
+        case Status::invalid_argument:
+            return "invalid argument (missing stream, corner count not a multiple of 3, or output stride too small)";
         case Status::index_out_of_range: return "index out of range";
         case Status::capacity_too_small: return "output capacity too small";
         case Status::needs_index_output: return "vertices split at mirror seams but no index output was given";
