@@ -320,6 +320,19 @@ TEST_CASE("mikktspace through the vertex API: output_capacity has room for unref
         CHECK(std::abs(r.tangents[v].z) <= 1e-6f);
         CHECK(r.remap[v] == v);
     }
+    // weld_corner_frames on its own refuses what generate_tangents refuses: overlapping output strides.
+    const std::vector<glm::vec4> corners = mikk_corners(in);
+    std::vector<float> t(4 * 30, -7.0f);
+    std::vector<std::uint32_t> idx(6);
+    tspace::TangentOutput out;
+    out.tangents = t.data();
+    out.tangent_stride = 8;
+    out.capacity = 30;
+    out.indices = idx.data();
+    CHECK(tspace::weld_corner_frames(in, corners.data(), out, {}).status == tspace::Status::invalid_argument);
+    CHECK(std::count(t.begin(), t.end(), -7.0f) == 4 * 30);
+    out.tangent_stride = 16;
+    CHECK(tspace::weld_corner_frames(in, corners.data(), out, {}).vertex_count == 24);
 }
 
 namespace {

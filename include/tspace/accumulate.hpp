@@ -78,6 +78,11 @@ inline Report fail(Status s, std::size_t bad_triangle = SIZE_MAX) {
 
 inline bool empty_mesh(const MeshInput& m) { return m.vertex_count == 0 && m.corner_count() == 0; }
 
+// Output elements closer than a frame would overlap, and the last one end past capacity x stride bytes.
+inline bool output_strides_valid(const TangentOutput& out) {
+    return !(out.tangent_stride && out.tangent_stride < 16) && !(out.bitangents && out.bitangent_stride && out.bitangent_stride < 12);
+}
+
 // The streams every generator reads are present, an index count comes with index data, vertices fit 32 bits.
 inline bool streams_present(const MeshInput& m) {
     return m.positions.data && m.normals.data && m.uvs.data && !(m.indexed() && !m.indices.data && m.indices.count) &&

@@ -21,10 +21,7 @@ namespace tspace {
 // is larger than every one before it.
 inline Report generate_tangents(const MeshInput& mesh, const TangentOutput& out, const Options& options = {},
                                 Workspace* workspace = nullptr) {
-    // Output elements closer than a frame overlap, and the last one would end past capacity x stride bytes.
-    if (!detail::empty_mesh(mesh) && ((out.tangent_stride && out.tangent_stride < 16) ||
-                                      (out.bitangents && out.bitangent_stride && out.bitangent_stride < 12)))
-        return detail::fail(Status::invalid_argument);
+    if (!detail::empty_mesh(mesh) && !detail::output_strides_valid(out)) return detail::fail(Status::invalid_argument);
     Workspace local;
     Workspace& ws = workspace ? *workspace : local;
     switch (options.method) {
