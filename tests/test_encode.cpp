@@ -4,6 +4,8 @@
 
 #include <tspace/encode.hpp>
 
+#include <limits>
+
 using namespace tspace;
 
 namespace {
@@ -123,6 +125,34 @@ TEST_CASE("the flat UNORM8 code (128, 128, 255) is 0.318 degrees off +Z; SNORM8 
     CHECK(encode_rgb8({0, 0, 1}) == RGB8{128, 128, 255});  // 127.5 rounds half away from zero
     CHECK(decode_snorm8(encode_snorm8({0, 0, 1})) == glm::vec3(0, 0, 1));
     CHECK(angle(decode_rgb16(encode_rgb16({0, 0, 1})), {0, 0, 1}) < 0.002);
+}
+
+TEST_CASE("values that are no direction encode as the flat code (zero, NaN) or their infinities' signs (Inf)") {
+    const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
+    // Every encoder, as a tuple of its codes, so one comparison covers all seven.
+    const auto codes = [](const glm::vec3& n) {
+        const RGB8 a = encode_rgb8(n);
+        const RGB16 b = encode_rgb16(n);
+        const SNORM8 c = encode_snorm8(n);
+        const RG8 d = encode_rg8(n), e = encode_oct8(n), f = encode_oct8(n, true);
+        const RG16 g = encode_rg16(n), h = encode_oct16(n), i = encode_oct16(n, true);
+        return std::vector<int>{a.r, a.g, a.b, b.r, b.g, b.b, c.x, c.y, c.z, d.r, d.g, e.r, e.g, f.r, f.g, g.r, g.g, h.r, h.g, i.r, i.g};
+    };
+    const std::vector<int> flat = codes({0, 0, 1});
+    CHECK(flat[0] == 128);  // (128, 128, 255): the flat UNORM8 code
+    CHECK(flat[2] == 255);
+    for (const glm::vec3& n : {glm::vec3(0.0f), glm::vec3(-0.0f, 0.0f, -0.0f), glm::vec3(nan, 0, 1), glm::vec3(0, nan, 0),
+                               glm::vec3(0.3f, 0.4f, nan), glm::vec3(nan), glm::vec3(nan, inf, -inf)}) {
+        CAPTURE(n);
+        CHECK(codes(n) == flat);
+    }
+    CHECK(codes({inf, 0, 0}) == codes({1, 0, 0}));
+    CHECK(codes({-inf, 5, 0}) == codes({-1, 0, 0}));
+    CHECK(codes({-inf, inf, 0}) == codes({-1, 1, 0}));
+    CHECK(codes({0, 0, -inf}) == codes({0, 0, -1}));
+    // Finite components whose |x| + |y| + |z| overflows keep their direction in the octahedral map.
+    CHECK(encode_oct16({3e38f, 3e38f, 3e38f}) == encode_oct16({1, 1, 1}));
+    CHECK(encode_oct16({-3e38f, 3e38f, -3e38f}, true) == encode_oct16({-1, 1, -1}, true));
 }
 
 TEST_CASE("SNORM8: -128 decodes as -127; all 2^24 codes give unit vectors") {

@@ -51,18 +51,30 @@ inline int unorm_code(float x) {  // round((x/2 + 1/2) * Max), clamped: the near
 template <int Max>
 inline float unorm_value(int code) { return float(double(code) * (2.0 / Max) - 1.0); }
 inline float flip(float y, Green g) { return g == Green::directx ? -y : y; }
+// What an encoder stores for a value that is no direction: +Z (the flat code) for the zero vector or a NaN
+// component, the signs of the infinite components for an infinity. So every code comes from a finite value (a
+// NaN would reach lround, or in octahedral a float-to-int conversion, whose result is undefined), and a normal
+// lost upstream shows as flat, not as the 54.7-degree tilt code (128, 128, 128) decodes to.
+inline glm::vec3 encodable(const glm::vec3& n) {
+    if (!(n.x == n.x && n.y == n.y && n.z == n.z) || (n.x == 0.0f && n.y == 0.0f && n.z == 0.0f)) return {0.0f, 0.0f, 1.0f};
+    if (!std::isinf(n.x) && !std::isinf(n.y) && !std::isinf(n.z)) return n;
+    const auto sign_if_inf = [](float x) { return std::isinf(x) ? std::copysign(1.0f, x) : 0.0f; };
+    return {sign_if_inf(n.x), sign_if_inf(n.y), sign_if_inf(n.z)};
+}
 }  // namespace detail
 
 // --- RGB: n * 1/2 + 1/2 per channel ----------------------------------------------------------------------
 // UNORM8 has no exact zero (127.5): the "flat" code (128, 128, 255) decodes 0.318 degrees off +Z.
-inline RGB8 encode_rgb8(const glm::vec3& n, Green g = Green::opengl) {
+inline RGB8 encode_rgb8(const glm::vec3& normal, Green g = Green::opengl) {
+    const glm::vec3 n = detail::encodable(normal);
     return {std::uint8_t(detail::unorm_code<255>(n.x)), std::uint8_t(detail::unorm_code<255>(detail::flip(n.y, g))),
             std::uint8_t(detail::unorm_code<255>(n.z))};
 }
 inline glm::vec3 decode_rgb8(RGB8 c, Green g = Green::opengl) {
     return detail::unit_or_z({detail::unorm_value<255>(c.r), detail::flip(detail::unorm_value<255>(c.g), g), detail::unorm_value<255>(c.b)});
 }
-inline RGB16 encode_rgb16(const glm::vec3& n, Green g = Green::opengl) {
+inline RGB16 encode_rgb16(const glm::vec3& normal, Green g = Green::opengl) {
+    const glm::vec3 n = detail::encodable(normal);
     return {std::uint16_t(detail::unorm_code<65535>(n.x)), std::uint16_t(detail::unorm_code<65535>(detail::flip(n.y, g))),
             std::uint16_t(detail::unorm_code<65535>(n.z))};
 }
@@ -71,7 +83,8 @@ inline glm::vec3 decode_rgb16(RGB16 c, Green g = Green::opengl) {
 }
 
 // --- SNORM8: round(n * 127), -128 decodes as -127 (D3D/GL rule) -----------------------------------------
-inline SNORM8 encode_snorm8(const glm::vec3& n, Green g = Green::opengl) {
+inline SNORM8 encode_snorm8(const glm::vec3& normal, Green g = Green::opengl) {
+    const glm::vec3 n = detail::encodable(normal);
     auto q = [](float x) { return std::int8_t(std::lround(double(std::min(std::max(x, -1.0f), 1.0f)) * 127.0)); };
     return {q(n.x), q(detail::flip(n.y, g)), q(n.z)};
 }
@@ -81,14 +94,16 @@ inline glm::vec3 decode_snorm8(SNORM8 c, Green g = Green::opengl) {
 }
 
 // --- Two channels (BC5-style): x and y stored, z = sqrt(max(0, 1 - x^2 - y^2)) (tangent space: z >= 0) ---
-inline RG8 encode_rg8(const glm::vec3& n, Green g = Green::opengl) {
+inline RG8 encode_rg8(const glm::vec3& normal, Green g = Green::opengl) {
+    const glm::vec3 n = detail::encodable(normal);
     return {std::uint8_t(detail::unorm_code<255>(n.x)), std::uint8_t(detail::unorm_code<255>(detail::flip(n.y, g)))};
 }
 inline glm::vec3 reconstruct_z(float x, float y) { return detail::unit_or_z({x, y, std::sqrt(std::max(0.0f, 1.0f - x * x - y * y))}); }
 inline glm::vec3 decode_rg8(RG8 c, Green g = Green::opengl) {
     return reconstruct_z(detail::unorm_value<255>(c.r), detail::flip(detail::unorm_value<255>(c.g), g));
 }
-inline RG16 encode_rg16(const glm::vec3& n, Green g = Green::opengl) {
+inline RG16 encode_rg16(const glm::vec3& normal, Green g = Green::opengl) {
+    const glm::vec3 n = detail::encodable(normal);
     return {std::uint16_t(detail::unorm_code<65535>(n.x)), std::uint16_t(detail::unorm_code<65535>(detail::flip(n.y, g)))};
 }
 inline glm::vec3 decode_rg16(RG16 c, Green g = Green::opengl) {
@@ -101,8 +116,13 @@ inline glm::vec3 decode_rg16(RG16 c, Green g = Green::opengl) {
 namespace detail {
 inline float sign_not_zero(float v) { return v < 0.0f ? -1.0f : 1.0f; }
 }  // namespace detail
-inline glm::vec2 octahedral_project(const glm::vec3& n) {
-    const float l1 = std::fabs(n.x) + std::fabs(n.y) + std::fabs(n.z);
+inline glm::vec2 octahedral_project(const glm::vec3& normal) {
+    glm::vec3 n = detail::encodable(normal);
+    float l1 = std::fabs(n.x) + std::fabs(n.y) + std::fabs(n.z);
+    if (std::isinf(l1)) {  // finite components whose sum overflows: a quarter of them has the same direction
+        n *= 0.25f;
+        l1 = std::fabs(n.x) + std::fabs(n.y) + std::fabs(n.z);
+    }
     glm::vec2 p = l1 > 0.0f ? glm::vec2(n.x, n.y) / l1 : glm::vec2(0.0f);
     if (n.z < 0.0f)
         p = glm::vec2((1.0f - std::fabs(p.y)) * detail::sign_not_zero(p.x), (1.0f - std::fabs(p.x)) * detail::sign_not_zero(p.y));
@@ -128,7 +148,7 @@ inline OctCode<Max> encode_octahedral(const glm::vec3& n, bool best_of_rounding 
     const int u0 = std::min(std::max(int(std::floor(fu)), 0), Max), v0 = std::min(std::max(int(std::floor(fv)), 0), Max);
     OctCode<Max> best{std::uint32_t(u0), std::uint32_t(v0)};
     // Scored in double: at 16 bits the candidates' cosines differ by less than a float's resolution.
-    const glm::dvec3 target = glm::normalize(glm::dvec3(n));
+    const glm::dvec3 target = glm::normalize(glm::dvec3(detail::encodable(n)));
     double best_dot = -2.0;
     for (int du = 0; du <= 1; ++du)
         for (int dv = 0; dv <= 1; ++dv) {
