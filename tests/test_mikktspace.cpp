@@ -669,6 +669,21 @@ TEST_CASE("mikktspace parallel path (2 threads): bit-identical, and taken only w
     CHECK(tspace::generate_mikktspace_corners(z.view(), t.data(), {}, nullptr, 2).threads_used == 1);
 }
 
+TEST_CASE("mikktspace thread counts: 0 runs as 1, any count up to 256 runs as asked, more as 256, same bits") {
+    const test::Mesh m = test::torus(80, 60, 0.2);  // 9,600 triangles, no group-with-anything triangle
+    std::vector<glm::vec4> one(m.corner_count());
+    REQUIRE(tspace::generate_mikktspace_corners(m.view(), one.data(), {}, nullptr, 1).ok());
+    for (const std::pair<unsigned, unsigned>& asked_used : {std::pair<unsigned, unsigned>{0, 1}, {3, 3}, {7, 7}, {256, 256}, {257, 256}, {100000, 256}}) {
+        const unsigned asked = asked_used.first, used = asked_used.second;  // (not a structured binding: CAPTURE is a lambda)
+        CAPTURE(asked);
+        std::vector<glm::vec4> c(m.corner_count(), glm::vec4(-7.0f));
+        const tspace::Report r = tspace::generate_mikktspace_corners(m.view(), c.data(), {}, nullptr, asked);
+        REQUIRE(r.ok());
+        CHECK(r.threads_used == used);
+        CHECK(std::memcmp(c.data(), one.data(), c.size() * sizeof(glm::vec4)) == 0);
+    }
+}
+
 namespace {
 
 // detail::mikktspace_frames with the one-group shortcut on and off, and with its lanes (AVX-512 and AVX2 where

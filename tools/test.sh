@@ -27,7 +27,7 @@ tsan="$root/build-tsan"; mkdir -p "$tsan"
 clang++ -std=c++17 -O1 -g -fsanitize=thread -Wall -Wextra -Wpedantic -Werror -I"$root/include" -I"$root/tests" -I"$root/examples" \
   -DTSPACE_SOURCE_DIR="\"$root\"" -DTSPACE_TEST_DATA="\"$root/tests/data\"" -DTSPACE_CLI="\"$root/build-gcc/cli/tspace\"" \
   "$root/tests/main.cpp" "$root/tests/test_mikktspace.cpp" -ltinyobjloader -pthread -o "$tsan/mikktspace_tests"
-TSAN_OPTIONS=halt_on_error=1 "$tsan/mikktspace_tests" -tc='*parallel path*,*weld:*'
+TSAN_OPTIONS=halt_on_error=1 "$tsan/mikktspace_tests" -tc='*parallel path*,*weld:*,*thread counts*'
 echo "== -march=native (FMA where the CPU has it): the vector passes still give the scalar passes' bits"
 # The suites above build for baseline x86-64, where no FMA can be formed. Engines often build with
 # -march=x86-64-v3 or native, where compilers contract a * b + c unless told not to (TSPACE_EXACT_FP_BEGIN):

@@ -39,6 +39,7 @@
 #include <cstdint>
 #include <cstring>
 #include <limits>
+#include <system_error>
 #include <thread>
 #include <vector>
 
@@ -54,6 +55,34 @@ struct FaceSizes {
 
 namespace detail {
 namespace mikk {
+
+// More threads than this are not started (each share would be tiny, and a caller's UINT_MAX would spawn until
+// the system refuses).
+constexpr unsigned kMaxThreads = 256;
+
+// f(args...) on a new std::thread, or here and now where the system refuses one (std::system_error); the
+// thread is joined by join() or, if the caller throws first, by the destructor (a joinable std::thread's
+// destructor would end the program).
+class HelperThread {
+public:
+    template <class F, class... Args>
+    explicit HelperThread(F&& f, Args&&... args) {
+        try {
+            thread_ = std::thread(f, args...);
+        } catch (const std::system_error&) {
+            f(args...);
+        }
+    }
+    HelperThread(HelperThread&&) = default;  // (for a vector of them; assigning over a running one is not allowed)
+    HelperThread& operator=(HelperThread&&) = delete;
+    ~HelperThread() { join(); }
+    void join() {
+        if (thread_.joinable()) thread_.join();
+    }
+
+private:
+    std::thread thread_;
+};
 
 // The reference's own vector arithmetic, one rounding per operation, left to right.
 using V3 = detail_mikk_v3;
@@ -226,7 +255,7 @@ inline void weld_vertices(const MeshInput& m, std::vector<std::uint32_t>& weld, 
     };
     // table[2 s]: the vertex in slot s (UINT32_MAX: empty), table[2 s + 1]: its hash
     if (threads > 1 && n >= 65536) {
-        std::thread helper(hash_range, n / 2, n);
+        HelperThread helper(hash_range, n / 2, n);
         table.assign(2 * size, UINT32_MAX);
         hash_range(0, n / 2);
         helper.join();
@@ -1433,13 +1462,15 @@ inline bool one_group_vertex_lanes(bool avx512, std::uint8_t* flags, const std::
     return one_group_vertex<kShared>(flags, corner_id, corners, n, thres_cos, out, tally, own_lo, own_hi);
 }
 
-// work(w) for every w < workers, w = 0 on the calling thread and the others on std::threads, joined.
+// work(w) for every w < workers, w = 0 on the calling thread and the others on std::threads, joined. The
+// shares are independent, so one the system gives no thread for runs on the calling thread, same output.
 template <class Work>
 void on_workers(unsigned workers, Work&& work) {
-    std::vector<std::thread> pool;
-    for (unsigned w = 1; w < workers; ++w) pool.emplace_back([&work, w] { work(w); });
+    std::vector<HelperThread> pool;
+    pool.reserve(workers);
+    for (unsigned w = 1; w < workers; ++w) pool.emplace_back([&work](unsigned k) { work(k); }, w);
     work(0u);
-    for (std::thread& t : pool) t.join();
+    for (HelperThread& t : pool) t.join();
 }
 
 }  // namespace mikk
@@ -1465,6 +1496,7 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
     if (!streams_present(in) || (!corner_out && nc) || nc >= (std::size_t(1) << 32) / 4 || (!faces.sizes && nc % 3 != 0))
         return fail(Status::invalid_argument);
     if (const std::size_t bad = first_bad_corner(in); bad != SIZE_MAX) return fail(Status::index_out_of_range, bad / 3);
+    threads = std::min(std::max(threads, 1u), kMaxThreads);
 
     Mesh m{in, {}, {}, {}, {}, ws.mikk_weld, ws.mikk_derivatives, 0};
     if (faces.sizes) {
@@ -1841,7 +1873,8 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
 // `faces` (optional) makes the corner stream a list of triangles and quads.
 // `threads` > 1: the per-vertex grouping runs on that many std::threads when the mesh has no
 // group-with-anything triangle and no quads (otherwise the reference's global order is needed and it runs on
-// one); the output is bit-identical either way.
+// one); the output is bit-identical either way. 0 means 1, counts above 256 run as 256, and a thread the system
+// refuses to start has its share run on the calling thread (Report::threads_used says how many shares ran).
 inline Report generate_mikktspace_corners(const MeshInput& mesh, glm::vec4* corner_tangents, FaceSizes faces = {},
                                           Workspace* workspace = nullptr, unsigned threads = 1) {
     Workspace local;
