@@ -198,7 +198,8 @@ TEST_CASE("errors are reported and nothing is written") {
     SUBCASE("output strides below a frame's size are refused (the elements would overlap and overrun)") {
         for (const Method method : {Method::flat, Method::fast, Method::quality, Method::mikktspace}) {
             CAPTURE(tspace::method_name(method));
-            for (const std::pair<std::size_t, std::size_t>& strides : {std::pair<std::size_t, std::size_t>{12, 0}, {1, 0}, {16, 8}, {0, 4}}) {
+            using Strides = std::pair<std::size_t, std::size_t>;
+            for (const Strides& strides : {Strides{12, 0}, Strides{1, 0}, Strides{16, 8}, Strides{0, 4}}) {
                 const std::size_t tangent_stride = strides.first, bitangent_stride = strides.second;
                 CAPTURE(tangent_stride);
                 CAPTURE(bitangent_stride);

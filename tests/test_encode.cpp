@@ -136,7 +136,8 @@ TEST_CASE("values that are no direction encode as the flat code (zero, NaN) or t
         const SNORM8 c = encode_snorm8(n);
         const RG8 d = encode_rg8(n), e = encode_oct8(n), f = encode_oct8(n, true);
         const RG16 g = encode_rg16(n), h = encode_oct16(n), i = encode_oct16(n, true);
-        return std::vector<int>{a.r, a.g, a.b, b.r, b.g, b.b, c.x, c.y, c.z, d.r, d.g, e.r, e.g, f.r, f.g, g.r, g.g, h.r, h.g, i.r, i.g};
+        return std::vector<int>{a.r, a.g, a.b, b.r, b.g, b.b, c.x, c.y, c.z, d.r, d.g,
+                                e.r, e.g, f.r, f.g, g.r, g.g, h.r, h.g, i.r, i.g};
     };
     const std::vector<int> flat = codes({0, 0, 1});
     CHECK(flat[0] == 128);  // (128, 128, 255): the flat UNORM8 code

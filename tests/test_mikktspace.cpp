@@ -673,7 +673,8 @@ TEST_CASE("mikktspace thread counts: 0 runs as 1, any count up to 256 runs as as
     const test::Mesh m = test::torus(80, 60, 0.2);  // 9,600 triangles, no group-with-anything triangle
     std::vector<glm::vec4> one(m.corner_count());
     REQUIRE(tspace::generate_mikktspace_corners(m.view(), one.data(), {}, nullptr, 1).ok());
-    for (const std::pair<unsigned, unsigned>& asked_used : {std::pair<unsigned, unsigned>{0, 1}, {3, 3}, {7, 7}, {256, 256}, {257, 256}, {100000, 256}}) {
+    using AskedUsed = std::pair<unsigned, unsigned>;
+    for (const AskedUsed& asked_used : {AskedUsed{0, 1}, {3, 3}, {7, 7}, {256, 256}, {257, 256}, {100000, 256}}) {
         const unsigned asked = asked_used.first, used = asked_used.second;  // (not a structured binding: CAPTURE is a lambda)
         CAPTURE(asked);
         std::vector<glm::vec4> c(m.corner_count(), glm::vec4(-7.0f));

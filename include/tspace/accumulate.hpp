@@ -80,7 +80,8 @@ inline bool empty_mesh(const MeshInput& m) { return m.vertex_count == 0 && m.cor
 
 // Output elements closer than a frame would overlap, and the last one end past capacity x stride bytes.
 inline bool output_strides_valid(const TangentOutput& out) {
-    return !(out.tangent_stride && out.tangent_stride < 16) && !(out.bitangents && out.bitangent_stride && out.bitangent_stride < 12);
+    return !(out.tangent_stride && out.tangent_stride < 16) &&
+           !(out.bitangents && out.bitangent_stride && out.bitangent_stride < 12);
 }
 
 // The streams every generator reads are present, an index count comes with index data, vertices fit 32 bits.

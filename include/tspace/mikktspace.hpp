@@ -1887,7 +1887,8 @@ inline Report generate_mikktspace_corners(const MeshInput& mesh, glm::vec4* corn
 inline Report weld_corner_frames(const MeshInput& mesh, const glm::vec4* corner_tangents, const TangentOutput& out,
                                  Report r) {
     const std::size_t nv = mesh.vertex_count, nc = mesh.corner_count();
-    if (!detail::empty_mesh(mesh) && (!out.tangents || !detail::output_strides_valid(out))) return detail::fail(Status::invalid_argument);
+    if (!detail::empty_mesh(mesh) && (!out.tangents || !detail::output_strides_valid(out)))
+        return detail::fail(Status::invalid_argument);
     if (mesh.indexed() && !out.indices) return detail::fail(Status::needs_index_output);
     std::vector<std::uint32_t> corner_slot(nc);
     // Pass 1: distinct frames per vertex, in corner order; slot numbers assigned after all vertices.
