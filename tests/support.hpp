@@ -10,6 +10,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -155,6 +156,28 @@ inline Result run(const Mesh& m, tspace::Options opt = {}, bool bitangents = fal
 inline double angle_deg(const glm::dvec3& a, const glm::dvec3& b) {
     const double c = glm::dot(a, b) / std::sqrt(glm::dot(a, a) * glm::dot(b, b));
     return std::acos(std::max(-1.0, std::min(1.0, c))) * 180.0 / kPi;
+}
+
+// Byte comparison: the outputs are NaN-free, but -0.0 against 0.0 or a last-bit difference must fail too.
+inline bool same_bytes(const std::vector<float>& a, const std::vector<float>& b) {
+    return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0);
+}
+
+// Two runs that must agree: every field of their reports.
+inline void check_same_report(const tspace::Report& a, const tspace::Report& b) {
+    CHECK(a.status == b.status);
+    CHECK(a.bad_triangle == b.bad_triangle);
+    CHECK(a.vertex_count == b.vertex_count);
+    CHECK(a.triangle_count == b.triangle_count);
+    CHECK(a.uv_degenerate == b.uv_degenerate);
+    CHECK(a.position_degenerate == b.position_degenerate);
+    CHECK(a.non_finite_triangles == b.non_finite_triangles);
+    CHECK(a.mirrored == b.mirrored);
+    CHECK(a.split_vertices == b.split_vertices);
+    CHECK(a.fallback_frames == b.fallback_frames);
+    CHECK(a.invalid_normals == b.invalid_normals);
+    CHECK(a.seam_merged_vertices == b.seam_merged_vertices);
+    CHECK(a.threads_used == b.threads_used);
 }
 
 // Every output frame: finite, unit (|1 - |T|| <= 1e-6), orthogonal to its normal (|T.N| <= 1e-6), w = +-1.

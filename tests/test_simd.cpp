@@ -49,25 +49,6 @@ Output run_fast(const tspace::MeshInput& in, bool bitangents, std::size_t tangen
     return o;
 }
 
-// Byte comparison: the outputs are NaN-free, but -0.0 against 0.0 or a last-bit difference must fail too.
-bool same_bytes(const std::vector<float>& a, const std::vector<float>& b) {
-    return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0);
-}
-
-void check_same_report(const tspace::Report& a, const tspace::Report& b) {
-    CHECK(a.status == b.status);
-    CHECK(a.bad_triangle == b.bad_triangle);
-    CHECK(a.vertex_count == b.vertex_count);
-    CHECK(a.triangle_count == b.triangle_count);
-    CHECK(a.uv_degenerate == b.uv_degenerate);
-    CHECK(a.position_degenerate == b.position_degenerate);
-    CHECK(a.non_finite_triangles == b.non_finite_triangles);
-    CHECK(a.mirrored == b.mirrored);
-    CHECK(a.split_vertices == b.split_vertices);
-    CHECK(a.fallback_frames == b.fallback_frames);
-    CHECK(a.invalid_normals == b.invalid_normals);
-}
-
 // Each of kWidths against the scalar pass, with and without a bitangent stream, packed and strided tangents.
 template <Method kMethod, Weighting W, int... kWidths>
 void check_widths_match_scalar(const tspace::MeshInput& in, const std::string& label) {
@@ -78,9 +59,9 @@ void check_widths_match_scalar(const tspace::MeshInput& in, const std::string& l
             CAPTURE(stride);
             const Output ref = run_fast<W, 1, kMethod>(in, bitangents, stride);
             for (const Output& vec : {run_fast<W, kWidths, kMethod>(in, bitangents, stride)...}) {
-                check_same_report(vec.report, ref.report);
-                CHECK(same_bytes(vec.tangents, ref.tangents));
-                CHECK(same_bytes(vec.bitangents, ref.bitangents));
+                test::check_same_report(vec.report, ref.report);
+                CHECK(test::same_bytes(vec.tangents, ref.tangents));
+                CHECK(test::same_bytes(vec.bitangents, ref.bitangents));
                 CHECK(vec.remap == ref.remap);
                 CHECK(vec.indices == ref.indices);
             }
@@ -208,7 +189,7 @@ TEST_CASE("fast's and flat's vector blocks give the scalar passes' bits") {
             for (const Output& vec : {run_fast<Weighting::area, 8>(bad.view(), false, 16), run_fast<Weighting::area, 16>(bad.view(), false, 16)}) {
                 CHECK(vec.report.status == tspace::Status::index_out_of_range);
                 CHECK(vec.report.bad_triangle == corner / 3);
-                check_same_report(vec.report, run_fast<Weighting::area, 1>(bad.view(), false, 16).report);
+                test::check_same_report(vec.report, run_fast<Weighting::area, 1>(bad.view(), false, 16).report);
             }
         }
     }
@@ -247,7 +228,7 @@ TEST_CASE("fast's and flat's vector blocks give the scalar passes' bits") {
         check_both_weightings(in, "2^27-byte stride");
         // And the same frames as the packed mesh.
         const Output wide = run_fast<Weighting::area, 16>(in, false, 16), packed = run_fast<Weighting::area, 1>(m.view(), false, 16);
-        CHECK(same_bytes(wide.tangents, packed.tangents));
+        CHECK(test::same_bytes(wide.tangents, packed.tangents));
         munmap(mem, bytes);
     }
 #endif

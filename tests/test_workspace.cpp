@@ -102,29 +102,10 @@ Outcome run(const tspace::MeshInput& in, tspace::Options opt, bool bitangents, s
     return o;
 }
 
-bool same_bytes(const std::vector<float>& a, const std::vector<float>& b) {
-    return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0);
-}
-
-void check_same(const tspace::Report& a, const tspace::Report& b) {
-    CHECK(a.status == b.status);
-    CHECK(a.bad_triangle == b.bad_triangle);
-    CHECK(a.vertex_count == b.vertex_count);
-    CHECK(a.triangle_count == b.triangle_count);
-    CHECK(a.uv_degenerate == b.uv_degenerate);
-    CHECK(a.position_degenerate == b.position_degenerate);
-    CHECK(a.non_finite_triangles == b.non_finite_triangles);
-    CHECK(a.mirrored == b.mirrored);
-    CHECK(a.split_vertices == b.split_vertices);
-    CHECK(a.fallback_frames == b.fallback_frames);
-    CHECK(a.invalid_normals == b.invalid_normals);
-    CHECK(a.seam_merged_vertices == b.seam_merged_vertices);
-}
-
 void check_same(const Outcome& a, const Outcome& b) {
-    check_same(a.report, b.report);
-    CHECK(same_bytes(a.tangents, b.tangents));
-    CHECK(same_bytes(a.bitangents, b.bitangents));
+    test::check_same_report(a.report, b.report);
+    CHECK(test::same_bytes(a.tangents, b.tangents));
+    CHECK(test::same_bytes(a.bitangents, b.bitangents));
     CHECK(a.remap == b.remap);
     CHECK(a.indices == b.indices);
 }
@@ -193,7 +174,7 @@ TEST_CASE("a reused Workspace gives a fresh one's MikkTSpace corners, one and tw
             std::vector<glm::vec4> a(in.corner_count() + 1, glm::vec4(-7.0f)), b = a;
             const tspace::Report fresh = tspace::generate_mikktspace_corners(in, a.data(), {}, nullptr, threads);
             const tspace::Report reused = tspace::generate_mikktspace_corners(in, b.data(), {}, &shared, threads);
-            check_same(reused, fresh);
+            test::check_same_report(reused, fresh);
             CHECK(std::memcmp(a.data(), b.data(), a.size() * sizeof(glm::vec4)) == 0);
         }
     }
