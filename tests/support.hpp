@@ -163,8 +163,9 @@ inline bool same_bytes(const std::vector<float>& a, const std::vector<float>& b)
     return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0);
 }
 
-// Two runs that must agree: every field of their reports.
-inline void check_same_report(const tspace::Report& a, const tspace::Report& b) {
+// Two runs that must agree: every field of their reports. (The parameters are unused where a tool includes this
+// file with DOCTEST_CONFIG_DISABLE, which empties CHECK.)
+inline void check_same_report([[maybe_unused]] const tspace::Report& a, [[maybe_unused]] const tspace::Report& b) {
     CHECK(a.status == b.status);
     CHECK(a.bad_triangle == b.bad_triangle);
     CHECK(a.vertex_count == b.vertex_count);
