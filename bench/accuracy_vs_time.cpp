@@ -103,7 +103,7 @@ Accuracy score(const NamedMesh& nm, const std::vector<glm::vec4>& corners) {
         a.sign_mismatches += (corners[c].w < 0) != (nm.mikk[c].w < 0);
         const std::uint32_t v = m.corner_vertex(c);
         if (nm.kind == "parametric" && m.has_analytic[v]) {
-            const glm::dvec3 t(glm::vec3(corners[c])), e(m.analytic_tangents[v]);
+            const glm::dvec3 t{glm::vec3(corners[c])}, e{m.analytic_tangents[v]};
             const double l = glm::length(t);
             errors.push_back(l > 0 ? std::atan2(glm::length(glm::cross(t, e)), glm::dot(t, e)) * 180.0 / test::kPi : 180.0);
         }
