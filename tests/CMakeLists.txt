@@ -21,8 +21,15 @@ set(TSPACE_TEST_SOURCES
   test_workspace.cpp
   test_example_scene.cpp
 )
+# tspace's entry points compiled once (library.cpp) for both test executables, which build with
+# TSPACE_SEPARATE_COMPILATION: a test file then compiles only the detail passes it calls itself.
+add_library(tspace_test_library OBJECT library.cpp)
+target_link_libraries(tspace_test_library PUBLIC tspace::tspace)
+target_compile_definitions(tspace_test_library PUBLIC TSPACE_SEPARATE_COMPILATION)
+tspace_warnings(tspace_test_library)
+
 add_executable(tspace_tests ${TSPACE_TEST_SOURCES})
-target_link_libraries(tspace_tests PRIVATE tspace::obj tspace::gltf doctest::doctest PkgConfig::STB)
+target_link_libraries(tspace_tests PRIVATE tspace_test_library tspace::obj tspace::gltf doctest::doctest PkgConfig::STB)
 target_compile_definitions(tspace_tests PRIVATE
   TSPACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   TSPACE_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
@@ -51,7 +58,7 @@ endforeach()
 # normal_map_plane executable.
 if(TARGET normal_map_plane)
   add_executable(tspace_gl_tests test_gl_shaders.cpp test_gl_frames.cpp)
-  target_link_libraries(tspace_gl_tests PRIVATE tspace::obj doctest::doctest PkgConfig::EPOXY PkgConfig::STB)
+  target_link_libraries(tspace_gl_tests PRIVATE tspace_test_library tspace::obj doctest::doctest PkgConfig::EPOXY PkgConfig::STB)
   target_include_directories(tspace_gl_tests PRIVATE ${PROJECT_SOURCE_DIR}/examples)
   target_compile_definitions(tspace_gl_tests PRIVATE
     TSPACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

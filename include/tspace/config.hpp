@@ -14,6 +14,27 @@
 #define TSPACE_ASSERT(condition) assert(condition)
 #endif
 
+// Separate compilation (optional). Header-only by default: every translation unit that calls an entry point
+// (generate_tangents, generate_mikktspace_corners, generate_mikktspace, weld_corner_frames) compiles all the
+// passes behind it, each vector width of each method, which costs tens of seconds per file. With
+// TSPACE_SEPARATE_COMPILATION defined for the whole project, those entry points are only declared, and the one
+// file that also defines TSPACE_IMPLEMENTATION before including <tspace/tspace.hpp> compiles them:
+//   // tspace.cpp
+//   #define TSPACE_IMPLEMENTATION
+//   #include <tspace/tspace.hpp>
+// The definitions are the same either way (the tests build one way, the examples and tools the other).
+#if defined(TSPACE_SEPARATE_COMPILATION)
+#define TSPACE_ENTRY_POINT  // external linkage: defined once, in the TSPACE_IMPLEMENTATION file
+#if defined(TSPACE_IMPLEMENTATION)
+#define TSPACE_DEFINE_ENTRY_POINTS 1
+#else
+#define TSPACE_DEFINE_ENTRY_POINTS 0
+#endif
+#else
+#define TSPACE_ENTRY_POINT inline
+#define TSPACE_DEFINE_ENTRY_POINTS 1
+#endif
+
 // Small accessors in the hot loops must inline at -O2 too (GCC's -O2 inliner leaves some out of line).
 // TSPACE_LAMBDA_INLINE goes after a lambda's parameter list; TSPACE_NOINLINE keeps rare paths out of loops.
 #if defined(__GNUC__) || defined(__clang__)

@@ -19,8 +19,12 @@ namespace tspace {
 
 // `workspace` (optional) keeps scratch memory between calls, so a loop over meshes allocates only when a mesh
 // is larger than every one before it.
-inline Report generate_tangents(const MeshInput& mesh, const TangentOutput& out, const Options& options = {},
-                                Workspace* workspace = nullptr) {
+TSPACE_ENTRY_POINT Report generate_tangents(const MeshInput& mesh, const TangentOutput& out,
+                                            const Options& options = {}, Workspace* workspace = nullptr);
+
+#if TSPACE_DEFINE_ENTRY_POINTS
+TSPACE_ENTRY_POINT Report generate_tangents(const MeshInput& mesh, const TangentOutput& out, const Options& options,
+                                            Workspace* workspace) {
     if (!detail::empty_mesh(mesh) && !detail::output_strides_valid(out)) return detail::fail(Status::invalid_argument);
     Workspace local;
     Workspace& ws = workspace ? *workspace : local;
@@ -32,5 +36,6 @@ inline Report generate_tangents(const MeshInput& mesh, const TangentOutput& out,
     }
     return detail::fail(Status::invalid_argument);
 }
+#endif
 
 }  // namespace tspace

@@ -1875,17 +1875,29 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
 // group-with-anything triangle and no quads (otherwise the reference's global order is needed and it runs on
 // one); the output is bit-identical either way. 0 means 1, counts above 256 run as 256, and a thread the system
 // refuses to start has its share run on the calling thread (Report::threads_used says how many shares ran).
-inline Report generate_mikktspace_corners(const MeshInput& mesh, glm::vec4* corner_tangents, FaceSizes faces = {},
-                                          Workspace* workspace = nullptr, unsigned threads = 1) {
-    Workspace local;
-    return detail::mikktspace_frames(mesh, corner_tangents, faces, workspace ? *workspace : local, threads);
-}
+TSPACE_ENTRY_POINT Report generate_mikktspace_corners(const MeshInput& mesh, glm::vec4* corner_tangents,
+                                                      FaceSizes faces = {}, Workspace* workspace = nullptr,
+                                                      unsigned threads = 1);
 
 // Per-corner frames into the vertex API of generate_tangents: output vertex i < vertex_count is input vertex
 // i with the frame of its first corner; every further distinct frame of the vertex is a split vertex appended
 // after them, with remap and the rewritten index buffer as for the other methods.
-inline Report weld_corner_frames(const MeshInput& mesh, const glm::vec4* corner_tangents, const TangentOutput& out,
-                                 Report r) {
+TSPACE_ENTRY_POINT Report weld_corner_frames(const MeshInput& mesh, const glm::vec4* corner_tangents,
+                                             const TangentOutput& out, Report r);
+
+// generate_tangents with Method::mikktspace: the corners' frames welded into vertices.
+TSPACE_ENTRY_POINT Report generate_mikktspace(const MeshInput& mesh, const TangentOutput& out,
+                                              Workspace* workspace = nullptr);
+
+#if TSPACE_DEFINE_ENTRY_POINTS
+TSPACE_ENTRY_POINT Report generate_mikktspace_corners(const MeshInput& mesh, glm::vec4* corner_tangents,
+                                                      FaceSizes faces, Workspace* workspace, unsigned threads) {
+    Workspace local;
+    return detail::mikktspace_frames(mesh, corner_tangents, faces, workspace ? *workspace : local, threads);
+}
+
+TSPACE_ENTRY_POINT Report weld_corner_frames(const MeshInput& mesh, const glm::vec4* corner_tangents,
+                                             const TangentOutput& out, Report r) {
     const std::size_t nv = mesh.vertex_count, nc = mesh.corner_count();
     if (!detail::empty_mesh(mesh) && (!out.tangents || !detail::output_strides_valid(out)))
         return detail::fail(Status::invalid_argument);
@@ -1940,7 +1952,7 @@ inline Report weld_corner_frames(const MeshInput& mesh, const glm::vec4* corner_
     return r;
 }
 
-inline Report generate_mikktspace(const MeshInput& mesh, const TangentOutput& out, Workspace* workspace = nullptr) {
+TSPACE_ENTRY_POINT Report generate_mikktspace(const MeshInput& mesh, const TangentOutput& out, Workspace* workspace) {
     if (detail::empty_mesh(mesh)) return Report{};
     if (!out.tangents) return detail::fail(Status::invalid_argument);
     std::vector<glm::vec4> corners(mesh.corner_count());
@@ -1948,6 +1960,7 @@ inline Report generate_mikktspace(const MeshInput& mesh, const TangentOutput& ou
     if (!r.ok()) return r;
     return weld_corner_frames(mesh, corners.data(), out, r);
 }
+#endif
 
 }  // namespace tspace
 TSPACE_EXACT_FP_END
