@@ -32,7 +32,9 @@ struct Frame {
     glm::vec4 tangent{1.0f, 0.0f, 0.0f, 1.0f};
 };
 
-// The normal matrix: inverse transpose of the model matrix's upper 3x3 (normals are covectors).
+// The normal matrix: inverse transpose of the model matrix's upper 3x3 (normals are covectors). A singular
+// model matrix (a scale of 0 on some axis) has none: the result is then Inf/NaN, which transform_frame
+// detects (it keeps the frame's normal).
 inline glm::mat3 normal_matrix(const glm::mat4& model) { return glm::inverse(glm::transpose(glm::mat3(model))); }
 
 // Moves a frame by a model matrix: T by M, N by the normal matrix, both renormalised, T re-orthogonalised
