@@ -150,7 +150,11 @@ TEST_CASE("a reused Workspace gives a fresh one's bits, every method, across mes
             const bool bitangents = calls++ % 2 == 1;
             const Outcome fresh = run(in, opt, bitangents, 0, nullptr);
             check_same(run(in, opt, bitangents, 0, &shared), fresh);
-            failures += !fresh.report.ok();
+            if (!fresh.report.ok()) {  // only the mesh made to fail
+                ++failures;
+                CHECK(fresh.report.status == tspace::Status::index_out_of_range);
+                CHECK(fresh.report.bad_triangle == 777);
+            }
             splits += fresh.report.split_vertices;
             // The exact capacity where fast and quality split: they count the splits before writing.
             if (fresh.report.ok() && fresh.report.vertex_count && opt.method != Method::flat && opt.method != Method::mikktspace)
@@ -158,7 +162,7 @@ TEST_CASE("a reused Workspace gives a fresh one's bits, every method, across mes
                            run(in, opt, bitangents, fresh.report.vertex_count, nullptr));
         }
     }
-    // The sequence did hit what it is meant to: failing calls (every method names triangle 777) and splits.
+    // The sequence did hit what it is meant to: a failing call per method, and splits.
     CHECK(failures == methods.size());
     CHECK(splits > 0);
 }
@@ -166,6 +170,9 @@ TEST_CASE("a reused Workspace gives a fresh one's bits, every method, across mes
 TEST_CASE("a reused Workspace gives a fresh one's MikkTSpace corners, one and two threads") {
     tspace::Workspace shared;
     std::vector<Input> list = inputs();
+    // Large enough for the parallel path (4,096 triangles), between the small ones.
+    list.insert(list.begin() + 2, input("torus 80 x 60", test::torus(80, 60, 0.2)));
+    unsigned parallel = 0;
     for (Input& item : list) {
         const tspace::MeshInput in = item.view();
         for (const unsigned threads : {1u, 2u}) {
@@ -176,6 +183,8 @@ TEST_CASE("a reused Workspace gives a fresh one's MikkTSpace corners, one and tw
             const tspace::Report reused = tspace::generate_mikktspace_corners(in, b.data(), {}, &shared, threads);
             test::check_same_report(reused, fresh);
             CHECK(std::memcmp(a.data(), b.data(), a.size() * sizeof(glm::vec4)) == 0);
+            parallel += reused.threads_used == 2;
         }
     }
+    CHECK(parallel >= 1);
 }
