@@ -10,7 +10,7 @@ foreach(name ${TSPACE_FUZZ_TARGETS})
   endif()
   if(TSPACE_BUILD_TESTS)
     add_executable(replay_${name} fuzz_${name}.cpp replay_main.cpp)
-    # tspace's entry points compiled once for all test executables (tests/library.cpp)
+    # tspace's entry points compiled once for all test executables (cmake/entry_points.cpp)
     target_link_libraries(replay_${name} PRIVATE tspace_test_library tspace::obj)
     tspace_warnings(replay_${name})
     add_test(NAME fuzz_replay_${name}

@@ -21,9 +21,9 @@ set(TSPACE_TEST_SOURCES
   test_workspace.cpp
   test_example_scene.cpp
 )
-# tspace's entry points compiled once (library.cpp) for both test executables, which build with
-# TSPACE_SEPARATE_COMPILATION: a test file then compiles only the detail passes it calls itself.
-add_library(tspace_test_library OBJECT library.cpp)
+# tspace's entry points compiled once (cmake/entry_points.cpp) for both test executables and the fuzz replays,
+# which build with TSPACE_SEPARATE_COMPILATION: a test file then compiles only the detail passes it calls itself.
+add_library(tspace_test_library OBJECT ${PROJECT_SOURCE_DIR}/cmake/entry_points.cpp)
 target_link_libraries(tspace_test_library PUBLIC tspace::tspace)
 target_compile_definitions(tspace_test_library PUBLIC TSPACE_SEPARATE_COMPILATION)
 tspace_warnings(tspace_test_library)
