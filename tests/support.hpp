@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <cstring>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace test {
@@ -167,18 +168,25 @@ inline bool same_bytes(const std::vector<float>& a, const std::vector<float>& b)
 // file with DOCTEST_CONFIG_DISABLE, which empties CHECK.)
 inline void check_same_report([[maybe_unused]] const tspace::Report& a, [[maybe_unused]] const tspace::Report& b) {
     CHECK(a.status == b.status);
-    CHECK(a.bad_triangle == b.bad_triangle);
-    CHECK(a.vertex_count == b.vertex_count);
-    CHECK(a.triangle_count == b.triangle_count);
-    CHECK(a.uv_degenerate == b.uv_degenerate);
-    CHECK(a.position_degenerate == b.position_degenerate);
-    CHECK(a.non_finite_triangles == b.non_finite_triangles);
-    CHECK(a.mirrored == b.mirrored);
-    CHECK(a.split_vertices == b.split_vertices);
-    CHECK(a.fallback_frames == b.fallback_frames);
-    CHECK(a.invalid_normals == b.invalid_normals);
-    CHECK(a.seam_merged_vertices == b.seam_merged_vertices);
     CHECK(a.threads_used == b.threads_used);
+    using Count = std::size_t tspace::Report::*;
+    static constexpr std::pair<const char*, Count> kCounts[] = {
+        {"bad_triangle", &tspace::Report::bad_triangle},
+        {"vertex_count", &tspace::Report::vertex_count},
+        {"triangle_count", &tspace::Report::triangle_count},
+        {"uv_degenerate", &tspace::Report::uv_degenerate},
+        {"position_degenerate", &tspace::Report::position_degenerate},
+        {"non_finite_triangles", &tspace::Report::non_finite_triangles},
+        {"mirrored", &tspace::Report::mirrored},
+        {"split_vertices", &tspace::Report::split_vertices},
+        {"fallback_frames", &tspace::Report::fallback_frames},
+        {"invalid_normals", &tspace::Report::invalid_normals},
+        {"seam_merged_vertices", &tspace::Report::seam_merged_vertices}};
+    for ([[maybe_unused]] const std::pair<const char*, Count>& count : kCounts) {
+        [[maybe_unused]] const std::string field = count.first;  // (doctest prints a char* as an address)
+        CAPTURE(field);
+        CHECK(a.*count.second == b.*count.second);
+    }
 }
 
 // Every output frame: finite, unit (|1 - |T|| <= 1e-6), orthogonal to its normal (|T.N| <= 1e-6), w = +-1.
