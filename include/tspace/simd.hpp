@@ -430,8 +430,9 @@ inline unsigned popcount16(unsigned x) {
 }
 
 // solve4 (and float_solve) for sixteen triangles t .. t + 15, vertices v[3k + c] (the positions' entries; vu
-// the UVs', the same for index steps), their positions (times the prescale ps) and UVs loaded here: the face normal E1 x E2, dir = dP/du |det|, the mirrored lanes, and the
-// lanes float can judge (ok_bits, none unless float_ok).
+// the UVs', the same for index steps), their positions (times the prescale ps) and UVs loaded here: the face
+// normal E1 x E2, dir = dP/du |det|, the mirrored lanes, and the lanes float can judge (ok_bits, none unless
+// float_ok).
 struct Solve16 {
     Avx16x3 fn, dir;
     __mmask16 mirrored;
