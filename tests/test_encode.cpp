@@ -156,6 +156,58 @@ TEST_CASE("values that are no direction encode as the flat code (zero, NaN) or t
     CHECK(encode_oct16({-3e38f, 3e38f, -3e38f}, true) == encode_oct16({-1, 1, -1}, true));
 }
 
+TEST_CASE("each channel rounds to the nearest code, ties away from zero, at every boundary between two codes") {
+    // The reference is the rule written out with lround in long double (exact for these products). The
+    // encoders round without lround; here the floats on and 4 ulps either side of every boundary
+    // (k + 1/2) / Max * 2 - 1 (UNORM) and (k + 1/2) / 127 (SNORM) must give the reference's code.
+    const auto unorm_ref = [](float x, long double max) {
+        const long double u = std::min(std::max(static_cast<long double>(x) * 0.5L + 0.5L, 0.0L), 1.0L);
+        return int(std::lround(u * max));
+    };
+    const auto snorm_ref = [](float x) { return int(std::lround(static_cast<long double>(std::min(std::max(x, -1.0f), 1.0f)) * 127.0L)); };
+    const auto around = [](double boundary, auto&& check) {
+        float x = float(boundary);
+        for (int i = 0; i < 4; ++i) x = std::nextafter(x, -2.0f);
+        for (int i = 0; i <= 8; ++i, x = std::nextafter(x, 2.0f)) check(x);
+    };
+    std::size_t checked = 0, wrong8 = 0, wrong16 = 0, wrong_snorm = 0, wrong_rg = 0;
+    for (int k = -1; k <= 255; ++k)
+        around((k + 0.5) / 255.0 * 2.0 - 1.0, [&](float x) {
+            ++checked;
+            const RGB8 c = encode_rgb8({x, x, 1.0f});
+            wrong8 += c.r != unorm_ref(x, 255.0L) || c.g != unorm_ref(x, 255.0L);
+            wrong_rg += encode_rg8({x, 0.5f, 1.0f}).r != unorm_ref(x, 255.0L);
+        });
+    for (int k = -1; k <= 65535; ++k)
+        around((k + 0.5) / 65535.0 * 2.0 - 1.0, [&](float x) {
+            ++checked;
+            const RGB16 c = encode_rgb16({x, 1.0f, x});
+            wrong16 += c.r != unorm_ref(x, 65535.0L) || c.b != unorm_ref(x, 65535.0L);
+            wrong_rg += encode_rg16({0.5f, x, 1.0f}).g != unorm_ref(x, 65535.0L);
+        });
+    for (int k = -128; k <= 127; ++k)
+        around((k + 0.5) / 127.0, [&](float x) {
+            ++checked;
+            wrong_snorm += encode_snorm8({x, 1.0f, x}).x != snorm_ref(x) || encode_snorm8({x, 1.0f, x}).z != snorm_ref(x);
+        });
+    CHECK(checked == 9 * (257 + 65537 + 256));
+    CHECK(wrong8 == 0);
+    CHECK(wrong16 == 0);
+    CHECK(wrong_snorm == 0);
+    CHECK(wrong_rg == 0);
+    // The ties themselves: 0 is the UNORM tie 127.5 (and 32767.5), +-0.5 the SNORM ties +-63.5.
+    CHECK(encode_rgb8({0.0f, -0.0f, 1.0f}) == RGB8{128, 128, 255});
+    CHECK(encode_rgb16({0.0f, 0.0f, 1.0f}).r == 32768);
+    CHECK(encode_snorm8({0.5f, -0.5f, 1.0f}).x == 64);
+    CHECK(encode_snorm8({0.5f, -0.5f, 1.0f}).y == -64);
+    // Clamped outside [-1, 1], and the largest finite values too.
+    const float big = std::numeric_limits<float>::max();
+    CHECK(encode_rgb8({1.5f, -1.5f, 1.0f}) == RGB8{255, 0, 255});
+    CHECK(encode_rgb16({big, -big, big}).g == 0);
+    CHECK(encode_rgb16({big, -big, big}).r == 65535);
+    CHECK(encode_snorm8({big, -big, 2.0f}).y == -127);
+}
+
 TEST_CASE("SNORM8: -128 decodes as -127; all 2^24 codes give unit vectors") {
     CHECK(decode_snorm8({-128, 0, 0}) == decode_snorm8({-127, 0, 0}));
     std::size_t bad = 0;

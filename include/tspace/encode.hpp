@@ -19,6 +19,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
+#include <limits>
 
 namespace tspace {
 
@@ -42,25 +43,43 @@ inline glm::vec3 unit_or_z(const glm::vec3& v) {
     if (!(l2 > 0.0f) || !std::isfinite(l2)) return glm::vec3(0.0f, 0.0f, 1.0f);
     return v * (1.0f / std::sqrt(l2));
 }
+// The nearest code, round((x/2 + 1/2) * Max) clamped to [0, Max]. In double: (x/2 + 1/2) in float would round
+// before the code is rounded and miss the nearest code. Rounded as floor(y + 1/2), not by a libm lround call
+// (a third of an encoder's time); for every non-NaN float both give the same code (checked exhaustively over
+// all 2^32 bit patterns). The clamp is written so a NaN gives 0: no input reaches an undefined conversion.
 template <int Max>
-inline int unorm_code(float x) {  // round((x/2 + 1/2) * Max), clamped: the nearest code (x in [-1, 1])
-    // In double: (x/2 + 1/2) in float would round before the code is rounded and miss the nearest code.
-    const double u = std::min(std::max(double(x) * 0.5 + 0.5, 0.0), 1.0);
-    return int(std::lround(u * Max));
+inline int unorm_code(float x) {
+    double u = double(x) * 0.5 + 0.5;
+    u = u > 0.0 ? u : 0.0;
+    u = u < 1.0 ? u : 1.0;
+    return int(u * Max + 0.5);
+}
+// round(x * 127) half away from zero, x clamped to [-1, 1] (NaN -> -1): the same rule as above.
+inline int snorm8_code(float x) {
+    float c = x > -1.0f ? x : -1.0f;
+    c = c < 1.0f ? c : 1.0f;
+    const double y = double(c) * 127.0;
+    return int(y + (y < 0.0 ? -0.5 : 0.5));
 }
 template <int Max>
 inline float unorm_value(int code) { return float(double(code) * (2.0 / Max) - 1.0); }
 inline float flip(float y, Green g) { return g == Green::directx ? -y : y; }
 // What an encoder stores for a value that is no direction: +Z (the flat code) for the zero vector or a NaN
-// component, the signs of the infinite components for an infinity. So every code comes from a finite value (a
-// NaN would reach lround, or in octahedral a float-to-int conversion, whose result is undefined), and a normal
-// lost upstream shows as flat, not as the 54.7-degree tilt code (128, 128, 128) decodes to.
-inline glm::vec3 encodable(const glm::vec3& n) {
+// component, the signs of the infinite components for an infinity. So every code comes from a finite value (in
+// octahedral a NaN would reach a float-to-int conversion, whose result is undefined), and a normal lost upstream
+// shows as flat, not as the 54.7-degree tilt code (128, 128, 128) decodes to. The rare cases live out of line, so
+// the common one costs the encoders' loops one sum and two compares.
+TSPACE_NOINLINE inline glm::vec3 encodable_rare(const glm::vec3& n) {
     if (!(n.x == n.x && n.y == n.y && n.z == n.z) || (n.x == 0.0f && n.y == 0.0f && n.z == 0.0f)) return {0.0f, 0.0f, 1.0f};
-    if (!std::isinf(n.x) && !std::isinf(n.y) && !std::isinf(n.z)) return n;
+    if (!std::isinf(n.x) && !std::isinf(n.y) && !std::isinf(n.z)) return n;  // finite, only the L1 sum overflowed
     const auto sign_if_inf = [](float x) { return std::isinf(x) ? std::copysign(1.0f, x) : 0.0f; };
     return {sign_if_inf(n.x), sign_if_inf(n.y), sign_if_inf(n.z)};
 }
+// l1 = |x| + |y| + |z| is in (0, FLT_MAX] exactly when n is finite, not zero and its sum does not overflow:
+// a NaN fails both compares, zero the first, an infinity the second.
+inline bool plainly_encodable(float l1) { return l1 > 0.0f && l1 <= std::numeric_limits<float>::max(); }
+inline float l1_norm(const glm::vec3& n) { return std::fabs(n.x) + std::fabs(n.y) + std::fabs(n.z); }
+inline glm::vec3 encodable(const glm::vec3& n) { return plainly_encodable(l1_norm(n)) ? n : encodable_rare(n); }
 }  // namespace detail
 
 // --- RGB: n * 1/2 + 1/2 per channel ----------------------------------------------------------------------
@@ -85,8 +104,7 @@ inline glm::vec3 decode_rgb16(RGB16 c, Green g = Green::opengl) {
 // --- SNORM8: round(n * 127), -128 decodes as -127 (D3D/GL rule) -----------------------------------------
 inline SNORM8 encode_snorm8(const glm::vec3& normal, Green g = Green::opengl) {
     const glm::vec3 n = detail::encodable(normal);
-    auto q = [](float x) { return std::int8_t(std::lround(double(std::min(std::max(x, -1.0f), 1.0f)) * 127.0)); };
-    return {q(n.x), q(detail::flip(n.y, g)), q(n.z)};
+    return {std::int8_t(detail::snorm8_code(n.x)), std::int8_t(detail::snorm8_code(detail::flip(n.y, g))), std::int8_t(detail::snorm8_code(n.z))};
 }
 inline glm::vec3 decode_snorm8(SNORM8 c, Green g = Green::opengl) {
     auto v = [](std::int8_t x) { return std::max(float(x) / 127.0f, -1.0f); };
@@ -117,13 +135,17 @@ namespace detail {
 inline float sign_not_zero(float v) { return v < 0.0f ? -1.0f : 1.0f; }
 }  // namespace detail
 inline glm::vec2 octahedral_project(const glm::vec3& normal) {
-    glm::vec3 n = detail::encodable(normal);
-    float l1 = std::fabs(n.x) + std::fabs(n.y) + std::fabs(n.z);
-    if (std::isinf(l1)) {  // finite components whose sum overflows: a quarter of them has the same direction
-        n *= 0.25f;
-        l1 = std::fabs(n.x) + std::fabs(n.y) + std::fabs(n.z);
+    glm::vec3 n = normal;
+    float l1 = detail::l1_norm(n);
+    if (!detail::plainly_encodable(l1)) {
+        n = detail::encodable_rare(n);
+        l1 = detail::l1_norm(n);
+        if (std::isinf(l1)) {  // finite components whose sum overflows: a quarter of them has the same direction
+            n *= 0.25f;
+            l1 = detail::l1_norm(n);
+        }
     }
-    glm::vec2 p = l1 > 0.0f ? glm::vec2(n.x, n.y) / l1 : glm::vec2(0.0f);
+    glm::vec2 p = glm::vec2(n.x, n.y) / l1;  // l1 > 0: encodable values are never zero
     if (n.z < 0.0f)
         p = glm::vec2((1.0f - std::fabs(p.y)) * detail::sign_not_zero(p.x), (1.0f - std::fabs(p.x)) * detail::sign_not_zero(p.y));
     return p;
@@ -144,11 +166,14 @@ template <int Max>
 inline OctCode<Max> encode_octahedral(const glm::vec3& n, bool best_of_rounding = false) {
     const glm::vec2 p = octahedral_project(n);
     if (!best_of_rounding) return {std::uint32_t(detail::unorm_code<Max>(p.x)), std::uint32_t(detail::unorm_code<Max>(p.y))};
+    // p is finite with |p.x|, |p.y| <= 1 (up to rounding), so fu, fv lie in about [0, Max]: truncation is the
+    // floor there and after the clamp (a libm floor call costs more than the rest of the setup).
     const double fu = (double(p.x) * 0.5 + 0.5) * Max, fv = (double(p.y) * 0.5 + 0.5) * Max;
-    const int u0 = std::min(std::max(int(std::floor(fu)), 0), Max), v0 = std::min(std::max(int(std::floor(fv)), 0), Max);
+    const int u0 = std::min(std::max(int(fu), 0), Max), v0 = std::min(std::max(int(fv), 0), Max);
     OctCode<Max> best{std::uint32_t(u0), std::uint32_t(v0)};
-    // Scored in double: at 16 bits the candidates' cosines differ by less than a float's resolution.
-    const glm::dvec3 target = glm::normalize(glm::dvec3(detail::encodable(n)));
+    // Scored in double: at 16 bits the candidates' cosines differ by less than a float's resolution. The target
+    // needs no normalising: a positive scale of every score keeps their order.
+    const glm::dvec3 target = glm::dvec3(detail::encodable(n));
     double best_dot = -2.0;
     for (int du = 0; du <= 1; ++du)
         for (int dv = 0; dv <= 1; ++dv) {
