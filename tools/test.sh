@@ -3,7 +3,8 @@
 # on the scalar code alone (TSPACE_NO_SIMD), the suite again under
 # AddressSanitizer + UndefinedBehaviorSanitizer (Debug), and a short benchmark run so bench/ cannot rot
 # (it asserts no speed; clang++ parses the benchmarks too). The width and MikkTSpace tests run once more built
-# with -march=native. Each phase line says the time elapsed.
+# with -march=native. The encoders' rounding is checked once over every float. Each phase line says the time
+# elapsed.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 jobs="$(nproc)"
@@ -46,6 +47,10 @@ for cxx in g++ clang++; do
     "$root/tests/main.cpp" "$root/tests/test_simd.cpp" "$root/tests/test_mikktspace.cpp" -ltinyobjloader -pthread -o "$native/tests-$cxx"
   "$native/tests-$cxx"
 done
+phase "exhaustive: the encoders' channel rounding over all 2^32 floats (about 15 s on two cores)"
+g++ -std=c++17 -O2 -DNDEBUG -Wall -Wextra -Wpedantic -Werror -I"$root/include" -I"$root/tests" \
+  "$root/tests/main.cpp" "$root/tests/exhaustive_rounding.cpp" -pthread -o "$native/exhaustive_rounding"
+"$native/exhaustive_rounding"
 phase "fuzzing: each libFuzzer target for ${TSPACE_FUZZ_SECONDS:-60} s under ASan + UBSan (any finding fails)"
 cmake -S "$root" -B "$root/build-fuzz" -G Ninja -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DTSPACE_BUILD_FUZZ=ON -DTSPACE_BUILD_TESTS=OFF -DTSPACE_BUILD_CLI=OFF >/dev/null
