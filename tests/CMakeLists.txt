@@ -39,6 +39,15 @@ target_include_directories(tspace_tests PRIVATE ${PROJECT_SOURCE_DIR}/examples) 
 tspace_warnings(tspace_tests)
 doctest_discover_tests(tspace_tests)
 
+# MikkTSpace's threads refused by the system (tests/thread_refusal.cpp interposes pthread_create, as the
+# sanitizer runtimes do too: so its own executable, and not in the sanitizer build).
+if(NOT TSPACE_SANITIZE)
+  add_executable(tspace_thread_refusal_tests main.cpp thread_refusal.cpp)
+  target_link_libraries(tspace_thread_refusal_tests PRIVATE tspace_test_library doctest::doctest ${CMAKE_DL_LIBS})
+  tspace_warnings(tspace_thread_refusal_tests)
+  doctest_discover_tests(tspace_thread_refusal_tests)
+endif()
+
 # The fixture generator (tools/make_fixtures.sh runs it; it writes files, it tests nothing).
 add_executable(tspace_make_fixtures ${PROJECT_SOURCE_DIR}/tools/make_fixtures.cpp)
 target_link_libraries(tspace_make_fixtures PRIVATE tspace::obj doctest::doctest)

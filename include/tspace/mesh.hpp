@@ -131,7 +131,8 @@ struct Report {
     std::size_t fallback_frames = 0;         // frames built from N alone (nothing usable reached the vertex)
     std::size_t invalid_normals = 0;         // zero or non-finite normals (the frame is still finite)
     std::size_t seam_merged_vertices = 0;    // quality: vertices sharing a frame across a wrap-around seam
-    unsigned threads_used = 1;               // mikktspace: threads its grouping ran on
+    unsigned threads_used = 1;               // mikktspace: shares its grouping ran in, one per thread unless the
+                                             // system refused a thread (its share then ran on the calling one)
 
     bool ok() const { return status == Status::ok; }
 };
