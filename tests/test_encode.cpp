@@ -5,6 +5,7 @@
 #include <tspace/encode.hpp>
 
 #include <limits>
+#include <random>
 
 using namespace tspace;
 
@@ -206,6 +207,96 @@ TEST_CASE("each channel rounds to the nearest code, ties away from zero, at ever
     CHECK(encode_rgb16({big, -big, big}).g == 0);
     CHECK(encode_rgb16({big, -big, big}).r == 65535);
     CHECK(encode_snorm8({big, -big, 2.0f}).y == -127);
+}
+
+TEST_CASE("any unit vector of the whole sphere stays within each format's hemisphere maximum error") {
+    // Seeded Gaussian directions (uniform on the sphere): RGB and octahedral store the lower half too (the
+    // octahedral fold maps it onto the square's corners), RG only z >= 0. The bounds are DESIGN.md §5's maxima
+    // on the upper hemisphere plus 5 %.
+    std::mt19937 rng(2026);
+    std::normal_distribution<double> gauss;
+    struct Format { const char* name; double bound; glm::vec3 (*round_trip)(const glm::vec3&); bool upper_only; double worst; };
+    Format formats[] = {
+        {"UNORM8", 0.384 * 1.05, [](const glm::vec3& n) { return decode_rgb8(encode_rgb8(n)); }, false, 0},
+        {"SNORM8", 0.389 * 1.05, [](const glm::vec3& n) { return decode_snorm8(encode_snorm8(n)); }, false, 0},
+        {"UNORM16", 0.0015 * 1.05, [](const glm::vec3& n) { return decode_rgb16(encode_rgb16(n)); }, false, 0},
+        {"RG8", 5.78 * 1.05, [](const glm::vec3& n) { return decode_rg8(encode_rg8(n)); }, true, 0},
+        {"RG16", 0.359 * 1.05, [](const glm::vec3& n) { return decode_rg16(encode_rg16(n)); }, true, 0},
+        {"oct 8+8", 0.949 * 1.05, [](const glm::vec3& n) { return decode_oct8(encode_oct8(n)); }, false, 0},
+        {"oct 8+8 best", 0.634 * 1.05, [](const glm::vec3& n) { return decode_oct8(encode_oct8(n, true)); }, false, 0},
+        {"oct 16+16", 0.0037 * 1.05, [](const glm::vec3& n) { return decode_oct16(encode_oct16(n)); }, false, 0},
+        {"oct 16+16 best", 0.0025 * 1.05, [](const glm::vec3& n) { return decode_oct16(encode_oct16(n, true)); }, false, 0},
+    };
+    std::size_t lower = 0;
+    for (int i = 0; i < 300000; ++i) {
+        const glm::vec3 n(glm::normalize(glm::dvec3(gauss(rng), gauss(rng), gauss(rng))));
+        lower += n.z < 0.0f;
+        for (Format& f : formats)
+            if (!f.upper_only || n.z >= 0.0f) f.worst = std::max(f.worst, angle(f.round_trip(n), n));
+    }
+    CHECK(lower > 140000);
+    for (const Format& f : formats) {
+        CAPTURE(f.name);
+        CAPTURE(f.worst);
+        CHECK(f.worst <= f.bound);
+        CHECK(f.worst >= 0.5 * f.bound);  // (the samples reach the format's worst regions)
+    }
+}
+
+TEST_CASE("random float bit patterns: every code is in range, NaN and Inf follow the rule, octahedral is scale-free") {
+    // Components are raw 32-bit patterns (NaN, Inf, subnormal, huge) or one of the special values; under the
+    // sanitizer build this also shows that no input reaches an undefined conversion.
+    const float inf = std::numeric_limits<float>::infinity(), big = std::numeric_limits<float>::max();
+    const float special[] = {0.0f, -0.0f, inf, -inf, std::numeric_limits<float>::quiet_NaN(), big, -big,
+                             std::numeric_limits<float>::denorm_min(), 1.0f, -1.0f, 0.5f, 1e-30f};
+    std::mt19937 rng(99);
+    auto component = [&]() {
+        const std::uint32_t r = rng();
+        if (r % 4 == 0) return special[(r >> 2) % std::size(special)];
+        std::uint32_t bits = rng();
+        float x;
+        std::memcpy(&x, &bits, sizeof x);
+        return x;
+    };
+    const auto flat_rgb8 = encode_rgb8({0, 0, 1});
+    const auto flat_oct16 = encode_oct16({0, 0, 1}, true);  // (best of rounding picks (32767, 32767) there)
+    std::size_t snorm_out_of_range = 0, nan_not_flat = 0, inf_not_signs = 0, clamp_differs = 0, scale_differs = 0, scaled = 0;
+    for (int i = 0; i < 200000; ++i) {
+        const glm::vec3 v(component(), component(), component());
+        const SNORM8 s = encode_snorm8(v);
+        snorm_out_of_range += s.x < -127 || s.y < -127 || s.z < -127;
+        const bool any_nan = std::isnan(v.x) || std::isnan(v.y) || std::isnan(v.z);
+        const bool any_inf = std::isinf(v.x) || std::isinf(v.y) || std::isinf(v.z);
+        if (any_nan) {
+            nan_not_flat += !(encode_rgb8(v) == flat_rgb8) || !(encode_oct16(v, true) == flat_oct16);
+            continue;
+        }
+        if (any_inf) {
+            const auto sign_if_inf = [](float x) { return std::isinf(x) ? std::copysign(1.0f, x) : 0.0f; };
+            const glm::vec3 signs(sign_if_inf(v.x), sign_if_inf(v.y), sign_if_inf(v.z));
+            inf_not_signs += !(encode_rgb16(v) == encode_rgb16(signs)) || !(encode_oct8(v) == encode_oct8(signs));
+            continue;
+        }
+        if (v == glm::vec3(0.0f)) continue;
+        // The per-channel formats clamp each channel to [-1, 1] first.
+        const glm::vec3 c = glm::clamp(v, glm::vec3(-1.0f), glm::vec3(1.0f));
+        clamp_differs += !(encode_rgb8(v) == encode_rgb8(c)) || !(encode_rg16(v) == encode_rg16(c)) || !(encode_snorm8(v) == encode_snorm8(c));
+        // Octahedral divides by |x| + |y| + |z|: a power-of-two scale that keeps every component normal and
+        // the sum finite changes no code.
+        const float l1 = std::fabs(v.x) + std::fabs(v.y) + std::fabs(v.z);
+        const auto stays_normal = [](float x) { return x == 0.0f || std::fabs(x) >= 4.0f * std::numeric_limits<float>::min(); };
+        const glm::vec3 w = v * 0.25f;
+        if (std::isfinite(l1) && stays_normal(v.x) && stays_normal(v.y) && stays_normal(v.z)) {
+            ++scaled;
+            scale_differs += !(encode_oct16(v) == encode_oct16(w)) || !(encode_oct8(v, true) == encode_oct8(w, true));
+        }
+    }
+    CHECK(snorm_out_of_range == 0);
+    CHECK(nan_not_flat == 0);
+    CHECK(inf_not_signs == 0);
+    CHECK(clamp_differs == 0);
+    CHECK(scale_differs == 0);
+    CHECK(scaled > 50000);
 }
 
 TEST_CASE("SNORM8: -128 decodes as -127; all 2^24 codes give unit vectors") {

@@ -29,6 +29,8 @@ struct SNORM8 { std::int8_t x, y, z; };
 struct RG8 { std::uint8_t r, g; };
 struct RG16 { std::uint16_t r, g; };
 inline bool operator==(RGB8 a, RGB8 b) { return a.r == b.r && a.g == b.g && a.b == b.b; }
+inline bool operator==(RGB16 a, RGB16 b) { return a.r == b.r && a.g == b.g && a.b == b.b; }
+inline bool operator==(SNORM8 a, SNORM8 b) { return a.x == b.x && a.y == b.y && a.z == b.z; }
 inline bool operator==(RG8 a, RG8 b) { return a.r == b.r && a.g == b.g; }
 inline bool operator==(RG16 a, RG16 b) { return a.r == b.r && a.g == b.g; }
 
