@@ -908,19 +908,28 @@ inline void settle_angles(const float* cosine, float* angle, unsigned sure, int 
         if (!(sure >> l & 1)) angle[l] = corner_angle(cosine[l]);
 }
 
-// corner_angle (float(std::acos(double(c)))) of eight lanes, the same floats: acos4d's double result r is
-// within 1e-14 r of the true value, as the C library's is within an ulp, so where r (1 - 2^-40) and
-// r (1 + 2^-40) round to one float, both do. Lanes where they do not (a result within 2^-40 of a float
-// rounding boundary, and NaN) take corner_angle itself.
+// The rounding guard of the acos lanes: the double result r is within 1e-14 r of the true acos, as the C
+// library's is within an ulp, so where everything within 2^-40 r of r rounds to one float, both round to it.
+// Tested on r's bits: the 29 low mantissa bits a conversion to float drops are more than 2^13 (r 2^-40 is at
+// most 2^13 of r's ulps) from the halfway pattern 2^28. Far from halfway no value that near can round
+// differently (across a power of two the float is that power either side). Four integer operations instead of
+// converting r (1 - 2^-40) and r (1 + 2^-40) too. NaN is never sure.
+inline constexpr long long kDroppedMask = (1ll << 29) - 1, kDroppedHalf = 1ll << 28, kGuardUlps = 1ll << 13;
+
+// The guard on four doubles: bit l set where lane l is sure.
+TSPACE_TARGET_AVX2 TSPACE_INLINE int rounding_sure4(__m256d r) {
+    const __m256i dropped = _mm256_and_si256(_mm256_castpd_si256(r), _mm256_set1_epi64x(kDroppedMask));
+    const __m256i far = _mm256_or_si256(_mm256_cmpgt_epi64(_mm256_set1_epi64x(kDroppedHalf - kGuardUlps), dropped),
+                                        _mm256_cmpgt_epi64(dropped, _mm256_set1_epi64x(kDroppedHalf + kGuardUlps)));
+    return _mm256_movemask_pd(_mm256_and_pd(_mm256_castsi256_pd(far), _mm256_cmp_pd(r, r, _CMP_ORD_Q)));
+}
+
+// corner_angle (float(std::acos(double(c)))) of eight lanes, the same floats: acos4d, then the guard above;
+// lanes it cannot settle take corner_angle itself.
 TSPACE_TARGET_AVX2 TSPACE_INLINE __m256 corner_angle8(__m256 c) {
     const __m256d r0 = acos4d(_mm256_cvtps_pd(_mm256_castps256_ps128(c))), r1 = acos4d(_mm256_cvtps_pd(_mm256_extractf128_ps(c, 1)));
-    const __m256d below = _mm256_set1_pd(1.0 - 0x1p-40), above = _mm256_set1_pd(1.0 + 0x1p-40);
     const __m256 r = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm256_cvtpd_ps(r0)), _mm256_cvtpd_ps(r1), 1);
-    const __m256 lo = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm256_cvtpd_ps(_mm256_mul_pd(r0, below))),
-                                           _mm256_cvtpd_ps(_mm256_mul_pd(r1, below)), 1);
-    const __m256 hi = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm256_cvtpd_ps(_mm256_mul_pd(r0, above))),
-                                           _mm256_cvtpd_ps(_mm256_mul_pd(r1, above)), 1);
-    const int sure = _mm256_movemask_ps(_mm256_cmp_ps(lo, hi, _CMP_EQ_OQ));
+    const int sure = rounding_sure4(r0) | rounding_sure4(r1) << 4;
     if (sure == 0xFF) return r;
     alignas(32) float lanes[8], in[8];
     _mm256_store_ps(lanes, r);
@@ -1051,13 +1060,15 @@ TSPACE_TARGET_AVX512 TSPACE_INLINE __m512d acos8d(__m512d x) {
 }
 
 // corner_angle8 in sixteen lanes (acos8d, the same rounding guard): the same floats.
+TSPACE_TARGET_AVX512 TSPACE_INLINE __mmask16 rounding_sure8(__m512d r) {
+    const __m512i dropped = _mm512_and_si512(_mm512_castpd_si512(r), _mm512_set1_epi64(kDroppedMask));
+    const __m512i from_half = _mm512_abs_epi64(_mm512_sub_epi64(dropped, _mm512_set1_epi64(kDroppedHalf)));
+    return __mmask16(_mm512_cmpgt_epi64_mask(from_half, _mm512_set1_epi64(kGuardUlps)) & _mm512_cmp_pd_mask(r, r, _CMP_ORD_Q));
+}
 TSPACE_TARGET_AVX512 TSPACE_INLINE __m512 corner_angle16(__m512 c) {
     const __m512d r0 = acos8d(_mm512_cvtps_pd(half16(c, 0))), r1 = acos8d(_mm512_cvtps_pd(half16(c, 1)));
-    const __m512d below = _mm512_set1_pd(1.0 - 0x1p-40), above = _mm512_set1_pd(1.0 + 0x1p-40);
     const __m512 r = join16(_mm512_cvtpd_ps(r0), _mm512_cvtpd_ps(r1));
-    const __m512 lo = join16(_mm512_cvtpd_ps(_mm512_mul_pd(r0, below)), _mm512_cvtpd_ps(_mm512_mul_pd(r1, below)));
-    const __m512 hi = join16(_mm512_cvtpd_ps(_mm512_mul_pd(r0, above)), _mm512_cvtpd_ps(_mm512_mul_pd(r1, above)));
-    const __mmask16 sure = _mm512_cmp_ps_mask(lo, hi, _CMP_EQ_OQ);
+    const __mmask16 sure = __mmask16(rounding_sure8(r0) | rounding_sure8(r1) << 8);
     if (sure == 0xFFFF) return r;
     alignas(64) float lanes[16], in[16];
     _mm512_store_ps(lanes, r);
