@@ -33,7 +33,7 @@ ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
 phase "ThreadSanitizer: mikktspace's parallel path (2 threads) and the threaded weld"
 tsan="$root/build-tsan"; mkdir -p "$tsan"
 clang++ -std=c++17 -O1 -g -fsanitize=thread -Wall -Wextra -Wpedantic -Werror -I"$root/include" -I"$root/tests" -I"$root/examples" \
-  -DTSPACE_SOURCE_DIR="\"$root\"" -DTSPACE_TEST_DATA="\"$root/tests/data\"" -DTSPACE_CLI="\"$root/build-gcc/cli/tspace\"" \
+  -DTSPACE_SOURCE_DIR="\"$root\"" -DTSPACE_TEST_DATA="\"$root/tests/data\"" \
   "$root/tests/main.cpp" "$root/tests/test_mikktspace.cpp" -ltinyobjloader -pthread -o "$tsan/mikktspace_tests"
 TSAN_OPTIONS=halt_on_error=1 "$tsan/mikktspace_tests" -tc='*parallel path*,*weld:*,*thread counts*'
 phase "-march=native (FMA where the CPU has it): the vector passes still give the scalar passes' bits"
@@ -43,7 +43,7 @@ phase "-march=native (FMA where the CPU has it): the vector passes still give th
 native="$root/build-native"; mkdir -p "$native"
 for cxx in g++ clang++; do
   "$cxx" -std=gnu++17 -O2 -march=native -Wall -Wextra -Wpedantic -Werror -I"$root/include" -I"$root/tests" -I"$root/examples" \
-    -DTSPACE_SOURCE_DIR="\"$root\"" -DTSPACE_TEST_DATA="\"$root/tests/data\"" -DTSPACE_CLI="\"$root/build-gcc/cli/tspace\"" \
+    -DTSPACE_SOURCE_DIR="\"$root\"" -DTSPACE_TEST_DATA="\"$root/tests/data\"" \
     "$root/tests/main.cpp" "$root/tests/test_simd.cpp" "$root/tests/test_mikktspace.cpp" -ltinyobjloader -pthread -o "$native/tests-$cxx"
   "$native/tests-$cxx"
 done
