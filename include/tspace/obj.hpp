@@ -5,7 +5,8 @@
 // tinyobjloader is lenient (it reads "nan" as 0, drops faces with bad indices with a warning, reports
 // out-of-range indices only at the end of the file), so a light pre-scan checks what tinyobjloader would
 // accept silently and names the line: non-finite or missing numbers, face indices out of range, faces with
-// fewer than three corners, faces without UVs when tangents are asked for.
+// fewer than three corners, faces without UVs when tangents are asked for. tinyobjloader's numbers are checked
+// again after it has read them, since it parses some differently (first_non_finite).
 #pragma once
 
 #include <tspace/mesh.hpp>
@@ -60,6 +61,7 @@ struct ObjScan {
     std::string error;
     std::vector<std::uint32_t> face_lines;    // per face
     std::vector<std::uint32_t> face_corners;  // per face
+    std::vector<std::uint32_t> v_lines, vt_lines, vn_lines;  // per position, texture coordinate, normal
 };
 
 inline bool parse_obj_numbers(const char* s, int want, int need, std::string& bad) {
@@ -115,12 +117,15 @@ inline ObjScan scan_obj(const std::string& path, std::istream& in, bool require_
         if (s[0] == 'v' && (s[1] == ' ' || s[1] == '\t')) {
             if (!parse_obj_numbers(s + 2, 3, 3, bad)) fail(line_no, "vertex position: " + bad);
             ++nv;
+            r.v_lines.push_back(line_no);
         } else if (s[0] == 'v' && s[1] == 't' && (s[2] == ' ' || s[2] == '\t')) {
             if (!parse_obj_numbers(s + 3, 2, 1, bad)) fail(line_no, "texture coordinate: " + bad);
             ++nt;
+            r.vt_lines.push_back(line_no);
         } else if (s[0] == 'v' && s[1] == 'n' && (s[2] == ' ' || s[2] == '\t')) {
             if (!parse_obj_numbers(s + 3, 3, 3, bad)) fail(line_no, "vertex normal: " + bad);
             ++nn;
+            r.vn_lines.push_back(line_no);
         } else if (s[0] == 'f' && (s[1] == ' ' || s[1] == '\t')) {
             ++s;
             std::uint32_t corners = 0;
@@ -162,6 +167,24 @@ inline ObjScan scan_obj(const std::string& path, std::istream& in, bool require_
     return r;
 }
 
+// tinyobjloader parses numbers its own way, and not always as strtod does (it reads "0e530", zero, as NaN: 0
+// times 10^530), so its values are checked too: the first non-finite one, named by its line where the scan
+// counted the same elements (else by the file alone).
+inline std::string first_non_finite(const std::string& path, const tinyobj::attrib_t& a, const ObjScan& scan) {
+    struct Stream { const std::vector<tinyobj::real_t>& values; std::size_t width; const std::vector<std::uint32_t>& lines; const char* what; };
+    for (const Stream& st : {Stream{a.vertices, 3, scan.v_lines, "vertex position"}, Stream{a.texcoords, 2, scan.vt_lines, "texture coordinate"},
+                             Stream{a.normals, 3, scan.vn_lines, "vertex normal"}}) {
+        for (std::size_t i = 0; i < st.values.size(); ++i) {
+            if (std::isfinite(st.values[i])) continue;
+            const std::size_t element = i / st.width;
+            const bool counted = st.values.size() == st.width * st.lines.size();
+            return path + (counted ? ":" + std::to_string(st.lines[element]) : std::string()) + ": " + st.what +
+                   ": tinyobjloader reads a number here as NaN or Inf (as it does 0e530, which is 0)";
+        }
+    }
+    return {};
+}
+
 struct TripleHash {
     std::size_t operator()(const std::array<int, 3>& k) const {
         std::uint64_t h = std::uint64_t(std::uint32_t(k[0])) * 0x9E3779B97F4A7C15ull;
@@ -195,6 +218,10 @@ inline ObjResult load_obj(const std::string& path, const ObjLoadOptions& options
     if (!tinyobj::LoadObj(&attrib, &shapes, &materials, &warn, &err, path.c_str(), dir.c_str(), options.triangulate)) {
         std::string first = err.substr(0, err.find('\n'));
         result.error = path + ": " + (first.empty() ? "tinyobjloader could not parse the file" : first);
+        return result;
+    }
+    if (std::string bad = detail::first_non_finite(path, attrib, scan); !bad.empty()) {
+        result.error = std::move(bad);
         return result;
     }
 
