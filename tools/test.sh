@@ -57,13 +57,18 @@ cmake -S "$root" -B "$root/build-fuzz" -G Ninja -DCMAKE_CXX_COMPILER=clang++ -DC
 cmake --build "$root/build-fuzz" -j "$jobs"
 for target in generate obj_cli; do
   work="$(mktemp -d)"   # new inputs go here; the committed seed corpus is only read
+  # (The fuzzer's exit status is kept, not left to set -e, so a finding is named before the run stops.)
+  status=0 log="$(mktemp)"
   (cd "$work" && "$root/build-fuzz/fuzz/fuzz_$target" -max_total_time="${TSPACE_FUZZ_SECONDS:-60}" -print_final_stats=1 \
-     "$work" "$root/fuzz/corpus/$target" "$root/fuzz/regressions/$target" 2>&1 | tail -3)
-  if ls "$work"/crash-* "$work"/leak-* "$work"/timeout-* >/dev/null 2>&1; then
-    echo "fuzz_$target found a failing input (copy it to fuzz/regressions/$target):"; ls "$work"/crash-* "$work"/leak-* "$work"/timeout-* 2>/dev/null
+     "$work" "$root/fuzz/corpus/$target" "$root/fuzz/regressions/$target" > "$log" 2>&1) || status=$?
+  tail -3 "$log"
+  if [ "$status" -ne 0 ] || ls "$work"/crash-* "$work"/leak-* "$work"/timeout-* >/dev/null 2>&1; then
+    grep -m 1 -A 12 -E "^==[0-9]+==|ERROR|deadly signal" "$log" || true
+    echo "fuzz_$target failed (status $status); the input to copy to fuzz/regressions/$target:"
+    ls "$work"/crash-* "$work"/leak-* "$work"/timeout-* 2>/dev/null || true
     exit 1
   fi
-  rm -rf "$work"
+  rm -rf "$work" "$log"
 done
 phase "benchmarks (short runs so they cannot rot; no assertion on speed)"
 "$root/build-gcc/bench/tspace_bench" --benchmark_min_time=0.05 --benchmark_filter='memcpy|fast_area|flat'
