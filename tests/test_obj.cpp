@@ -99,8 +99,8 @@ TEST_CASE("OBJ: bad input is refused with the file and the line") {
     CHECK(load_error(dir, "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/1 3/1\rf 1/1 2/1 9/1\n") == "6: face: vertex index 9 out of range (3 vertices)");
     CHECK(load_error(dir, "v 0 0 0\r\nv 1 0 0\r\nv 0 1 0\r\nvt 0 0\r\nf 1/1 2/1 4/1\r\n") == "5: face: vertex index 4 out of range (3 vertices)");
     // Found by fuzzing (fuzz/regressions/obj_cli/zero_e530.obj): tinyobjloader reads "0e530", which is 0 and
-    // passes the scan's strtod, as NaN (0 x 10^530); its values are checked too, named by their line.
-    const std::string nan_read = ": tinyobjloader reads a number here as NaN or Inf (as it does 0e530, which is 0)";
+    // passes the scan's strtod, as NaN (0 x 5^530 = 0 x Inf); its values are checked too, named by their line.
+    const std::string nan_read = ": tinyobjloader reads one of its numbers as NaN or Inf (as it does 0e530, which is 0)";
     CHECK(load_error(dir, "v 0 0 0\nv 1 0 0\nv 0 1 0e530\nvt 0 0\nf 1/1 2/1 3/1\n") == "3: vertex position" + nan_read);
     CHECK(load_error(dir, "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 0e999 1\nf 1/1 2/2 3/1\n") == "5: texture coordinate" + nan_read);
     CHECK(load_error(dir, "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvn 0 0 1\nvn 0e530 0 1\nf 1/1/1 2/1/1 3/1/1\n") == "6: vertex normal" + nan_read);

@@ -47,8 +47,8 @@ inline glm::vec3 unit_or_z(const glm::vec3& v) {
 }
 // The nearest code, round((x/2 + 1/2) * Max) clamped to [0, Max]. In double: (x/2 + 1/2) in float would round
 // before the code is rounded and miss the nearest code. Rounded as floor(y + 1/2), not by a libm lround call
-// (a third of an encoder's time); for every non-NaN float both give the same code (checked exhaustively over
-// all 2^32 bit patterns). The clamp is written so a NaN gives 0: no input reaches an undefined conversion.
+// (about half of an encoder's time); for every non-NaN float both give the same code (tests/exhaustive_rounding
+// checks all 2^32 bit patterns). The clamp is written so a NaN gives 0: no input reaches an undefined conversion.
 template <int Max>
 inline int unorm_code(float x) {
     double u = double(x) * 0.5 + 0.5;

@@ -168,7 +168,7 @@ inline ObjScan scan_obj(const std::string& path, std::istream& in, bool require_
 }
 
 // tinyobjloader parses numbers its own way, and not always as strtod does (it reads "0e530", zero, as NaN: 0
-// times 10^530), so its values are checked too: the first non-finite one, named by its line where the scan
+// times 5^530, an infinity, before scaling by 2^530), so its values are checked too: the first non-finite one, named by its line where the scan
 // counted the same elements (else by the file alone).
 inline std::string first_non_finite(const std::string& path, const tinyobj::attrib_t& a, const ObjScan& scan) {
     struct Stream { const std::vector<tinyobj::real_t>& values; std::size_t width; const std::vector<std::uint32_t>& lines; const char* what; };
@@ -179,7 +179,7 @@ inline std::string first_non_finite(const std::string& path, const tinyobj::attr
             const std::size_t element = i / st.width;
             const bool counted = st.values.size() == st.width * st.lines.size();
             return path + (counted ? ":" + std::to_string(st.lines[element]) : std::string()) + ": " + st.what +
-                   ": tinyobjloader reads a number here as NaN or Inf (as it does 0e530, which is 0)";
+                   ": tinyobjloader reads one of its numbers as NaN or Inf (as it does 0e530, which is 0)";
         }
     }
     return {};
