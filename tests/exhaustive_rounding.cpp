@@ -2,21 +2,13 @@
 // snorm8_code, which round without a libm lround call) against the rule written with lround: the same code
 // for every non-NaN float, and a NaN maps to a defined code. About 25 s of CPU at -O2, split over two threads,
 // so tools/test.sh runs it once, built with optimisation, outside the CTest suites.
+#include "rounding_reference.hpp"
 #include "support.hpp"
 
 #include <tspace/encode.hpp>
 
 #include <atomic>
 #include <thread>
-
-namespace {
-template <int Max>
-int unorm_reference(float x) {
-    const double u = std::min(std::max(double(x) * 0.5 + 0.5, 0.0), 1.0);
-    return int(std::lround(u * Max));
-}
-int snorm_reference(float x) { return int(std::lround(double(std::min(std::max(x, -1.0f), 1.0f)) * 127.0)); }
-}  // namespace
 
 TEST_CASE("channel rounding equals lround's for all 2^32 floats; NaN gives code 0 (UNORM) and -127 (SNORM)") {
     std::atomic<unsigned long long> floats{0}, mismatches{0}, nan_wrong{0};
@@ -33,7 +25,7 @@ TEST_CASE("channel rounding equals lround's for all 2^32 floats; NaN gives code 
                 continue;
             }
             ++n;
-            bad += u8 != unorm_reference<255>(x) || u16 != unorm_reference<65535>(x) || s8 != snorm_reference(x);
+            bad += u8 != test::unorm_code_lround<255>(x) || u16 != test::unorm_code_lround<65535>(x) || s8 != test::snorm8_code_lround(x);
         }
         floats += n;
         mismatches += bad;

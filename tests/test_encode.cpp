@@ -1,5 +1,6 @@
 // Normal-map encodings: exhaustive over the finite code spaces, error bounds on dense hemisphere samples
 // against DESIGN.md §5, the green convention, detail blending and height maps.
+#include "rounding_reference.hpp"
 #include "support.hpp"
 
 #include <tspace/encode.hpp>
@@ -44,6 +45,28 @@ bool unit(const glm::vec3& v) {
     return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z) && std::abs(glm::length(glm::dvec3(v)) - 1.0) <= 1e-6;
 }
 
+// Each format's round trip and its error on uniform upper-hemisphere normals, mean and max degrees: DESIGN.md §5
+// for the seven plain formats, docs/encodings.md for best-of-rounding octahedral. upper_only: a two-channel
+// format, which stores z >= 0 only.
+struct Format {
+    const char* name;
+    double mean, max;
+    glm::vec3 (*round_trip)(const glm::vec3&);
+    bool upper_only;
+};
+const Format kFormats[] = {
+    {"UNORM8", 0.170, 0.383, [](const glm::vec3& n) { return decode_rgb8(encode_rgb8(n)); }, false},
+    {"SNORM8", 0.170, 0.387, [](const glm::vec3& n) { return decode_snorm8(encode_snorm8(n)); }, false},
+    {"UNORM16", 0.00066, 0.0015, [](const glm::vec3& n) { return decode_rgb16(encode_rgb16(n)); }, false},
+    {"RG8", 0.468, 5.79, [](const glm::vec3& n) { return decode_rg8(encode_rg8(n)); }, true},
+    {"RG16", 0.0030, 0.357, [](const glm::vec3& n) { return decode_rg16(encode_rg16(n)); }, true},
+    {"oct 8+8", 0.337, 0.952, [](const glm::vec3& n) { return decode_oct8(encode_oct8(n)); }, false},
+    {"oct 16+16", 0.0013, 0.0037, [](const glm::vec3& n) { return decode_oct16(encode_oct16(n)); }, false},
+    {"oct 8+8 best", 0.314, 0.634, [](const glm::vec3& n) { return decode_oct8(encode_oct8(n, true)); }, false},
+    {"oct 16+16 best", 0.0012, 0.0025, [](const glm::vec3& n) { return decode_oct16(encode_oct16(n, true)); }, false},
+};
+constexpr std::size_t kOct8 = 5, kOct16 = 6, kOct8Best = 7, kOct16Best = 8;  // (kFormats' rows)
+
 }  // namespace
 
 TEST_CASE("RGB8: every one of the 2^24 codes decodes to a finite unit vector, and encoding is exact nearest rounding") {
@@ -53,7 +76,7 @@ TEST_CASE("RGB8: every one of the 2^24 codes decodes to a finite unit vector, an
         const glm::vec3 n = decode_rgb8(c);
         not_unit += !unit(n);
         // The nearest code of n, in double: componentwise rounding is the nearest point of a cubic lattice.
-        auto nearest = [](float x) { return std::uint8_t(std::lround((double(x) * 0.5 + 0.5) * 255.0)); };
+        auto nearest = [](float x) { return std::uint8_t(test::unorm_code_lround<255>(x)); };
         const RGB8 best{nearest(n.x), nearest(n.y), nearest(n.z)};
         const RGB8 enc = encode_rgb8(n);
         not_nearest += !(enc == best);
@@ -90,28 +113,17 @@ TEST_CASE("octahedral 2x8: every code decodes to a unit normal that encodes back
 
 TEST_CASE("error of each encoding on 2M hemisphere samples matches DESIGN.md §5 within 10 %") {
     const std::vector<glm::vec3> s = hemisphere(2000000);
-    struct Row { const char* name; double mean, max; std::pair<double, double> got; };
-    const Row rows[] = {
-        {"UNORM8", 0.170, 0.383, error_stats(s, [](glm::vec3 n) { return decode_rgb8(encode_rgb8(n)); })},
-        {"SNORM8", 0.170, 0.387, error_stats(s, [](glm::vec3 n) { return decode_snorm8(encode_snorm8(n)); })},
-        {"UNORM16", 0.00066, 0.0015, error_stats(s, [](glm::vec3 n) { return decode_rgb16(encode_rgb16(n)); })},
-        {"RG8", 0.468, 5.79, error_stats(s, [](glm::vec3 n) { return decode_rg8(encode_rg8(n)); })},
-        {"RG16", 0.0030, 0.357, error_stats(s, [](glm::vec3 n) { return decode_rg16(encode_rg16(n)); })},
-        {"oct 8+8", 0.337, 0.952, error_stats(s, [](glm::vec3 n) { return decode_oct8(encode_oct8(n)); })},
-        {"oct 16+16", 0.0013, 0.0037, error_stats(s, [](glm::vec3 n) { return decode_oct16(encode_oct16(n)); })},
-    };
-    for (const Row& r : rows) {
-        CAPTURE(r.name);
-        CAPTURE(r.got.first);
-        CAPTURE(r.got.second);
-        CHECK(std::abs(r.got.first - r.mean) <= 0.1 * r.mean);
-        CHECK(std::abs(r.got.second - r.max) <= 0.1 * r.max);
+    std::vector<std::pair<double, double>> got;  // mean, max per row of kFormats
+    for (const Format& f : kFormats) {
+        got.push_back(error_stats(s, f.round_trip));
+        CAPTURE(f.name);
+        CAPTURE(got.back().first);
+        CAPTURE(got.back().second);
+        CHECK(std::abs(got.back().first - f.mean) <= 0.1 * f.mean);
+        CHECK(std::abs(got.back().second - f.max) <= 0.1 * f.max);
     }
     // Best-of-rounding octahedral: never worse than plain rounding, much better at the maximum.
-    const auto plain8 = error_stats(s, [](glm::vec3 n) { return decode_oct8(encode_oct8(n)); });
-    const auto best8 = error_stats(s, [](glm::vec3 n) { return decode_oct8(encode_oct8(n, true)); });
-    const auto plain16 = error_stats(s, [](glm::vec3 n) { return decode_oct16(encode_oct16(n)); });
-    const auto best16 = error_stats(s, [](glm::vec3 n) { return decode_oct16(encode_oct16(n, true)); });
+    const auto plain8 = got[kOct8], best8 = got[kOct8Best], plain16 = got[kOct16], best16 = got[kOct16Best];
     CHECK(best8.first < plain8.first);
     CHECK(best8.second < 0.7 * plain8.second);
     CHECK(best16.first <= plain16.first);
@@ -158,14 +170,11 @@ TEST_CASE("values that are no direction encode as the flat code (zero, NaN) or t
 }
 
 TEST_CASE("each channel rounds to the nearest code, ties away from zero, at every boundary between two codes") {
-    // The reference is the rule written out with lround in long double (exact for these products). The
-    // encoders round without lround; here the floats on and 4 ulps either side of every boundary
+    // The reference is the rule written out with lround (rounding_reference.hpp; exact in double for these
+    // products). The encoders round without lround; here the floats on and 4 ulps either side of every boundary
     // (k + 1/2) / Max * 2 - 1 (UNORM) and (k + 1/2) / 127 (SNORM) must give the reference's code.
-    const auto unorm_ref = [](float x, long double max) {
-        const long double u = std::min(std::max(static_cast<long double>(x) * 0.5L + 0.5L, 0.0L), 1.0L);
-        return int(std::lround(u * max));
-    };
-    const auto snorm_ref = [](float x) { return int(std::lround(static_cast<long double>(std::min(std::max(x, -1.0f), 1.0f)) * 127.0L)); };
+    const auto unorm8_ref = test::unorm_code_lround<255>, unorm16_ref = test::unorm_code_lround<65535>;
+    const auto snorm_ref = test::snorm8_code_lround;
     const auto around = [](double boundary, auto&& check) {
         float x = float(boundary);
         for (int i = 0; i < 4; ++i) x = std::nextafter(x, -2.0f);
@@ -176,15 +185,15 @@ TEST_CASE("each channel rounds to the nearest code, ties away from zero, at ever
         around((k + 0.5) / 255.0 * 2.0 - 1.0, [&](float x) {
             ++checked;
             const RGB8 c = encode_rgb8({x, x, 1.0f});
-            wrong8 += c.r != unorm_ref(x, 255.0L) || c.g != unorm_ref(x, 255.0L);
-            wrong_rg += encode_rg8({x, 0.5f, 1.0f}).r != unorm_ref(x, 255.0L);
+            wrong8 += c.r != unorm8_ref(x) || c.g != unorm8_ref(x);
+            wrong_rg += encode_rg8({x, 0.5f, 1.0f}).r != unorm8_ref(x);
         });
     for (int k = -1; k <= 65535; ++k)
         around((k + 0.5) / 65535.0 * 2.0 - 1.0, [&](float x) {
             ++checked;
             const RGB16 c = encode_rgb16({x, 1.0f, x});
-            wrong16 += c.r != unorm_ref(x, 65535.0L) || c.b != unorm_ref(x, 65535.0L);
-            wrong_rg += encode_rg16({0.5f, x, 1.0f}).g != unorm_ref(x, 65535.0L);
+            wrong16 += c.r != unorm16_ref(x) || c.b != unorm16_ref(x);
+            wrong_rg += encode_rg16({0.5f, x, 1.0f}).g != unorm16_ref(x);
         });
     for (int k = -128; k <= 127; ++k)
         around((k + 0.5) / 127.0, [&](float x) {
@@ -211,35 +220,22 @@ TEST_CASE("each channel rounds to the nearest code, ties away from zero, at ever
 
 TEST_CASE("any unit vector of the whole sphere stays within each format's hemisphere maximum error") {
     // Seeded Gaussian directions (uniform on the sphere): RGB and octahedral store the lower half too (the
-    // octahedral fold maps it onto the square's corners), RG only z >= 0. The bounds are DESIGN.md §5's maxima
-    // on the upper hemisphere plus 5 %.
+    // octahedral fold maps it onto the square's corners), RG only z >= 0. The bounds are kFormats' maxima on the
+    // upper hemisphere plus 5 %.
     std::mt19937 rng(2026);
     std::normal_distribution<double> gauss;
-    struct Format { const char* name; double bound; glm::vec3 (*round_trip)(const glm::vec3&); bool upper_only; double worst; };
-    Format formats[] = {
-        {"UNORM8", 0.384 * 1.05, [](const glm::vec3& n) { return decode_rgb8(encode_rgb8(n)); }, false, 0},
-        {"SNORM8", 0.389 * 1.05, [](const glm::vec3& n) { return decode_snorm8(encode_snorm8(n)); }, false, 0},
-        {"UNORM16", 0.0015 * 1.05, [](const glm::vec3& n) { return decode_rgb16(encode_rgb16(n)); }, false, 0},
-        {"RG8", 5.78 * 1.05, [](const glm::vec3& n) { return decode_rg8(encode_rg8(n)); }, true, 0},
-        {"RG16", 0.359 * 1.05, [](const glm::vec3& n) { return decode_rg16(encode_rg16(n)); }, true, 0},
-        {"oct 8+8", 0.949 * 1.05, [](const glm::vec3& n) { return decode_oct8(encode_oct8(n)); }, false, 0},
-        {"oct 8+8 best", 0.634 * 1.05, [](const glm::vec3& n) { return decode_oct8(encode_oct8(n, true)); }, false, 0},
-        {"oct 16+16", 0.0037 * 1.05, [](const glm::vec3& n) { return decode_oct16(encode_oct16(n)); }, false, 0},
-        {"oct 16+16 best", 0.0025 * 1.05, [](const glm::vec3& n) { return decode_oct16(encode_oct16(n, true)); }, false, 0},
-    };
-    std::size_t lower = 0;
+    std::vector<glm::vec3> sphere, upper;
     for (int i = 0; i < 300000; ++i) {
-        const glm::vec3 n(glm::normalize(glm::dvec3(gauss(rng), gauss(rng), gauss(rng))));
-        lower += n.z < 0.0f;
-        for (Format& f : formats)
-            if (!f.upper_only || n.z >= 0.0f) f.worst = std::max(f.worst, angle(f.round_trip(n), n));
+        sphere.push_back(glm::vec3(glm::normalize(glm::dvec3(gauss(rng), gauss(rng), gauss(rng)))));
+        if (sphere.back().z >= 0.0f) upper.push_back(sphere.back());
     }
-    CHECK(lower > 140000);
-    for (const Format& f : formats) {
+    CHECK(sphere.size() - upper.size() > 140000);  // the lower half
+    for (const Format& f : kFormats) {
+        const double worst = error_stats(f.upper_only ? upper : sphere, f.round_trip).second, bound = 1.05 * f.max;
         CAPTURE(f.name);
-        CAPTURE(f.worst);
-        CHECK(f.worst <= f.bound);
-        CHECK(f.worst >= 0.5 * f.bound);  // (the samples reach the format's worst regions)
+        CAPTURE(worst);
+        CHECK(worst <= bound);
+        CHECK(worst >= 0.5 * bound);  // (the samples reach the format's worst regions)
     }
 }
 
