@@ -160,8 +160,9 @@ inline double angle_deg(const glm::dvec3& a, const glm::dvec3& b) {
 }
 
 // Byte comparison: the outputs are NaN-free, but -0.0 against 0.0 or a last-bit difference must fail too.
-inline bool same_bytes(const std::vector<float>& a, const std::vector<float>& b) {
-    return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0);
+template <class T>
+bool same_bytes(const std::vector<T>& a, const std::vector<T>& b) {
+    return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
 }
 
 // Two runs that must agree: every field of their reports. (The parameters are unused where a tool includes this

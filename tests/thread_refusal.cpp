@@ -48,9 +48,6 @@ std::vector<glm::vec4> corners(const test::Mesh& m, unsigned threads, tspace::Re
     REQUIRE(report.ok());
     return out;
 }
-bool same_frames(const std::vector<glm::vec4>& a, const std::vector<glm::vec4>& b) {
-    return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(glm::vec4)) == 0;
-}
 }  // namespace
 
 TEST_CASE("the interposed pthread_create refuses std::thread when told to, and passes it on otherwise") {
@@ -91,7 +88,7 @@ TEST_CASE("mikktspace with every helper thread refused: the calling thread runs 
             const bool weld_helper = m.positions.size() >= 65536;
             CHECK(refused.load() == 2 * (int(threads) - 1) + int(weld_helper));
             CHECK(started.load() == 0);
-            CHECK(same_frames(got, serial));
+            CHECK(test::same_bytes(got, serial));
             tspace::Report expected = serial_report;
             expected.threads_used = threads;  // the shares the grouping was split into, whoever ran them
             test::check_same_report(r, expected);
@@ -110,6 +107,6 @@ TEST_CASE("mikktspace with some helper threads started and the rest refused: the
         const std::vector<glm::vec4> got = corners(m, 8, r);
         CHECK(started.load() == allowed);
         CHECK(refused.load() > 0);
-        CHECK(same_frames(got, serial));
+        CHECK(test::same_bytes(got, serial));
     }
 }
