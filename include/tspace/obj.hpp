@@ -61,7 +61,7 @@ struct ObjScan {
     std::string error;
     std::vector<std::uint32_t> face_lines;    // per face
     std::vector<std::uint32_t> face_corners;  // per face
-    std::vector<std::uint32_t> v_lines, vt_lines, vn_lines;  // per position, texture coordinate, normal
+    std::vector<std::uint32_t> v_lines, vt_lines, vn_lines;  // per position, texture coordinate, normal: its line
 };
 
 inline bool parse_obj_numbers(const char* s, int want, int need, std::string& bad) {
@@ -88,7 +88,6 @@ inline ObjScan scan_obj(const std::string& path, std::istream& in, bool require_
     ObjScan r;
     std::string line;
     std::uint32_t line_no = 0;
-    long nv = 0, nt = 0, nn = 0;
     struct FaceRef { long v, t, n; std::uint32_t line; };
     std::vector<FaceRef> refs;  // checked once the whole file is read (OBJ indices may point forward)
     auto fail = [&](std::uint32_t ln, const std::string& what) {
@@ -116,15 +115,12 @@ inline ObjScan scan_obj(const std::string& path, std::istream& in, bool require_
         std::string bad;
         if (s[0] == 'v' && (s[1] == ' ' || s[1] == '\t')) {
             if (!parse_obj_numbers(s + 2, 3, 3, bad)) fail(line_no, "vertex position: " + bad);
-            ++nv;
             r.v_lines.push_back(line_no);
         } else if (s[0] == 'v' && s[1] == 't' && (s[2] == ' ' || s[2] == '\t')) {
             if (!parse_obj_numbers(s + 3, 2, 1, bad)) fail(line_no, "texture coordinate: " + bad);
-            ++nt;
             r.vt_lines.push_back(line_no);
         } else if (s[0] == 'v' && s[1] == 'n' && (s[2] == ' ' || s[2] == '\t')) {
             if (!parse_obj_numbers(s + 3, 3, 3, bad)) fail(line_no, "vertex normal: " + bad);
-            ++nn;
             r.vn_lines.push_back(line_no);
         } else if (s[0] == 'f' && (s[1] == ' ' || s[1] == '\t')) {
             ++s;
@@ -141,7 +137,7 @@ inline ObjScan scan_obj(const std::string& path, std::istream& in, bool require_
                     const long x = std::strtol(s, &end, 10);
                     if (end == s) { fail(line_no, "face: bad index"); break; }
                     if (x == 0) { fail(line_no, "face: index 0 (OBJ indices start at 1)"); break; }
-                    const long count = k == 0 ? nv : k == 1 ? nt : nn;
+                    const long count = long(k == 0 ? r.v_lines.size() : k == 1 ? r.vt_lines.size() : r.vn_lines.size());
                     idx[k] = x < 0 ? count + x + 1 : x;  // negative: relative to what was read so far
                     if (idx[k] <= 0) { fail(line_no, "face: relative index " + std::to_string(x) + " before the first element"); break; }
                     s = end;
@@ -158,6 +154,7 @@ inline ObjScan scan_obj(const std::string& path, std::istream& in, bool require_
         }
     }
     if (!r.error.empty()) return r;
+    const long nv = long(r.v_lines.size()), nt = long(r.vt_lines.size()), nn = long(r.vn_lines.size());
     for (const FaceRef& f : refs) {
         if (f.v > nv) { fail(f.line, "face: vertex index " + std::to_string(f.v) + " out of range (" + std::to_string(nv) + " vertices)"); break; }
         if (f.t > nt) { fail(f.line, "face: texture coordinate index " + std::to_string(f.t) + " out of range (" + std::to_string(nt) + " defined)"); break; }
