@@ -2,7 +2,10 @@
 // reachable) with random 16/32-bit indices or none, run through every method. Checks the invariants, not
 // only "no crash": a status that is not ok writes nothing and is the input's fault (whole triangles, indices in
 // range: the output is sized by output_capacity); an ok status gives w = +-1 and finite frames
-// everywhere, unit frames for flat/fast/quality, orthogonal to N wherever N is a valid normal.
+// everywhere, unit frames for flat/fast/quality, orthogonal to N wherever N is a valid normal. flat and fast
+// are also run with their scalar passes alone (the vector blocks must give their bits, report and all), and
+// mikktspace's per-corner frames with its lanes and one-group shortcut against the scalar code walking every
+// vertex's groups (also with quads, where the bytes ask).
 #include <tspace/tspace.hpp>
 
 #include <cmath>
@@ -13,9 +16,18 @@
 
 namespace {
 
+// The input's bytes in order; past the end zeros, or (`endless`) a splitmix64 stream seeded by the whole
+// input, so that a short input still makes a whole mesh of varied values.
 struct Reader {
     const std::uint8_t* p;
     std::size_t n;
+    bool endless = false;
+    std::uint64_t state = 0;
+    void seed_from(const std::uint8_t* data, std::size_t size) {
+        state = 1469598103934665603ull;  // FNV-1a
+        for (std::size_t i = 0; i < size; ++i) state = (state ^ data[i]) * 1099511628211ull;
+        endless = true;
+    }
     template <class T>
     T get() {
         T v{};
@@ -23,6 +35,12 @@ struct Reader {
             std::memcpy(&v, p, sizeof(T));
             p += sizeof(T);
             n -= sizeof(T);
+        } else if (endless) {
+            std::uint64_t z = (state += 0x9E3779B97F4A7C15ull);
+            z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+            z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+            z ^= z >> 31;
+            std::memcpy(&v, &z, sizeof(T));
         }
         return v;
     }
@@ -32,33 +50,84 @@ void check(bool ok) {
     if (!ok) std::abort();
 }
 
+bool same_report(const tspace::Report& a, const tspace::Report& b) {
+    return a.status == b.status && a.bad_triangle == b.bad_triangle && a.vertex_count == b.vertex_count &&
+           a.triangle_count == b.triangle_count && a.uv_degenerate == b.uv_degenerate &&
+           a.position_degenerate == b.position_degenerate && a.non_finite_triangles == b.non_finite_triangles &&
+           a.mirrored == b.mirrored && a.split_vertices == b.split_vertices && a.fallback_frames == b.fallback_frames &&
+           a.invalid_normals == b.invalid_normals;
+}
+
+// flat's or fast's scalar pass alone (kLanes 1), as generate_tangents would dispatch the method.
+tspace::Report scalar_pass(tspace::Method method, tspace::Weighting weighting, const tspace::MeshInput& m,
+                           const tspace::TangentOutput& out) {
+    using tspace::Weighting;
+    tspace::Workspace ws;
+    if (method == tspace::Method::flat) return tspace::detail::flat_frames<1>(m, out);
+    switch (weighting) {
+        case Weighting::none: return tspace::detail::fast_frames<Weighting::none, 1>(m, out, ws);
+        case Weighting::angle: return tspace::detail::fast_frames<Weighting::angle, 1>(m, out, ws);
+        case Weighting::angle_area: return tspace::detail::fast_frames<Weighting::angle_area, 1>(m, out, ws);
+        default: return tspace::detail::fast_frames<Weighting::area, 1>(m, out, ws);
+    }
+}
+
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
     Reader in{data, size};
     const std::uint8_t header = in.get<std::uint8_t>();
+    if (header & 64) in.seed_from(data, size);
     const std::size_t nv = in.get<std::uint8_t>() % 48;
     const int index_mode = header % 3;  // none, u16, u32
     const std::size_t ni = index_mode ? 3 * (in.get<std::uint8_t>() % 32) + (header >> 7) : 0;  // sometimes not % 3
     std::vector<glm::vec3> pos(nv), nrm(nv);
     std::vector<glm::vec2> uv(nv);
-    for (std::size_t v = 0; v < nv; ++v) {
-        // Either raw bits (anything) or a small lattice value (so coincidences and degeneracies are common).
-        auto value = [&](void) -> float {
-            const std::uint8_t tag = in.get<std::uint8_t>();
-            if (tag & 1) return in.get<float>();
-            return float(int(tag >> 1) % 5 - 2) * ((tag & 0x80) ? 0.5f : 1.0f);
-        };
-        pos[v] = {value(), value(), value()};
-        nrm[v] = {value(), value(), value()};
-        uv[v] = {value(), value()};
-    }
     std::vector<std::uint16_t> i16(ni);
     std::vector<std::uint32_t> i32(ni);
-    for (std::size_t i = 0; i < ni; ++i) {
-        const std::uint8_t b = in.get<std::uint8_t>();
-        i32[i] = b == 255 ? in.get<std::uint32_t>() : std::uint32_t(b % (nv + 1));  // nv itself is out of range
-        i16[i] = std::uint16_t(i32[i]);
+    if (header & 64) {
+        // A sheet: vertex v on a grid `width` columns wide, triangulated quad by quad (indices wrapping at nv),
+        // positions and UVs the grid point jittered, normals near +z; now and then a mirrored UV, a flipped
+        // normal, a stray index or raw float bits. So whole vector blocks of sound triangles, one-group fans
+        // and mirror seams are common, and every hard case is still reachable. The input never runs out.
+        const std::size_t width = 2 + in.get<std::uint8_t>() % 7;
+        auto jitter = [&](float size) -> float {
+            const std::uint8_t b = in.get<std::uint8_t>();
+            return b == 255 ? in.get<float>() : float(int(b) - 127) / 254.0f * size;
+        };
+        for (std::size_t v = 0; v < nv; ++v) {
+            const float col = float(v % width), row = float(v / width);
+            const std::uint8_t quirks = in.get<std::uint8_t>();
+            pos[v] = {col + jitter(0.5f), row + jitter(0.5f), jitter(2.0f)};
+            uv[v] = {(quirks & 7) == 0 ? -col : col + jitter(0.25f), row + jitter(0.25f)};
+            nrm[v] = {jitter(1.0f), jitter(1.0f), (quirks >> 3 & 15) == 0 ? -1.0f : 1.0f + jitter(0.5f)};
+        }
+        for (std::size_t i = 0; i < ni; ++i) {
+            const std::size_t t = i / 3, quad = t / 2, c = i % 3, v = quad + quad / (width - 1);  // quad's lower left
+            const std::size_t corner[2][3] = {{v, v + 1, v + width}, {v + 1, v + width + 1, v + width}};
+            const std::uint16_t stray = in.get<std::uint16_t>();  // mostly the grid's corner, rarely anything
+            i32[i] = stray == 0xFFFF   ? in.get<std::uint32_t>()
+                     : stray >= 0xFF00 ? std::uint32_t(stray % (nv + 1))  // nv itself is out of range
+                                       : std::uint32_t(nv ? corner[t % 2][c] % nv : 0);
+            i16[i] = std::uint16_t(i32[i]);
+        }
+    } else {
+        for (std::size_t v = 0; v < nv; ++v) {
+            // Either raw bits (anything) or a small lattice value (so coincidences and degeneracies are common).
+            auto value = [&](void) -> float {
+                const std::uint8_t tag = in.get<std::uint8_t>();
+                if (tag & 1) return in.get<float>();
+                return float(int(tag >> 1) % 5 - 2) * ((tag & 0x80) ? 0.5f : 1.0f);
+            };
+            pos[v] = {value(), value(), value()};
+            nrm[v] = {value(), value(), value()};
+            uv[v] = {value(), value()};
+        }
+        for (std::size_t i = 0; i < ni; ++i) {
+            const std::uint8_t b = in.get<std::uint8_t>();
+            i32[i] = b == 255 ? in.get<std::uint32_t>() : std::uint32_t(b % (nv + 1));  // nv itself is out of range
+            i16[i] = std::uint16_t(i32[i]);
+        }
     }
     tspace::MeshInput mesh = tspace::make_mesh(pos.data(), nrm.data(), uv.data(), nv);
     if (index_mode == 1) mesh.indices = {i16.data(), tspace::IndexType::u16, ni};
@@ -93,7 +162,24 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         out.capacity = cap;
         out.remap = remap.data();
         out.indices = idx.data();
-        const tspace::Report r = tspace::generate_tangents(mesh, out, {method, tspace::Weighting(header >> 4 & 3)});
+        const tspace::Weighting weighting = tspace::Weighting(header >> 4 & 3);
+        const tspace::Report r = tspace::generate_tangents(mesh, out, {method, weighting});
+        if (method == tspace::Method::flat || method == tspace::Method::fast) {
+            // The scalar pass into a second set of outputs: the same report and the same bytes everywhere
+            // (markers included, so it writes what the vector blocks write and nothing more).
+            std::vector<glm::vec4> ts(cap + 1, glm::vec4(-7.0f));
+            std::vector<glm::vec3> bs(cap + 1, glm::vec3(-7.0f));
+            std::vector<std::uint32_t> remaps(cap + 1, 0xdeadbeef), idxs(mesh.corner_count() + 1, 0xdeadbeef);
+            tspace::TangentOutput outs = out;
+            outs.tangents = &ts[0].x;
+            outs.bitangents = out.bitangents ? &bs[0].x : nullptr;
+            outs.remap = remaps.data();
+            outs.indices = idxs.data();
+            check(same_report(scalar_pass(method, weighting, mesh, outs), r));
+            check(std::memcmp(ts.data(), t.data(), ts.size() * sizeof(glm::vec4)) == 0);
+            check(std::memcmp(bs.data(), b.data(), bs.size() * sizeof(glm::vec3)) == 0);
+            check(remaps == remap && idxs == idx);
+        }
         if (!r.ok()) {
             for (const glm::vec4& x : t) check(x == glm::vec4(-7.0f));  // nothing half-written
             for (const std::uint32_t x : idx) check(x == 0xdeadbeef);
@@ -140,7 +226,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         out2.bitangent_stride = 16;
         out2.remap = remap2.data();
         out2.indices = idx2.data();
-        const tspace::Report r2 = tspace::generate_tangents(strided, out2, {method, tspace::Weighting(header >> 4 & 3)});
+        const tspace::Report r2 = tspace::generate_tangents(strided, out2, {method, weighting});
         check(r2.ok() && r2.vertex_count == r.vertex_count && r2.split_vertices == r.split_vertices &&
               r2.fallback_frames == r.fallback_frames && r2.mirrored == r.mirrored);
         for (std::size_t v = 0; v < r.vertex_count; ++v) {
@@ -149,5 +235,24 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         }
         check(remap2 == remap && idx2 == idx);
     }
+
+    // mikktspace per corner, triangles or (layout bit 2) faces of 4 and 3 corners as layout's higher bits say.
+    const std::size_t nc = mesh.corner_count();
+    std::vector<std::uint8_t> sizes;
+    if (layout & 4)
+        for (std::size_t c = 0, bit = 3; c < nc; c += sizes.back(), bit = bit == 7 ? 3 : bit + 1)
+            sizes.push_back(std::uint8_t(nc - c >= 4 && (layout >> bit & 1) ? 4 : 3));  // a last face may overrun
+    const tspace::FaceSizes faces{sizes.empty() ? nullptr : sizes.data(), sizes.size()};
+    std::vector<glm::vec4> lanes(nc + 1, glm::vec4(-7.0f)), walked(nc + 1, glm::vec4(-7.0f));
+    tspace::Workspace ws_lanes, ws_walked;
+    tspace::detail::MikkShortcut scalar;
+    scalar.enabled = false;
+    scalar.lanes = false;
+    const tspace::Report rl = tspace::detail::mikktspace_frames(mesh, lanes.data(), faces, ws_lanes);
+    const tspace::Report rw = tspace::detail::mikktspace_frames(mesh, walked.data(), faces, ws_walked, 1, &scalar);
+    check(same_report(rl, rw));
+    for (std::size_t c = 0; c <= nc; ++c)
+        for (int k = 0; k < 4; ++k)  // the same bits, or NaN in both (a NaN's sign is not the reference's output)
+            check(std::memcmp(&lanes[c][k], &walked[c][k], 4) == 0 || (std::isnan(lanes[c][k]) && std::isnan(walked[c][k])));
     return 0;
 }
