@@ -6,6 +6,9 @@
 // are also run with their scalar passes alone (the vector blocks must give their bits, report and all), and
 // mikktspace's per-corner frames with its lanes and one-group shortcut against the scalar code walking every
 // vertex's groups (also with quads, where the bytes ask).
+#define DOCTEST_CONFIG_DISABLE  // (support.hpp's helpers without a test runner, as in bench/)
+#include "../tests/support.hpp"
+
 #include <tspace/tspace.hpp>
 
 #include <cmath>
@@ -36,10 +39,7 @@ struct Reader {
             p += sizeof(T);
             n -= sizeof(T);
         } else if (endless) {
-            std::uint64_t z = (state += 0x9E3779B97F4A7C15ull);
-            z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-            z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-            z ^= z >> 31;
+            const std::uint64_t z = tspace::detail::mix64(state += 0x9E3779B97F4A7C15ull);  // splitmix64's step
             std::memcpy(&v, &z, sizeof(T));
         }
         return v;
@@ -50,26 +50,33 @@ void check(bool ok) {
     if (!ok) std::abort();
 }
 
-bool same_report(const tspace::Report& a, const tspace::Report& b) {
-    return a.status == b.status && a.bad_triangle == b.bad_triangle && a.vertex_count == b.vertex_count &&
-           a.triangle_count == b.triangle_count && a.uv_degenerate == b.uv_degenerate &&
-           a.position_degenerate == b.position_degenerate && a.non_finite_triangles == b.non_finite_triangles &&
-           a.mirrored == b.mirrored && a.split_vertices == b.split_vertices && a.fallback_frames == b.fallback_frames &&
-           a.invalid_normals == b.invalid_normals;
-}
+// Outputs for one call, pre-filled with markers (so a test sees what was written), one past the capacity.
+struct MarkedOutputs {
+    std::vector<glm::vec4> tangents;
+    std::vector<glm::vec3> bitangents;
+    std::vector<std::uint32_t> remap, indices;
+    tspace::TangentOutput out;
+    MarkedOutputs(std::size_t capacity, std::size_t corners, bool with_bitangents)
+        : tangents(capacity + 1, glm::vec4(-7.0f)), bitangents(capacity + 1, glm::vec3(-7.0f)),
+          remap(capacity + 1, 0xdeadbeef), indices(corners + 1, 0xdeadbeef) {
+        out.tangents = &tangents[0].x;
+        out.bitangents = with_bitangents ? &bitangents[0].x : nullptr;
+        out.capacity = capacity;
+        out.remap = remap.data();
+        out.indices = indices.data();
+    }
+    MarkedOutputs(const MarkedOutputs&) = delete;  // (out points into the vectors)
+    bool same_bytes(const MarkedOutputs& o) const {
+        return test::same_bytes(tangents, o.tangents) && test::same_bytes(bitangents, o.bitangents) && remap == o.remap &&
+               indices == o.indices;
+    }
+};
 
-// flat's or fast's scalar pass alone (kLanes 1), as generate_tangents would dispatch the method.
+// flat's or fast's scalar pass alone (kLanes 1).
 tspace::Report scalar_pass(tspace::Method method, tspace::Weighting weighting, const tspace::MeshInput& m,
                            const tspace::TangentOutput& out) {
-    using tspace::Weighting;
     tspace::Workspace ws;
-    if (method == tspace::Method::flat) return tspace::detail::flat_frames<1>(m, out);
-    switch (weighting) {
-        case Weighting::none: return tspace::detail::fast_frames<Weighting::none, 1>(m, out, ws);
-        case Weighting::angle: return tspace::detail::fast_frames<Weighting::angle, 1>(m, out, ws);
-        case Weighting::angle_area: return tspace::detail::fast_frames<Weighting::angle_area, 1>(m, out, ws);
-        default: return tspace::detail::fast_frames<Weighting::area, 1>(m, out, ws);
-    }
+    return method == tspace::Method::flat ? tspace::detail::flat_frames<1>(m, out) : tspace::detail::fast_frames<1>(m, out, weighting, ws);
 }
 
 }  // namespace
@@ -153,32 +160,19 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
 
     for (tspace::Method method : {tspace::Method::flat, tspace::Method::fast, tspace::Method::quality, tspace::Method::mikktspace}) {
         const std::size_t cap = tspace::output_capacity(method, mesh);
-        std::vector<glm::vec4> t(cap + 1, glm::vec4(-7.0f));
-        std::vector<glm::vec3> b(cap + 1, glm::vec3(-7.0f));
-        std::vector<std::uint32_t> remap(cap + 1, 0xdeadbeef), idx(mesh.corner_count() + 1, 0xdeadbeef);
-        tspace::TangentOutput out;
-        out.tangents = &t[0].x;
-        out.bitangents = (header & 8) ? &b[0].x : nullptr;
-        out.capacity = cap;
-        out.remap = remap.data();
-        out.indices = idx.data();
+        MarkedOutputs primary(cap, mesh.corner_count(), (header & 8) != 0);
+        const tspace::TangentOutput& out = primary.out;
+        const std::vector<glm::vec4>& t = primary.tangents;
+        const std::vector<glm::vec3>& b = primary.bitangents;
+        const std::vector<std::uint32_t>& remap = primary.remap;
+        const std::vector<std::uint32_t>& idx = primary.indices;
         const tspace::Weighting weighting = tspace::Weighting(header >> 4 & 3);
         const tspace::Report r = tspace::generate_tangents(mesh, out, {method, weighting});
         if (method == tspace::Method::flat || method == tspace::Method::fast) {
             // The scalar pass into a second set of outputs: the same report and the same bytes everywhere
             // (markers included, so it writes what the vector blocks write and nothing more).
-            std::vector<glm::vec4> ts(cap + 1, glm::vec4(-7.0f));
-            std::vector<glm::vec3> bs(cap + 1, glm::vec3(-7.0f));
-            std::vector<std::uint32_t> remaps(cap + 1, 0xdeadbeef), idxs(mesh.corner_count() + 1, 0xdeadbeef);
-            tspace::TangentOutput outs = out;
-            outs.tangents = &ts[0].x;
-            outs.bitangents = out.bitangents ? &bs[0].x : nullptr;
-            outs.remap = remaps.data();
-            outs.indices = idxs.data();
-            check(same_report(scalar_pass(method, weighting, mesh, outs), r));
-            check(std::memcmp(ts.data(), t.data(), ts.size() * sizeof(glm::vec4)) == 0);
-            check(std::memcmp(bs.data(), b.data(), bs.size() * sizeof(glm::vec3)) == 0);
-            check(remaps == remap && idxs == idx);
+            MarkedOutputs scalar(cap, mesh.corner_count(), (header & 8) != 0);
+            check(test::same_report(scalar_pass(method, weighting, mesh, scalar.out), r) && scalar.same_bytes(primary));
         }
         if (!r.ok()) {
             for (const glm::vec4& x : t) check(x == glm::vec4(-7.0f));  // nothing half-written
@@ -250,7 +244,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     scalar.lanes = false;
     const tspace::Report rl = tspace::detail::mikktspace_frames(mesh, lanes.data(), faces, ws_lanes);
     const tspace::Report rw = tspace::detail::mikktspace_frames(mesh, walked.data(), faces, ws_walked, 1, &scalar);
-    check(same_report(rl, rw));
+    check(test::same_report(rl, rw));
     for (std::size_t c = 0; c <= nc; ++c)
         for (int k = 0; k < 4; ++k)  // the same bits, or NaN in both (a NaN's sign is not the reference's output)
             check(std::memcmp(&lanes[c][k], &walked[c][k], 4) == 0 || (std::isnan(lanes[c][k]) && std::isnan(walked[c][k])));

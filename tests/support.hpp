@@ -165,25 +165,33 @@ bool same_bytes(const std::vector<T>& a, const std::vector<T>& b) {
     return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
 }
 
-// Two runs that must agree: every field of their reports. (The parameters are unused where a tool includes this
-// file with DOCTEST_CONFIG_DISABLE, which empties CHECK.)
+// Every count of a Report, by name (status and threads_used are compared besides).
+using ReportCount = std::size_t tspace::Report::*;
+inline constexpr std::pair<const char*, ReportCount> kReportCounts[] = {
+    {"bad_triangle", &tspace::Report::bad_triangle},
+    {"vertex_count", &tspace::Report::vertex_count},
+    {"triangle_count", &tspace::Report::triangle_count},
+    {"uv_degenerate", &tspace::Report::uv_degenerate},
+    {"position_degenerate", &tspace::Report::position_degenerate},
+    {"non_finite_triangles", &tspace::Report::non_finite_triangles},
+    {"mirrored", &tspace::Report::mirrored},
+    {"split_vertices", &tspace::Report::split_vertices},
+    {"fallback_frames", &tspace::Report::fallback_frames},
+    {"invalid_normals", &tspace::Report::invalid_normals},
+    {"seam_merged_vertices", &tspace::Report::seam_merged_vertices}};
+
+// Two runs that must agree: every field of their reports, as one answer (for the fuzz targets) ...
+inline bool same_report(const tspace::Report& a, const tspace::Report& b) {
+    bool same = a.status == b.status && a.threads_used == b.threads_used;
+    for (const auto& count : kReportCounts) same = same && a.*count.second == b.*count.second;
+    return same;
+}
+// ... or field by field, each its own CHECK. (The parameters are unused where a tool includes this file with
+// DOCTEST_CONFIG_DISABLE, which empties CHECK.)
 inline void check_same_report([[maybe_unused]] const tspace::Report& a, [[maybe_unused]] const tspace::Report& b) {
     CHECK(a.status == b.status);
     CHECK(a.threads_used == b.threads_used);
-    using Count = std::size_t tspace::Report::*;
-    static constexpr std::pair<const char*, Count> kCounts[] = {
-        {"bad_triangle", &tspace::Report::bad_triangle},
-        {"vertex_count", &tspace::Report::vertex_count},
-        {"triangle_count", &tspace::Report::triangle_count},
-        {"uv_degenerate", &tspace::Report::uv_degenerate},
-        {"position_degenerate", &tspace::Report::position_degenerate},
-        {"non_finite_triangles", &tspace::Report::non_finite_triangles},
-        {"mirrored", &tspace::Report::mirrored},
-        {"split_vertices", &tspace::Report::split_vertices},
-        {"fallback_frames", &tspace::Report::fallback_frames},
-        {"invalid_normals", &tspace::Report::invalid_normals},
-        {"seam_merged_vertices", &tspace::Report::seam_merged_vertices}};
-    for ([[maybe_unused]] const std::pair<const char*, Count>& count : kCounts) {
+    for ([[maybe_unused]] const auto& count : kReportCounts) {
         [[maybe_unused]] const std::string field = count.first;  // (doctest prints a char* as an address)
         CAPTURE(field);
         CHECK(a.*count.second == b.*count.second);

@@ -737,15 +737,17 @@ Report fast_frames(const MeshInput& m, const TangentOutput& out, Workspace& ws) 
     return emit_vertices(m, out, r, sums, own_groups, corner_tag, ws.split_slot, same_slot, write, NoBlock{});
 }
 
-inline Report fast_frames(const MeshInput& m, const TangentOutput& out, Weighting weighting, Workspace& ws) {
+// The weighting chosen at run time; kLanes as above (tests and the fuzzer run kLanes = 1 beside the default).
+template <int kLanes = 16>
+Report fast_frames(const MeshInput& m, const TangentOutput& out, Weighting weighting, Workspace& ws) {
     switch (weighting) {
-        case Weighting::none: return fast_frames<Weighting::none>(m, out, ws);
-        case Weighting::angle: return fast_frames<Weighting::angle>(m, out, ws);
-        case Weighting::angle_area: return fast_frames<Weighting::angle_area>(m, out, ws);
+        case Weighting::none: return fast_frames<Weighting::none, kLanes>(m, out, ws);
+        case Weighting::angle: return fast_frames<Weighting::angle, kLanes>(m, out, ws);
+        case Weighting::angle_area: return fast_frames<Weighting::angle_area, kLanes>(m, out, ws);
         case Weighting::automatic:
         case Weighting::area: break;
     }
-    return fast_frames<Weighting::area>(m, out, ws);
+    return fast_frames<Weighting::area, kLanes>(m, out, ws);
 }
 
 }  // namespace detail
