@@ -6,7 +6,9 @@
 #include <tspace/encode.hpp>
 
 #include <limits>
+#include <map>
 #include <random>
+#include <string>
 
 using namespace tspace;
 
@@ -65,7 +67,6 @@ const Format kFormats[] = {
     {"oct 8+8 best", 0.314, 0.634, [](const glm::vec3& n) { return decode_oct8(encode_oct8(n, true)); }, false},
     {"oct 16+16 best", 0.0012, 0.0025, [](const glm::vec3& n) { return decode_oct16(encode_oct16(n, true)); }, false},
 };
-constexpr std::size_t kOct8 = 5, kOct16 = 6, kOct8Best = 7, kOct16Best = 8;  // (kFormats' rows)
 
 }  // namespace
 
@@ -113,17 +114,17 @@ TEST_CASE("octahedral 2x8: every code decodes to a unit normal that encodes back
 
 TEST_CASE("error of each encoding on 2M hemisphere samples matches DESIGN.md §5 within 10 %") {
     const std::vector<glm::vec3> s = hemisphere(2000000);
-    std::vector<std::pair<double, double>> got;  // mean, max per row of kFormats
+    std::map<std::string, std::pair<double, double>> got;  // mean, max per format name
     for (const Format& f : kFormats) {
-        got.push_back(error_stats(s, f.round_trip));
+        const std::pair<double, double> e = got[f.name] = error_stats(s, f.round_trip);
         CAPTURE(f.name);
-        CAPTURE(got.back().first);
-        CAPTURE(got.back().second);
-        CHECK(std::abs(got.back().first - f.mean) <= 0.1 * f.mean);
-        CHECK(std::abs(got.back().second - f.max) <= 0.1 * f.max);
+        CAPTURE(e.first);
+        CAPTURE(e.second);
+        CHECK(std::abs(e.first - f.mean) <= 0.1 * f.mean);
+        CHECK(std::abs(e.second - f.max) <= 0.1 * f.max);
     }
     // Best-of-rounding octahedral: never worse than plain rounding, much better at the maximum.
-    const auto plain8 = got[kOct8], best8 = got[kOct8Best], plain16 = got[kOct16], best16 = got[kOct16Best];
+    const auto plain8 = got.at("oct 8+8"), best8 = got.at("oct 8+8 best"), plain16 = got.at("oct 16+16"), best16 = got.at("oct 16+16 best");
     CHECK(best8.first < plain8.first);
     CHECK(best8.second < 0.7 * plain8.second);
     CHECK(best16.first <= plain16.first);

@@ -165,8 +165,8 @@ inline ObjScan scan_obj(const std::string& path, std::istream& in, bool require_
 }
 
 // tinyobjloader parses numbers its own way, and not always as strtod does (it reads "0e530", zero, as NaN: 0
-// times 5^530, an infinity, before scaling by 2^530), so its values are checked too: the first non-finite one, named by its line where the scan
-// counted the same elements (else by the file alone).
+// times 5^530, an infinity, before scaling by 2^530), so its values are checked too: the first non-finite one,
+// named by its line where the scan counted the same elements (else by the file alone).
 inline std::string first_non_finite(const std::string& path, const tinyobj::attrib_t& a, const ObjScan& scan) {
     struct Stream { const std::vector<tinyobj::real_t>& values; std::size_t width; const std::vector<std::uint32_t>& lines; const char* what; };
     for (const Stream& st : {Stream{a.vertices, 3, scan.v_lines, "vertex position"}, Stream{a.texcoords, 2, scan.vt_lines, "texture coordinate"},
