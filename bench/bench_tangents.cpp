@@ -1,5 +1,6 @@
 // Speed of the tangent methods on a 1M-triangle indexed mesh (a 1000 x 500 torus grid, 501,501 vertices),
-// one thread, each beside a memcpy of the same input and output bytes measured in the same run.
+// one thread, each beside a memcpy of its own input and output bytes measured in the same run (vertex_io for the
+// per-vertex methods, corner_io for mikktspace's per-corner frames).
 //   cmake -S . -B build-bench -DCMAKE_BUILD_TYPE=Release -DTSPACE_BUILD_BENCH=ON && cmake --build build-bench
 //   build-bench/bench/tspace_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 // Counters: ns_per_tri (time / triangles) and x_memcpy (time / memcpy time of this run's same bytes: BM_memcpy's
@@ -15,6 +16,7 @@
 #include <atomic>
 #include <chrono>
 #include <malloc.h>
+#include <map>
 #include <cstdlib>
 #include <cstring>
 #include <new>
@@ -71,9 +73,16 @@ const test::Mesh& mirrored_mesh() {
 
 // Bytes a tangent generator must at least read and write: positions, normals, UVs and indices in; a vec4
 // tangent per vertex and the rewritten index buffer out.
-std::size_t io_bytes() {
+std::size_t vertex_io_bytes() {
     const test::Mesh& m = mesh();
     return m.positions.size() * (12 + 12 + 8 + 16) + m.indices.size() * 4 * 2;
+}
+
+// MikkTSpace's own input and output bytes (issue 3 measures it against them): the same inputs, and a vec4 frame
+// per corner out, the reference's output form; 76 MB against vertex_io_bytes' 48 MB on the torus.
+std::size_t corner_io_bytes() {
+    const test::Mesh& m = mesh();
+    return m.positions.size() * (12 + 12 + 8) + m.indices.size() * (4 + 16);
 }
 
 std::size_t triangles() { return mesh().indices.size() / 3; }
@@ -84,20 +93,21 @@ void copy_io_bytes(std::vector<char>& dst, const std::vector<char>& src) {
     benchmark::ClobberMemory();
 }
 
-// The memcpy's ns per triangle in this process: BM_memcpy's mean when it ran, else (a filter left it out) the mean
-// of ten copies measured on first use. Every method's x_memcpy divides by it.
-double g_memcpy_ns_per_tri = 0;
+// The memcpy's ns per triangle in this process, per byte count: BM_memcpy's (or BM_memcpy_corner_io's) mean when
+// it ran, else (a filter left it out) the mean of ten copies measured on first use. x_memcpy divides by it.
+std::map<std::size_t, double> g_memcpy_ns_per_tri;
 
-double memcpy_ns_per_tri() {
-    if (g_memcpy_ns_per_tri == 0) {
-        std::vector<char> src(io_bytes(), 1), dst(io_bytes());
+double memcpy_ns_per_tri(std::size_t bytes) {
+    double& ns = g_memcpy_ns_per_tri[bytes];
+    if (ns == 0) {
+        std::vector<char> src(bytes, 1), dst(bytes);
         copy_io_bytes(dst, src);  // first touch of dst outside the timing
         const auto start = std::chrono::steady_clock::now();
         for (int i = 0; i < 10; ++i) copy_io_bytes(dst, src);
         const std::chrono::duration<double, std::nano> elapsed = std::chrono::steady_clock::now() - start;
-        g_memcpy_ns_per_tri = elapsed.count() / 10 / double(triangles());
+        ns = elapsed.count() / 10 / double(triangles());
     }
-    return g_memcpy_ns_per_tri;
+    return ns;
 }
 
 // ns per triangle of the loop just run (wall clock: the two-thread benchmark's figure), set as ns_per_tri.
@@ -108,15 +118,16 @@ double set_ns_per_tri(benchmark::State& state, std::chrono::steady_clock::time_p
     return ns_per_tri;
 }
 
-// ns_per_tri, and x_memcpy beside it.
-void set_time_counters(benchmark::State& state, std::chrono::steady_clock::time_point start) {
-    state.counters["x_memcpy"] = set_ns_per_tri(state, start) / memcpy_ns_per_tri();
+// ns_per_tri, and x_memcpy beside it: over a memcpy of `bytes`.
+void set_time_counters(benchmark::State& state, std::chrono::steady_clock::time_point start,
+                       std::size_t bytes = vertex_io_bytes()) {
+    state.counters["x_memcpy"] = set_ns_per_tri(state, start) / memcpy_ns_per_tri(bytes);
 }
 
-// x_memcpy_paired: `pairs` rounds of one memcpy of the I/O bytes and one call, each timed; the ratio of the sums.
+// x_memcpy_paired: `pairs` rounds of one memcpy of `bytes` and one call, each timed; the ratio of the sums.
 template <class Call>
-void set_paired_ratio(benchmark::State& state, Call&& call, int pairs = 10) {
-    std::vector<char> src(io_bytes(), 1), dst(io_bytes());
+void set_paired_ratio(benchmark::State& state, Call&& call, std::size_t bytes = vertex_io_bytes(), int pairs = 10) {
+    std::vector<char> src(bytes, 1), dst(bytes);
     copy_io_bytes(dst, src);
     std::chrono::steady_clock::duration copies{}, calls{};
     for (int i = 0; i < pairs; ++i) {
@@ -131,13 +142,13 @@ void set_paired_ratio(benchmark::State& state, Call&& call, int pairs = 10) {
     state.counters["x_memcpy_paired"] = double(calls.count()) / double(copies.count());
 }
 
-void BM_memcpy(benchmark::State& state) {
-    const std::size_t n = io_bytes();
+void BM_memcpy(benchmark::State& state, std::size_t (*bytes)()) {
+    const std::size_t n = bytes();
     std::vector<char> src(n, 1), dst(n);
     copy_io_bytes(dst, src);
     const auto start = std::chrono::steady_clock::now();
     for (auto _ : state) copy_io_bytes(dst, src);
-    g_memcpy_ns_per_tri = set_ns_per_tri(state, start);
+    g_memcpy_ns_per_tri[n] = set_ns_per_tri(state, start);
     state.SetBytesProcessed(std::int64_t(state.iterations()) * std::int64_t(n));
 }
 
@@ -249,17 +260,18 @@ void BM_mikktspace(benchmark::State& state, unsigned threads) {
         benchmark::DoNotOptimize(r);
         benchmark::ClobberMemory();
     }
-    set_time_counters(state, start);
+    set_time_counters(state, start, corner_io_bytes());
     set_paired_ratio(state, [&] {
         const tspace::Report r = tspace::generate_mikktspace_corners(in, corners.data(), {}, &ws, threads);
         benchmark::DoNotOptimize(r);
-    });
+    }, corner_io_bytes());
     state.counters["scratch_B_per_tri"] = scratch;
 }
 
 }  // namespace
 
-BENCHMARK(BM_memcpy)->Unit(benchmark::kMillisecond)->MinTime(1.0);
+BENCHMARK_CAPTURE(BM_memcpy, vertex_io, vertex_io_bytes)->Unit(benchmark::kMillisecond)->MinTime(1.0);
+BENCHMARK_CAPTURE(BM_memcpy, corner_io, corner_io_bytes)->Unit(benchmark::kMillisecond)->MinTime(1.0);
 BENCHMARK_CAPTURE(BM_method, flat, tspace::Method::flat, tspace::Weighting::automatic)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_method, fast_area, tspace::Method::fast, tspace::Weighting::area)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_fast_data_movement_floor)->Unit(benchmark::kMillisecond);
