@@ -687,6 +687,117 @@ TEST_CASE("mikktspace thread counts: 0 runs as 1, any count up to 256 runs as as
 
 namespace {
 
+// A jittered grid sheet of 4,096 and more triangles (where mikktspace's parallel path starts), its u reflected
+// about a column on some seeds (mirrored halves sharing UV space, a seam of opposite handedness), and spoiled
+// `rate` times per 4,096 vertices and triangles: a flipped normal, a UV copied from the left neighbour (zero
+// UV area: group-with-anything triangles), a position copied (coincident: degenerate triangles), a whole
+// vertex copied (the weld merges it), a NaN or huge coordinate; a triangle duplicated, flipped, with an index
+// used twice, or with a corner moved to any vertex (bow ties, fans that are not discs).
+test::Mesh spoiled_sheet(std::uint32_t seed, unsigned rate) {
+    std::mt19937 rng(seed);
+    auto below = [&](std::uint32_t n) { return std::uint32_t(rng() % n); };
+    auto offset = [&](float size) { return (float(below(255)) / 254.0f - 0.5f) * size; };
+    auto spoiled = [&] { return below(4096) < rate; };
+    const std::uint32_t width = 33 + below(64), rows = 2048 / (width - 1) + 2 + below(8);
+    const float mirror = float(below(2 * width));  // >= width: no mirrored half
+    test::Mesh m;
+    for (std::uint32_t v = 0; v < width * rows; ++v) {
+        const float col = float(v % width), row = float(v / width);
+        m.positions.push_back({col + offset(0.5f), row + offset(0.5f), offset(2.0f)});
+        m.uvs.push_back({col > mirror ? 2.0f * mirror - col : col + offset(0.25f), row + offset(0.25f)});
+        m.normals.push_back({offset(1.0f), offset(1.0f), 1.0f + offset(0.5f)});
+        if (v == 0 || !spoiled()) continue;
+        switch (below(5)) {
+            case 0: m.normals[v] = -m.normals[v]; break;
+            case 1: m.uvs[v] = m.uvs[v - 1]; break;
+            case 2: m.positions[v] = m.positions[v - 1]; break;
+            case 3: {
+                m.positions[v] = m.positions[v - 1];
+                m.normals[v] = m.normals[v - 1];
+                m.uvs[v] = m.uvs[v - 1];
+                break;
+            }
+            default: m.positions[v].z = below(2) ? std::numeric_limits<float>::quiet_NaN() : 3e38f; break;
+        }
+    }
+    for (std::uint32_t quad = 0; quad < (width - 1) * (rows - 1); ++quad) {
+        const std::uint32_t v = quad + quad / (width - 1);
+        for (const std::array<std::uint32_t, 3>& corners : {std::array<std::uint32_t, 3>{v, v + 1, v + width}, {v + 1, v + width + 1, v + width}}) {
+            std::array<std::uint32_t, 3> t = corners;
+            if (spoiled()) switch (below(4)) {
+                case 0: if (!m.indices.empty()) std::copy(m.indices.end() - 3, m.indices.end(), t.begin()); break;
+                case 1: std::swap(t[1], t[2]); break;
+                case 2: t[2] = t[0]; break;
+                default: t[1] = below(std::uint32_t(m.positions.size())); break;
+            }
+            m.indices.insert(m.indices.end(), t.begin(), t.end());
+        }
+    }
+    return m;
+}
+
+}  // namespace
+
+TEST_CASE("mikktspace parallel path on 48 seeded spoiled sheets: one thread, two, and the group walk on each, the same bits") {
+    // Every sheet as u32, and (a third each) also as u16 or unindexed (every corner its own vertex, which the
+    // weld must find again). Two threads take the parallel path exactly where no triangle has zero UV area.
+    tspace::detail::MikkShortcut walk;  // no one-group shortcut, no lanes: every vertex's groups walked
+    walk.enabled = false;
+    walk.lanes = false;
+    std::size_t parallel = 0, serial = 0;
+    tspace::Report seen;  // the spoils' counts summed over the sheets
+    for (std::uint32_t seed = 0; seed < 48; ++seed) {
+        const unsigned rate = std::array<unsigned, 4>{0, 2, 8, 32}[seed % 4];
+        const test::Mesh m = spoiled_sheet(seed, rate);
+        std::vector<std::uint16_t> i16(m.indices.begin(), m.indices.end());
+        test::Mesh unindexed;
+        for (const std::uint32_t v : m.indices) {
+            unindexed.positions.push_back(m.positions[v]);
+            unindexed.normals.push_back(m.normals[v]);
+            unindexed.uvs.push_back(m.uvs[v]);
+        }
+        tspace::MeshInput in = m.view();
+        if (seed % 3 == 1) in.indices = {i16.data(), tspace::IndexType::u16, i16.size()};
+        if (seed % 3 == 2) in = unindexed.view();
+        CAPTURE(seed);
+        const std::size_t nc = in.corner_count();
+        REQUIRE(nc / 3 >= 4096);
+        std::vector<glm::vec4> one(nc), two(nc), walked_one(nc), walked_two(nc);
+        tspace::Workspace ws;
+        const tspace::Report r1 = tspace::detail::mikktspace_frames(in, one.data(), {}, ws, 1);
+        tspace::Report r2 = tspace::detail::mikktspace_frames(in, two.data(), {}, ws, 2);
+        const tspace::Report rw1 = tspace::detail::mikktspace_frames(in, walked_one.data(), {}, ws, 1, &walk);
+        tspace::Report rw2 = tspace::detail::mikktspace_frames(in, walked_two.data(), {}, ws, 2, &walk);
+        REQUIRE(r1.ok());
+        CHECK(r1.threads_used == 1);
+        CHECK(r2.threads_used == (r1.uv_degenerate ? 1u : 2u));
+        CHECK(rw2.threads_used == r2.threads_used);
+        (r2.threads_used == 2 ? parallel : serial) += 1;
+        r2.threads_used = rw2.threads_used = 1;
+        test::check_same_report(r1, r2);
+        test::check_same_report(r1, rw1);
+        test::check_same_report(r1, rw2);
+        CHECK(test::same_bytes(one, two));
+        CHECK(test::same_bytes(one, walked_one));
+        CHECK(test::same_bytes(one, walked_two));
+        seen.position_degenerate += r1.position_degenerate;
+        seen.uv_degenerate += r1.uv_degenerate;
+        seen.mirrored += r1.mirrored;
+        seen.fallback_frames += r1.fallback_frames;
+        seen.non_finite_triangles += r1.non_finite_triangles;
+    }
+    // Both paths ran, on sheets with every kind of spoil.
+    CHECK(parallel >= 12);
+    CHECK(serial >= 12);
+    CHECK(seen.position_degenerate > 0);
+    CHECK(seen.uv_degenerate > 0);
+    CHECK(seen.mirrored > 0);
+    CHECK(seen.fallback_frames > 0);
+    CHECK(seen.non_finite_triangles > 0);
+}
+
+namespace {
+
 // detail::mikktspace_frames with the one-group shortcut on and off, and with its lanes (AVX-512 and AVX2 where
 // the CPU has them) swapped for AVX2, SSE2 or the scalar code: the same bits; returns the shortcut's vertex count.
 std::size_t shortcut_vertices_same_bits(const tspace::MeshInput& in, unsigned threads = 1) {
