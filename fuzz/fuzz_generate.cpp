@@ -166,7 +166,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         const std::vector<glm::vec3>& b = primary.bitangents;
         const std::vector<std::uint32_t>& remap = primary.remap;
         const std::vector<std::uint32_t>& idx = primary.indices;
-        const tspace::Weighting weighting = tspace::Weighting(header >> 4 & 3);
+        // Header bits 4-5 pick automatic, none, area or angle; automatic with layout bit 7 set is angle_area.
+        const tspace::Weighting weighting =
+            (header >> 4 & 3) == 0 && (layout & 128) ? tspace::Weighting::angle_area : tspace::Weighting(header >> 4 & 3);
         const tspace::Report r = tspace::generate_tangents(mesh, out, {method, weighting});
         if (method == tspace::Method::flat || method == tspace::Method::fast) {
             // The scalar pass into a second set of outputs: the same report and the same bytes everywhere
