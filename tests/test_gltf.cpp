@@ -7,8 +7,10 @@
 #include <tspace/gltf.hpp>
 #include <tspace/obj.hpp>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
+#include <limits>
 
 namespace {
 
@@ -87,6 +89,37 @@ TEST_CASE("glTF: a failed write leaves no file") {
     CHECK(std::system(cmd.c_str()) != 0);
     CHECK_FALSE(std::filesystem::exists(target));
     CHECK_FALSE(std::filesystem::exists(target + ".tmp"));
+}
+
+TEST_CASE("glTF: a mesh glTF cannot hold is refused with what and where, before any file is written") {
+    test::TempDir dir;
+    const std::string path = dir / "out.glb";
+    auto refusal = [&](const test::Mesh& m, std::size_t corners) {
+        const std::vector<glm::vec4> frames(std::max<std::size_t>(corners, 1), glm::vec4(1, 0, 0, 1));
+        tspace::MeshInput in = m.view();
+        in.indices.count = corners;
+        const tspace::GltfWriteResult r = tspace::write_gltf(path, in, frames.data());
+        CHECK_FALSE(r.ok);
+        CHECK_FALSE(std::filesystem::exists(path));
+        CHECK_FALSE(std::filesystem::exists(path + ".tmp"));
+        return r.error;
+    };
+    const test::Mesh quad = test::lab_quad();  // triangles (0, 1, 2) and (0, 2, 3)
+    test::Mesh nan_position = quad, inf_uv = quad, stray = quad;
+    nan_position.positions[2].y = std::numeric_limits<float>::quiet_NaN();
+    inf_uv.uvs[3].x = std::numeric_limits<float>::infinity();
+    stray.indices[4] = 4;
+    CHECK(refusal(nan_position, 6) == path + ": vertex 2 (triangle 0) has a non-finite position");
+    CHECK(refusal(inf_uv, 6) == path + ": vertex 3 (triangle 1) has a non-finite UV");
+    CHECK(refusal(stray, 6) == path + ": triangle 1 has a vertex index out of range");
+    CHECK(refusal(quad, 5) == path + ": the mesh has no vertex streams, no tangents or a corner count that is not whole triangles");
+    CHECK(refusal(quad, 0) == path + ": the mesh has no triangles (a glTF accessor cannot be empty)");
+    // The same quad whole is written: four vertices (one frame each).
+    const std::vector<glm::vec4> frames(6, glm::vec4(1, 0, 0, 1));
+    const tspace::GltfWriteResult ok = tspace::write_gltf(path, quad.view(), frames.data());
+    CHECK(ok.ok);
+    CHECK(ok.vertex_count == 4);
+    CHECK(std::filesystem::exists(path));
 }
 
 TEST_CASE("weld: unique (position, normal, uv, tangent) -> remap + indices, split exactly where frames differ") {

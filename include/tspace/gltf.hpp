@@ -8,6 +8,7 @@
 // Vertices are the unique (position, normal, uv, tangent) values of the corners, in first-use order.
 #pragma once
 
+#include <tspace/accumulate.hpp>
 #include <tspace/basis.hpp>
 #include <tspace/mesh.hpp>
 #include <tspace/seams.hpp>
@@ -71,10 +72,38 @@ struct GltfWriteResult {
     std::size_t replaced_tangents = 0;  // zero tangents (MikkTSpace gives some) replaced by a frame from N
 };
 
+// Why `mesh` cannot be written as glTF ("" when it can): streams, whole triangles and indices as
+// generate_tangents needs them, and finite positions and UVs at every corner (glTF has no NaN or Inf;
+// invalid normals and zero or non-finite tangents are replaced, see write_gltf).
+inline std::string gltf_input_error(const MeshInput& mesh, const glm::vec4* corner_tangents) {
+    const std::size_t nc = mesh.corner_count();
+    if (nc == 0) return "the mesh has no triangles (a glTF accessor cannot be empty)";
+    if (!detail::streams_present(mesh) || nc % 3 != 0 || !corner_tangents)
+        return "the mesh has no vertex streams, no tangents or a corner count that is not whole triangles";
+    const std::size_t bad = detail::first_bad_corner(mesh);
+    if (bad != SIZE_MAX) return "triangle " + std::to_string(bad / 3) + " has a vertex index out of range";
+    for (std::size_t c = 0; c < nc; ++c) {
+        const std::uint32_t v = mesh.corner_vertex(c);
+        const glm::vec3 p = mesh.positions[v];
+        const glm::vec2 uv = mesh.uvs[v];
+        if (!(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z)))
+            return "vertex " + std::to_string(v) + " (triangle " + std::to_string(c / 3) + ") has a non-finite position";
+        if (!(std::isfinite(uv.x) && std::isfinite(uv.y)))
+            return "vertex " + std::to_string(v) + " (triangle " + std::to_string(c / 3) + ") has a non-finite UV";
+    }
+    return "";
+}
+
 // Writes path (.glb: binary; anything else: .gltf JSON with the buffer embedded). Written to path + ".tmp"
-// first and renamed, so a failure leaves no file behind.
+// first and renamed, so a failure leaves no file behind; a mesh glTF cannot hold (gltf_input_error) is
+// refused before anything is written.
 inline GltfWriteResult write_gltf(const std::string& path, const MeshInput& mesh, const glm::vec4* corner_tangents) {
     GltfWriteResult res;
+    const std::string input_error = gltf_input_error(mesh, corner_tangents);
+    if (!input_error.empty()) {
+        res.error = path + ": " + input_error;
+        return res;
+    }
     const WeldedVertices w = weld_corners(mesh, corner_tangents);
     const std::size_t nv = w.remap.size(), nc = w.indices.size();
     res.vertex_count = nv;
