@@ -63,8 +63,10 @@ out.append('# What accuracy costs in time\n')
 out.append('![error vs time](accuracy-vs-time.svg)\n')
 out.append(f'Produced by `{command}` on {platform.machine()}, {os.cpu_count()} cores ({cpu()}), one thread; tspace and '
            'Assimp in one C++ process (Google Benchmark, median of repetitions), the npm peers in node (median of '
-           'repetitions of the call alone). `x memcpy` divides by a memcpy of the same input and output bytes '
-           'measured in the same run. Error: angle to the analytic tangent (parametric surfaces; the poles of the '
+           'repetitions of the call alone). `x memcpy` divides by a memcpy measured in the same run of the bytes a '
+           'per-vertex method reads and writes (positions, normals, UVs and indices in, a vec4 per vertex and the '
+           'indices out), the same divisor for every row so that the column compares the rows; methods that write '
+           'a frame per corner move more (tspace_bench pairs mikktspace with its own 76 MB, docs/benchmarks.md). Error: angle to the analytic tangent (parametric surfaces; the poles of the '
            'sphere have none). MikkTSpace agreement: the largest per-component difference from the reference '
            '(tspace\'s mikktspace mode, bit-identical to it) and the corners whose sign differs. '
            'The machine is shared; single figures vary by ±30 %, ratios less.\n')
