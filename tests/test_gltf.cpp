@@ -82,6 +82,57 @@ TEST_CASE("glTF: .glb and .gltf from the CLI read back as the per-corner frames,
     }
 }
 
+TEST_CASE("glTF: --keep-quads writes each quad as the two triangles MikkTSpace split it into, with its corners' frames") {
+    test::TempDir dir;
+    const std::string obj_path = TSPACE_TEST_DATA "/spot_quadrangulated.obj", base = dir / "quads";
+    const std::string cli = std::string("'") + TSPACE_CLI + "' tangents '" + obj_path + "' --method mikktspace --keep-quads -o '";
+    REQUIRE(std::system((cli + base + ".txt'").c_str()) == 0);
+    REQUIRE(std::system((cli + base + ".glb'").c_str()) == 0);
+    tspace::ObjLoadOptions o;
+    o.triangulate = false;
+    const tspace::ObjResult quads = tspace::load_obj(obj_path, o);
+    // The same quads split by tools/make_fixtures (triangles 0 1 2, 0 2 3 or 0 1 3, 1 2 3 of each quad).
+    const tspace::ObjResult split = tspace::load_obj(TSPACE_TEST_DATA "/spot_quadrangulated_split.obj");
+    REQUIRE(quads.ok);
+    REQUIRE(split.ok);
+    const std::size_t nq = quads.mesh.face_sizes.size();
+    REQUIRE(split.mesh.indices.size() == 6 * nq);
+    const std::vector<glm::vec4> frames = test::read_corner_tangents(base + ".txt");  // per quad corner
+    REQUIRE(frames.size() == 4 * nq);
+
+    tinygltf::Model model;
+    tinygltf::TinyGLTF loader;
+    std::string err, warn;
+    REQUIRE(loader.LoadBinaryFromFile(&model, &err, &warn, base + ".glb"));
+    const tinygltf::Primitive& prim = model.meshes.at(0).primitives.at(0);
+    const std::vector<float> pos = accessor_data<float>(model, prim.attributes.at("POSITION"), 3);
+    const std::vector<float> uv = accessor_data<float>(model, prim.attributes.at("TEXCOORD_0"), 2);
+    const std::vector<float> tan = accessor_data<float>(model, prim.attributes.at("TANGENT"), 4);
+    const std::vector<std::uint32_t> idx = accessor_data<std::uint32_t>(model, prim.indices, 1);
+    REQUIRE(idx.size() == 6 * nq);
+    std::size_t bad = 0;
+    for (std::size_t c = 0; c < idx.size(); ++c) {
+        // The split triangles' corner c: its position and UV, and the frame of the quad corner it is.
+        const std::size_t f = c / 6, v = idx[c], s = split.mesh.indices[c];
+        const glm::vec3 p = split.mesh.positions[s];
+        const glm::vec2 t = split.mesh.uvs[s];
+        int k = 0;
+        while (k < 4 && !(quads.mesh.positions[quads.mesh.indices[4 * f + std::size_t(k)]] == p &&
+                          quads.mesh.uvs[quads.mesh.indices[4 * f + std::size_t(k)]] == t))
+            ++k;
+        REQUIRE(k < 4);
+        const glm::vec4 expected = frames[4 * f + std::size_t(k)];
+        bool ok = glm::vec3(pos[3 * v], pos[3 * v + 1], pos[3 * v + 2]) == p;
+        ok = ok && glm::vec2(uv[2 * v], uv[2 * v + 1]) == glm::vec2(t.x, 1.0f - t.y);
+        ok = ok && tan[4 * v + 3] == -expected.w;
+        ok = ok && glm::length(glm::vec3(tan[4 * v], tan[4 * v + 1], tan[4 * v + 2]) - glm::vec3(expected)) < 1e-6f;
+        bad += !ok;
+    }
+    CHECK(bad == 0);
+    const std::string v = "node '" TSPACE_SOURCE_DIR "/tools/oracle/validate_gltf.mjs' '" + base + ".glb' >/dev/null";
+    CHECK(std::system(v.c_str()) == 0);
+}
+
 TEST_CASE("glTF: a failed write leaves no file") {
     test::TempDir dir;
     const std::string target = dir / "missing_dir/out.glb";
@@ -114,6 +165,17 @@ TEST_CASE("glTF: a mesh glTF cannot hold is refused with what and where, before 
     CHECK(refusal(stray, 6) == path + ": triangle 1 has a vertex index out of range");
     CHECK(refusal(quad, 5) == path + ": the mesh has no vertex streams, no tangents or a corner count that is not whole triangles");
     CHECK(refusal(quad, 0) == path + ": the mesh has no triangles (a glTF accessor cannot be empty)");
+    // As one quad (corners 0 1 2 0 2 3 as faces of 4 and 2 corners, then of 4 and 3): faces named.
+    const std::vector<glm::vec4> six(6, glm::vec4(1, 0, 0, 1));
+    const std::uint8_t bad_sizes[2] = {4, 2}, short_sizes[2] = {4, 3};
+    CHECK(tspace::write_gltf(path, quad.view(), six.data(), {bad_sizes, 2}).error ==
+          path + ": face 1 has 2 corners (glTF output takes triangles and quads)");
+    CHECK(tspace::write_gltf(path, quad.view(), six.data(), {short_sizes, 2}).error == path + ": the face sizes add up to 7 corners, the mesh has 6");
+    const std::uint8_t quad_and_pair[1] = {4};
+    tspace::MeshInput four = nan_position.view();
+    four.indices.count = 4;
+    CHECK(tspace::write_gltf(path, four, six.data(), {quad_and_pair, 1}).error == path + ": vertex 2 (face 0) has a non-finite position");
+    CHECK_FALSE(std::filesystem::exists(path));
     // The same quad whole is written: four vertices (one frame each).
     const std::vector<glm::vec4> frames(6, glm::vec4(1, 0, 0, 1));
     const tspace::GltfWriteResult ok = tspace::write_gltf(path, quad.view(), frames.data());

@@ -5,12 +5,14 @@
 //   - flipping v reverses dP/dv, so the handedness is negated: w_gltf = -w (what the MikkTSpace npm README
 //     prescribes for glTF), and bitangent = w_gltf * cross(N, T) holds for the glTF UVs;
 //   - normals and tangents unit length, w exactly +-1 (the validator requires both).
-// Vertices are the unique (position, normal, uv, tangent) values of the corners, in first-use order.
+// Vertices are the unique (position, normal, uv, tangent) values of the corners, in first-use order; quads
+// (FaceSizes) become the two triangles MikkTSpace split them into.
 #pragma once
 
 #include <tspace/accumulate.hpp>
 #include <tspace/basis.hpp>
 #include <tspace/mesh.hpp>
+#include <tspace/mikktspace.hpp>
 #include <tspace/seams.hpp>
 
 #include <tiny_gltf.h>
@@ -75,38 +77,62 @@ struct GltfWriteResult {
 // Why `mesh` cannot be written as glTF ("" when it can): streams, whole triangles and indices as
 // generate_tangents needs them, and finite positions and UVs at every corner (glTF has no NaN or Inf;
 // invalid normals and zero or non-finite tangents are replaced, see write_gltf).
-inline std::string gltf_input_error(const MeshInput& mesh, const glm::vec4* corner_tangents) {
+inline std::string gltf_input_error(const MeshInput& mesh, const glm::vec4* corner_tangents, FaceSizes faces = {}) {
     const std::size_t nc = mesh.corner_count();
     if (nc == 0) return "the mesh has no triangles (a glTF accessor cannot be empty)";
-    if (!detail::streams_present(mesh) || nc % 3 != 0 || !corner_tangents)
+    if (!detail::streams_present(mesh) || (!faces.sizes && nc % 3 != 0) || !corner_tangents)
         return "the mesh has no vertex streams, no tangents or a corner count that is not whole triangles";
+    std::vector<std::uint32_t> face_of;  // per corner, where faces are given (to name them)
+    if (faces.sizes) {
+        for (std::size_t f = 0; f < faces.count; ++f) {
+            if (faces.sizes[f] != 3 && faces.sizes[f] != 4)
+                return "face " + std::to_string(f) + " has " + std::to_string(faces.sizes[f]) + " corners (glTF output takes triangles and quads)";
+            face_of.insert(face_of.end(), faces.sizes[f], std::uint32_t(f));
+        }
+        if (face_of.size() != nc)
+            return "the face sizes add up to " + std::to_string(face_of.size()) + " corners, the mesh has " + std::to_string(nc);
+    }
+    auto where = [&](std::size_t c) { return faces.sizes ? "face " + std::to_string(face_of[c]) : "triangle " + std::to_string(c / 3); };
     const std::size_t bad = detail::first_bad_corner(mesh);
-    if (bad != SIZE_MAX) return "triangle " + std::to_string(bad / 3) + " has a vertex index out of range";
+    if (bad != SIZE_MAX) return where(bad) + " has a vertex index out of range";
     for (std::size_t c = 0; c < nc; ++c) {
         const std::uint32_t v = mesh.corner_vertex(c);
         const glm::vec3 p = mesh.positions[v];
         const glm::vec2 uv = mesh.uvs[v];
         if (!(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z)))
-            return "vertex " + std::to_string(v) + " (triangle " + std::to_string(c / 3) + ") has a non-finite position";
+            return "vertex " + std::to_string(v) + " (" + where(c) + ") has a non-finite position";
         if (!(std::isfinite(uv.x) && std::isfinite(uv.y)))
-            return "vertex " + std::to_string(v) + " (triangle " + std::to_string(c / 3) + ") has a non-finite UV";
+            return "vertex " + std::to_string(v) + " (" + where(c) + ") has a non-finite UV";
     }
     return "";
 }
 
 // Writes path (.glb: binary; anything else: .gltf JSON with the buffer embedded). Written to path + ".tmp"
 // first and renamed, so a failure leaves no file behind; a mesh glTF cannot hold (gltf_input_error) is
-// refused before anything is written.
-inline GltfWriteResult write_gltf(const std::string& path, const MeshInput& mesh, const glm::vec4* corner_tangents) {
+// refused before anything is written. `faces` (as for generate_mikktspace_corners): quads are written as the
+// two triangles MikkTSpace split them into, each corner with its quad corner's frame.
+inline GltfWriteResult write_gltf(const std::string& path, const MeshInput& mesh, const glm::vec4* corner_tangents,
+                                  FaceSizes faces = {}) {
     GltfWriteResult res;
-    const std::string input_error = gltf_input_error(mesh, corner_tangents);
+    const std::string input_error = gltf_input_error(mesh, corner_tangents, faces);
     if (!input_error.empty()) {
         res.error = path + ": " + input_error;
         return res;
     }
     const WeldedVertices w = weld_corners(mesh, corner_tangents);
-    const std::size_t nv = w.remap.size(), nc = w.indices.size();
+    const std::size_t nv = w.remap.size();
     res.vertex_count = nv;
+    // The triangle list: the corners' vertices, or each face's triangles.
+    std::vector<std::uint32_t> triangles;
+    if (faces.sizes) {
+        for (std::size_t f = 0, c = 0; f < faces.count; c += faces.sizes[f++]) {
+            static constexpr int kSplit[3][6] = {{0, 1, 2}, {0, 1, 3, 1, 2, 3}, {0, 1, 2, 0, 2, 3}};  // triangle; quad 1-3; quad 0-2
+            const int* split = kSplit[faces.sizes[f] == 3 ? 0 : 1 + detail::mikk::quad_diagonal_02(mesh, c)];
+            for (int k = 0; k < 3 * (faces.sizes[f] - 2); ++k) triangles.push_back(w.indices[c + std::size_t(split[k])]);
+        }
+    }
+    const std::vector<std::uint32_t>& tri_indices = faces.sizes ? triangles : w.indices;
+    const std::size_t nc = tri_indices.size();
 
     std::vector<float> pos(3 * nv), nrm(3 * nv), uv(2 * nv), tan(4 * nv);
     float lo[3] = {FLT_MAX, FLT_MAX, FLT_MAX}, hi[3] = {-FLT_MAX, -FLT_MAX, -FLT_MAX};
@@ -171,7 +197,7 @@ inline GltfWriteResult write_gltf(const std::string& path, const MeshInput& mesh
     prim.attributes["NORMAL"] = add_accessor(add_view(nrm.data(), nrm.size() * 4, TINYGLTF_TARGET_ARRAY_BUFFER), TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, nv);
     prim.attributes["TEXCOORD_0"] = add_accessor(add_view(uv.data(), uv.size() * 4, TINYGLTF_TARGET_ARRAY_BUFFER), TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC2, nv);
     prim.attributes["TANGENT"] = add_accessor(add_view(tan.data(), tan.size() * 4, TINYGLTF_TARGET_ARRAY_BUFFER), TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC4, nv);
-    prim.indices = add_accessor(add_view(w.indices.data(), nc * 4, TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER), TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_TYPE_SCALAR, nc);
+    prim.indices = add_accessor(add_view(tri_indices.data(), nc * 4, TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER), TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_TYPE_SCALAR, nc);
     model.buffers.push_back(std::move(buffer));
     tinygltf::Mesh gm;
     gm.name = "tspace";
