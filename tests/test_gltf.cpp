@@ -163,7 +163,8 @@ TEST_CASE("glTF: a mesh glTF cannot hold is refused with what and where, before 
     CHECK(refusal(nan_position, 6) == path + ": vertex 2 (triangle 0) has a non-finite position");
     CHECK(refusal(inf_uv, 6) == path + ": vertex 3 (triangle 1) has a non-finite UV");
     CHECK(refusal(stray, 6) == path + ": triangle 1 has a vertex index out of range");
-    CHECK(refusal(quad, 5) == path + ": the mesh has no vertex streams, no tangents or a corner count that is not whole triangles");
+    CHECK(refusal(quad, 5) == path + ": 5 corners are not whole triangles");
+    CHECK(tspace::write_gltf(path, quad.view(), nullptr).error == path + ": no tangents given");
     CHECK(refusal(quad, 0) == path + ": the mesh has no triangles (a glTF accessor cannot be empty)");
     // As one quad (corners 0 1 2 0 2 3 as faces of 4 and 2 corners, then of 4 and 3): faces named.
     const std::vector<glm::vec4> six(6, glm::vec4(1, 0, 0, 1));

@@ -18,6 +18,7 @@
 #include <tiny_gltf.h>
 
 #include <algorithm>
+#include <array>
 #include <cfloat>
 #include <cmath>
 #include <cstdio>
@@ -80,8 +81,9 @@ struct GltfWriteResult {
 inline std::string gltf_input_error(const MeshInput& mesh, const glm::vec4* corner_tangents, FaceSizes faces = {}) {
     const std::size_t nc = mesh.corner_count();
     if (nc == 0) return "the mesh has no triangles (a glTF accessor cannot be empty)";
-    if (!detail::streams_present(mesh) || (!faces.sizes && nc % 3 != 0) || !corner_tangents)
-        return "the mesh has no vertex streams, no tangents or a corner count that is not whole triangles";
+    if (!detail::streams_present(mesh)) return "the mesh has no position, normal or UV stream, or no index buffer";
+    if (!corner_tangents) return "no tangents given";
+    if (!faces.sizes && nc % 3 != 0) return std::to_string(nc) + " corners are not whole triangles";
     std::vector<std::uint32_t> face_of;  // per corner, where faces are given (to name them)
     if (faces.sizes) {
         for (std::size_t f = 0; f < faces.count; ++f) {
@@ -126,9 +128,9 @@ inline GltfWriteResult write_gltf(const std::string& path, const MeshInput& mesh
     std::vector<std::uint32_t> triangles;
     if (faces.sizes) {
         for (std::size_t f = 0, c = 0; f < faces.count; c += faces.sizes[f++]) {
-            static constexpr int kSplit[3][6] = {{0, 1, 2}, {0, 1, 3, 1, 2, 3}, {0, 1, 2, 0, 2, 3}};  // triangle; quad 1-3; quad 0-2
-            const int* split = kSplit[faces.sizes[f] == 3 ? 0 : 1 + detail::mikk::quad_diagonal_02(mesh, c)];
-            for (int k = 0; k < 3 * (faces.sizes[f] - 2); ++k) triangles.push_back(w.indices[c + std::size_t(split[k])]);
+            const std::array<std::uint8_t, 6> split =
+                faces.sizes[f] == 3 ? std::array<std::uint8_t, 6>{0, 1, 2} : detail::mikk::quad_split(mesh, c);
+            for (int k = 0; k < 3 * (faces.sizes[f] - 2); ++k) triangles.push_back(w.indices[c + split[std::size_t(k)]]);
         }
     }
     const std::vector<std::uint32_t>& tri_indices = faces.sizes ? triangles : w.indices;

@@ -34,6 +34,7 @@
 #include <tspace/simd.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cfloat>
 #include <cmath>
 #include <cstdint>
@@ -96,18 +97,19 @@ inline V3 normalize(V3 v) { return scale(1.0f / length(v), v); }
 inline bool not_zero(float f) { return std::fabs(f) > FLT_MIN; }
 inline bool not_zero(V3 v) { return not_zero(v.x) || not_zero(v.y) || not_zero(v.z); }
 inline bool equal(V3 a, V3 b) { return a.x == b.x && a.y == b.y && a.z == b.z; }
-// The diagonal the reference splits the quad at corners c .. c + 3 along: true for 0-2 (triangles 0 1 2 and
-// 0 2 3), false for 1-3 (0 1 3 and 1 2 3). The shorter UV diagonal; a tie takes the shorter position diagonal,
-// and a tie of both 0-2.
-inline bool quad_diagonal_02(const MeshInput& in, std::size_t c) {
+// The two triangles the reference splits the quad at corners c .. c + 3 into (corner offsets, three each):
+// along the shorter UV diagonal, on a tie the shorter position diagonal, on a tie of both 0-2.
+inline std::array<std::uint8_t, 6> quad_split(const MeshInput& in, std::size_t c) {
     auto uv3 = [&](std::size_t i) { const glm::vec2 t = in.uvs[in.corner_vertex(c + i)]; return V3{t.x, t.y, 1.0f}; };
     auto p3 = [&](std::size_t i) { return v3(in.positions[in.corner_vertex(c + i)]); };
     const V3 d02 = sub(uv3(2), uv3(0)), d13 = sub(uv3(3), uv3(1));
     const float uv02 = dot(d02, d02), uv13 = dot(d13, d13);
-    if (uv02 < uv13) return true;
-    if (uv13 < uv02) return false;
-    const V3 e02 = sub(p3(2), p3(0)), e13 = sub(p3(3), p3(1));
-    return !(dot(e13, e13) < dot(e02, e02));
+    bool diagonal02 = uv02 < uv13;
+    if (!(uv02 < uv13) && !(uv13 < uv02)) {
+        const V3 e02 = sub(p3(2), p3(0)), e13 = sub(p3(3), p3(1));
+        diagonal02 = !(dot(e13, e13) < dot(e02, e02));
+    }
+    return diagonal02 ? std::array<std::uint8_t, 6>{0, 1, 2, 0, 2, 3} : std::array<std::uint8_t, 6>{0, 1, 3, 1, 2, 3};
 }
 
 inline V3 project(V3 v, V3 n) {  // v - (n.v) n, normalised when not zero
@@ -1525,7 +1527,7 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
 
     Mesh m{in, {}, {}, {}, {}, ws.mikk_weld, ws.mikk_derivatives, 0};
     if (faces.sizes) {
-        // Quads: split as the reference splits them (quad_diagonal_02).
+        // Quads: split as the reference splits them (quad_split).
         std::size_t c = 0;
         for (std::size_t f = 0; f < faces.count; ++f) {
             const int n = faces.sizes[f];
@@ -1538,12 +1540,10 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
             };
             if (n == 3) {
                 tri(0, 1, 2);
-            } else if (quad_diagonal_02(in, c)) {
-                tri(0, 1, 2);
-                tri(0, 2, 3);
             } else {
-                tri(0, 1, 3);
-                tri(1, 2, 3);
+                const std::array<std::uint8_t, 6> split = quad_split(in, c);
+                tri(split[0], split[1], split[2]);
+                tri(split[3], split[4], split[5]);
             }
             c += std::size_t(n);
         }
