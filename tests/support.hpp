@@ -45,6 +45,17 @@ inline Mesh lab_quad() {
     return m;
 }
 
+// The same triangles unindexed: every corner its own vertex (analytic tangents are not carried over).
+inline Mesh unindexed(const Mesh& m) {
+    Mesh out;
+    for (const std::uint32_t v : m.indices) {
+        out.positions.push_back(m.positions[v]);
+        out.normals.push_back(m.normals[v]);
+        out.uvs.push_back(m.uvs[v]);
+    }
+    return out;
+}
+
 // A (su+1) x (sv+1) grid over (u, v) in [0,1]^2 with the seam column and row duplicated, split along the
 // (i,j)-(i+1,j+1) diagonal, wound so the face normal points along dP/du x dP/dv. The surface is evaluated at
 // i mod su (and j mod sv when wrap_v), so seam copies are bit-equal in position and normal, as in real files.

@@ -143,12 +143,7 @@ TEST_CASE("input layouts: 16-bit, 32-bit, unindexed and interleaved give the sam
     CHECK(test::run(ii, {Method::fast}).tangents == ref.tangents);
 
     // Unindexed: every corner its own vertex, so per-vertex accumulation reduces to the face frame.
-    test::Mesh flat;
-    for (std::uint32_t v : m.indices) {
-        flat.positions.push_back(m.positions[v]);
-        flat.normals.push_back(m.normals[v]);
-        flat.uvs.push_back(m.uvs[v]);
-    }
+    const test::Mesh flat = test::unindexed(m);
     const test::Result ru = test::run(flat, {Method::fast});
     const test::Result rf = test::run(m, {Method::flat});
     REQUIRE(ru.report.ok());

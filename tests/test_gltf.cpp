@@ -188,12 +188,7 @@ TEST_CASE("glTF: a mesh glTF cannot hold is refused with what and where, before 
 TEST_CASE("weld: unique (position, normal, uv, tangent) -> remap + indices, split exactly where frames differ") {
     test::Mesh m = test::lab_quad();
     // Unindexed corners of the quad, frames equal except one corner of vertex 0.
-    test::Mesh corners;
-    for (std::uint32_t v : m.indices) {
-        corners.positions.push_back(m.positions[v]);
-        corners.normals.push_back(m.normals[v]);
-        corners.uvs.push_back(m.uvs[v]);
-    }
+    const test::Mesh corners = test::unindexed(m);
     std::vector<glm::vec4> frames(6, glm::vec4(1, 0, 0, 1));
     frames[3] = glm::vec4(1, 0, 0, -1);  // the second triangle's copy of vertex 0 is mirrored
     const tspace::WeldedVertices w = tspace::weld_corners(corners.view(), frames.data());

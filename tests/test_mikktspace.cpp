@@ -750,12 +750,7 @@ TEST_CASE("mikktspace parallel path on 48 seeded spoiled sheets: one thread, two
         const unsigned rate = std::array<unsigned, 4>{0, 2, 8, 32}[seed % 4];
         const test::Mesh m = spoiled_sheet(seed, rate);
         std::vector<std::uint16_t> i16(m.indices.begin(), m.indices.end());
-        test::Mesh unindexed;
-        for (const std::uint32_t v : m.indices) {
-            unindexed.positions.push_back(m.positions[v]);
-            unindexed.normals.push_back(m.normals[v]);
-            unindexed.uvs.push_back(m.uvs[v]);
-        }
+        const test::Mesh unindexed = test::unindexed(m);
         tspace::MeshInput in = m.view();
         if (seed % 3 == 1) in.indices = {i16.data(), tspace::IndexType::u16, i16.size()};
         if (seed % 3 == 2) in = unindexed.view();
@@ -1078,12 +1073,7 @@ TEST_CASE("mikktspace input layouts: 32-bit, 16-bit and no indices give the same
         const test::Mesh& m = named.second;
         if (m.indices.empty() || m.positions.size() > 65535) continue;
         const std::vector<std::uint16_t> idx16(m.indices.begin(), m.indices.end());
-        test::Mesh flat;  // every corner its own vertex
-        for (std::uint32_t i : m.indices) {
-            flat.positions.push_back(m.positions[i]);
-            flat.normals.push_back(m.normals[i]);
-            flat.uvs.push_back(m.uvs[i]);
-        }
+        const test::Mesh flat = test::unindexed(m);
         for (unsigned threads : {1u, 2u}) {
             std::vector<glm::vec4> a(m.corner_count(), glm::vec4(-7.0f)), b = a, c = a;
             tspace::MeshInput in16 = m.view();

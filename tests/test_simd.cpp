@@ -194,13 +194,7 @@ TEST_CASE("fast's and flat's vector blocks give the scalar passes' bits") {
         }
     }
     SUBCASE("unindexed corners") {
-        const test::Mesh torus = test::torus(20, 9, 0.2);
-        test::Mesh m;
-        for (const std::uint32_t v : torus.indices) {
-            m.positions.push_back(torus.positions[v]);
-            m.normals.push_back(torus.normals[v]);
-            m.uvs.push_back(torus.uvs[v]);
-        }
+        const test::Mesh m = test::unindexed(test::torus(20, 9, 0.2));
         tspace::MeshInput in = m.view();
         REQUIRE(!in.indexed());
         check_both_weightings(in, "unindexed");
