@@ -1,9 +1,13 @@
 // libFuzzer target: bytes -> an OBJ file (loaded both triangulated and with quads kept, UVs required or not)
 // and the same bytes as CLI arguments. Invariants: a load either fails with "FILE: ..." or gives a mesh whose
-// indices are in range and whose numbers are finite; tangents of a loaded mesh are finite; argument parsing
-// either throws CliError with exit code 1 or 2 or returns a command it knows.
+// indices are in range and whose numbers are finite; tangents of a loaded mesh are finite; its glTF file
+// (what `tspace tangents IN.obj -o OUT.glb` writes) reads back with the faces' triangles, indices in range,
+// unit normals and tangents and w = +-1; argument parsing either throws CliError with exit code 1 or 2 or
+// returns a command it knows.
 #include "../cli/args.hpp"
+#include "../tests/gltf_read.hpp"
 
+#include <tspace/gltf.hpp>
 #include <tspace/obj.hpp>
 #include <tspace/tspace.hpp>
 
@@ -18,10 +22,42 @@ namespace {
 void check(bool ok) {
     if (!ok) std::abort();
 }
+
+bool unit(const float* v, int n) {
+    double l2 = 0;
+    for (int k = 0; k < n; ++k) l2 += double(v[k]) * double(v[k]);
+    return std::abs(std::sqrt(l2) - 1.0) <= 1e-6;
+}
+
+// write_gltf on a loaded mesh and its MikkTSpace frames, read back.
+void check_gltf(const std::string& glb, const tspace::ObjMesh& m, const std::vector<glm::vec4>& corners, tspace::FaceSizes faces) {
+    const tspace::GltfWriteResult w = tspace::write_gltf(glb, m.view(), corners.data(), faces);
+    if (m.indices.empty()) {  // glTF has no empty accessors
+        check(!w.ok);
+        return;
+    }
+    check(w.ok);
+    tinygltf::Model model;
+    check(test::load_gltf(glb, model));
+    std::remove(glb.c_str());
+    const tinygltf::Primitive& prim = model.meshes.at(0).primitives.at(0);
+    const std::vector<float> nrm = test::accessor_data<float>(model, prim.attributes.at("NORMAL"), 3);
+    const std::vector<float> tan = test::accessor_data<float>(model, prim.attributes.at("TANGENT"), 4);
+    const std::vector<std::uint32_t> idx = test::accessor_data<std::uint32_t>(model, prim.indices, 1);
+    std::size_t triangles = m.indices.size() / 3;
+    if (faces.sizes) {
+        triangles = 0;
+        for (std::size_t f = 0; f < faces.count; ++f) triangles += faces.sizes[f] - 2u;
+    }
+    check(idx.size() == 3 * triangles && nrm.size() == 3 * w.vertex_count && tan.size() == 4 * w.vertex_count);
+    for (const std::uint32_t i : idx) check(i < w.vertex_count);
+    for (std::size_t v = 0; v < w.vertex_count; ++v)
+        check(unit(&nrm[3 * v], 3) && unit(&tan[4 * v], 3) && (tan[4 * v + 3] == 1.0f || tan[4 * v + 3] == -1.0f));
+}
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-    static const std::string path = "/tmp/tspace_fuzz_" + std::to_string(getpid()) + ".obj";
+    static const std::string path = "/tmp/tspace_fuzz_" + std::to_string(getpid()) + ".obj", glb = path + ".glb";
     {
         std::FILE* f = std::fopen(path.c_str(), "wb");
         if (!f) return 0;
@@ -45,6 +81,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         const tspace::FaceSizes faces{m.face_sizes.empty() ? nullptr : m.face_sizes.data(), m.face_sizes.size()};
         check(tspace::generate_mikktspace_corners(m.view(), corners.data(), faces).ok());
         for (std::size_t c = 0; c < m.indices.size(); ++c) check(std::isfinite(corners[c].x) && std::isfinite(corners[c].y) && std::isfinite(corners[c].z));
+        check_gltf(glb, m, corners, faces);
         if (!m.face_sizes.empty()) continue;
         std::vector<glm::vec4> t(tspace::output_capacity(tspace::Method::fast, m.view()) + 1);
         std::vector<std::uint32_t> idx(m.indices.size() + 1);

@@ -1,6 +1,7 @@
 // glTF output: read back with tinygltf and checked against the per-corner text output (glTF conventions:
 // v flipped, w negated, welded vertices), validated by the Khronos glTF validator (npm gltf-validator), and
 // the weld step on its own.
+#include "gltf_read.hpp"
 #include "support.hpp"
 #include "temp_dir.hpp"
 
@@ -14,30 +15,17 @@
 
 namespace {
 
-template <class T>
-std::vector<T> accessor_data(const tinygltf::Model& m, int index, int components) {
-    const tinygltf::Accessor& a = m.accessors[std::size_t(index)];
-    const tinygltf::BufferView& v = m.bufferViews[std::size_t(a.bufferView)];
-    const unsigned char* p = m.buffers[std::size_t(v.buffer)].data.data() + v.byteOffset + a.byteOffset;
-    std::vector<T> out(a.count * std::size_t(components));
-    std::memcpy(out.data(), p, out.size() * sizeof(T));
-    return out;
-}
-
 void check_round_trip(const std::string& gltf_path, const std::string& txt_path, const tspace::ObjMesh& mesh) {
     CAPTURE(gltf_path);
     tinygltf::Model model;
-    tinygltf::TinyGLTF loader;
-    std::string err, warn;
-    const bool binary = gltf_path.size() > 4 && gltf_path.substr(gltf_path.size() - 4) == ".glb";
-    REQUIRE((binary ? loader.LoadBinaryFromFile(&model, &err, &warn, gltf_path) : loader.LoadASCIIFromFile(&model, &err, &warn, gltf_path)));
+    REQUIRE(test::load_gltf(gltf_path, model));
     REQUIRE(model.meshes.size() == 1);
     const tinygltf::Primitive& prim = model.meshes[0].primitives.at(0);
-    const std::vector<float> pos = accessor_data<float>(model, prim.attributes.at("POSITION"), 3);
-    const std::vector<float> nrm = accessor_data<float>(model, prim.attributes.at("NORMAL"), 3);
-    const std::vector<float> uv = accessor_data<float>(model, prim.attributes.at("TEXCOORD_0"), 2);
-    const std::vector<float> tan = accessor_data<float>(model, prim.attributes.at("TANGENT"), 4);
-    const std::vector<std::uint32_t> idx = accessor_data<std::uint32_t>(model, prim.indices, 1);
+    const std::vector<float> pos = test::accessor_data<float>(model, prim.attributes.at("POSITION"), 3);
+    const std::vector<float> nrm = test::accessor_data<float>(model, prim.attributes.at("NORMAL"), 3);
+    const std::vector<float> uv = test::accessor_data<float>(model, prim.attributes.at("TEXCOORD_0"), 2);
+    const std::vector<float> tan = test::accessor_data<float>(model, prim.attributes.at("TANGENT"), 4);
+    const std::vector<std::uint32_t> idx = test::accessor_data<std::uint32_t>(model, prim.indices, 1);
     const std::vector<glm::vec4> corners = test::read_corner_tangents(txt_path);
     REQUIRE(idx.size() == mesh.indices.size());
     REQUIRE(corners.size() == idx.size());
@@ -101,14 +89,12 @@ TEST_CASE("glTF: --keep-quads writes each quad as the two triangles MikkTSpace s
     REQUIRE(frames.size() == 4 * nq);
 
     tinygltf::Model model;
-    tinygltf::TinyGLTF loader;
-    std::string err, warn;
-    REQUIRE(loader.LoadBinaryFromFile(&model, &err, &warn, base + ".glb"));
+    REQUIRE(test::load_gltf(base + ".glb", model));
     const tinygltf::Primitive& prim = model.meshes.at(0).primitives.at(0);
-    const std::vector<float> pos = accessor_data<float>(model, prim.attributes.at("POSITION"), 3);
-    const std::vector<float> uv = accessor_data<float>(model, prim.attributes.at("TEXCOORD_0"), 2);
-    const std::vector<float> tan = accessor_data<float>(model, prim.attributes.at("TANGENT"), 4);
-    const std::vector<std::uint32_t> idx = accessor_data<std::uint32_t>(model, prim.indices, 1);
+    const std::vector<float> pos = test::accessor_data<float>(model, prim.attributes.at("POSITION"), 3);
+    const std::vector<float> uv = test::accessor_data<float>(model, prim.attributes.at("TEXCOORD_0"), 2);
+    const std::vector<float> tan = test::accessor_data<float>(model, prim.attributes.at("TANGENT"), 4);
+    const std::vector<std::uint32_t> idx = test::accessor_data<std::uint32_t>(model, prim.indices, 1);
     REQUIRE(idx.size() == 6 * nq);
     std::size_t bad = 0;
     for (std::size_t c = 0; c < idx.size(); ++c) {
