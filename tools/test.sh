@@ -55,12 +55,21 @@ phase "fuzzing: each libFuzzer target for ${TSPACE_FUZZ_SECONDS:-60} s under ASa
 cmake -S "$root" -B "$root/build-fuzz" -G Ninja -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DTSPACE_BUILD_FUZZ=ON -DTSPACE_BUILD_TESTS=OFF -DTSPACE_BUILD_CLI=OFF >/dev/null
 cmake --build "$root/build-fuzz" -j "$jobs"
+# The targets run side by side, one per core (each fuzzer is one thread); then each is judged.
+declare -A fuzz_work fuzz_log
 for target in generate obj_cli; do
-  work="$(mktemp -d)"   # new inputs go here; the committed seed corpus is only read
-  # (The fuzzer's exit status is kept, not left to set -e, so a finding is named before the run stops.)
-  status=0 log="$(mktemp)"
-  (cd "$work" && "$root/build-fuzz/fuzz/fuzz_$target" -max_total_time="${TSPACE_FUZZ_SECONDS:-60}" -print_final_stats=1 \
-     "$work" "$root/fuzz/corpus/$target" "$root/fuzz/regressions/$target" > "$log" 2>&1) || status=$?
+  fuzz_work[$target]="$(mktemp -d)"   # new inputs go here; the committed seed corpus is only read
+  fuzz_log[$target]="$(mktemp)"
+  # (The fuzzer's exit status is kept in a file, not left to set -e, so a finding is named before the run stops.)
+  (cd "${fuzz_work[$target]}" && { "$root/build-fuzz/fuzz/fuzz_$target" -max_total_time="${TSPACE_FUZZ_SECONDS:-60}" \
+     -print_final_stats=1 "${fuzz_work[$target]}" "$root/fuzz/corpus/$target" "$root/fuzz/regressions/$target" \
+     > "${fuzz_log[$target]}" 2>&1 && echo 0 || echo $?; } > "${fuzz_work[$target]}.status") &
+done
+wait
+for target in generate obj_cli; do
+  work="${fuzz_work[$target]}" log="${fuzz_log[$target]}"
+  status="$(cat "$work.status")"
+  echo "fuzz_$target:"
   tail -3 "$log"
   if [ "$status" -ne 0 ] || ls "$work"/crash-* "$work"/leak-* "$work"/timeout-* >/dev/null 2>&1; then
     grep -m 1 -A 12 -E "^==[0-9]+==|ERROR|deadly signal" "$log" || true
@@ -68,7 +77,7 @@ for target in generate obj_cli; do
     ls "$work"/crash-* "$work"/leak-* "$work"/timeout-* 2>/dev/null || true
     exit 1
   fi
-  rm -rf "$work" "$log"
+  rm -rf "$work" "$work.status" "$log"
 done
 phase "benchmarks (short runs so they cannot rot; no assertion on speed)"
 "$root/build-gcc/bench/tspace_bench" --benchmark_min_time=0.05 --benchmark_filter='memcpy|fast_area|flat'
