@@ -93,7 +93,7 @@ void copy_io_bytes(std::vector<char>& dst, const std::vector<char>& src) {
     benchmark::ClobberMemory();
 }
 
-// The memcpy's ns per triangle in this process, per byte count: BM_memcpy's (or BM_memcpy_corner_io's) mean when
+// The memcpy's ns per triangle in this process, per byte count: BM_memcpy/vertex_io's or /corner_io's mean when
 // it ran, else (a filter left it out) the mean of ten copies measured on first use. x_memcpy divides by it.
 std::map<std::size_t, double> g_memcpy_ns_per_tri;
 

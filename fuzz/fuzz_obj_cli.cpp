@@ -37,13 +37,11 @@ void check_gltf(const std::string& glb, const tspace::ObjMesh& m, const std::vec
         return;
     }
     check(w.ok);
-    tinygltf::Model model;
-    check(test::load_gltf(glb, model));
+    test::GltfPrimitive g;
+    check(test::load_gltf(glb, g));
     std::remove(glb.c_str());
-    const tinygltf::Primitive& prim = model.meshes.at(0).primitives.at(0);
-    const std::vector<float> nrm = test::accessor_data<float>(model, prim.attributes.at("NORMAL"), 3);
-    const std::vector<float> tan = test::accessor_data<float>(model, prim.attributes.at("TANGENT"), 4);
-    const std::vector<std::uint32_t> idx = test::accessor_data<std::uint32_t>(model, prim.indices, 1);
+    const std::vector<float> &nrm = g.normals, &tan = g.tangents;
+    const std::vector<std::uint32_t>& idx = g.indices;
     std::size_t triangles = m.indices.size() / 3;
     if (faces.sizes) {
         triangles = 0;

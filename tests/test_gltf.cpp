@@ -17,15 +17,10 @@ namespace {
 
 void check_round_trip(const std::string& gltf_path, const std::string& txt_path, const tspace::ObjMesh& mesh) {
     CAPTURE(gltf_path);
-    tinygltf::Model model;
-    REQUIRE(test::load_gltf(gltf_path, model));
-    REQUIRE(model.meshes.size() == 1);
-    const tinygltf::Primitive& prim = model.meshes[0].primitives.at(0);
-    const std::vector<float> pos = test::accessor_data<float>(model, prim.attributes.at("POSITION"), 3);
-    const std::vector<float> nrm = test::accessor_data<float>(model, prim.attributes.at("NORMAL"), 3);
-    const std::vector<float> uv = test::accessor_data<float>(model, prim.attributes.at("TEXCOORD_0"), 2);
-    const std::vector<float> tan = test::accessor_data<float>(model, prim.attributes.at("TANGENT"), 4);
-    const std::vector<std::uint32_t> idx = test::accessor_data<std::uint32_t>(model, prim.indices, 1);
+    test::GltfPrimitive g;
+    REQUIRE(test::load_gltf(gltf_path, g));  // (one mesh of one primitive)
+    const std::vector<float> &pos = g.positions, &nrm = g.normals, &uv = g.uvs, &tan = g.tangents;
+    const std::vector<std::uint32_t>& idx = g.indices;
     const std::vector<glm::vec4> corners = test::read_corner_tangents(txt_path);
     REQUIRE(idx.size() == mesh.indices.size());
     REQUIRE(corners.size() == idx.size());
@@ -88,13 +83,10 @@ TEST_CASE("glTF: --keep-quads writes each quad as the two triangles MikkTSpace s
     const std::vector<glm::vec4> frames = test::read_corner_tangents(base + ".txt");  // per quad corner
     REQUIRE(frames.size() == 4 * nq);
 
-    tinygltf::Model model;
-    REQUIRE(test::load_gltf(base + ".glb", model));
-    const tinygltf::Primitive& prim = model.meshes.at(0).primitives.at(0);
-    const std::vector<float> pos = test::accessor_data<float>(model, prim.attributes.at("POSITION"), 3);
-    const std::vector<float> uv = test::accessor_data<float>(model, prim.attributes.at("TEXCOORD_0"), 2);
-    const std::vector<float> tan = test::accessor_data<float>(model, prim.attributes.at("TANGENT"), 4);
-    const std::vector<std::uint32_t> idx = test::accessor_data<std::uint32_t>(model, prim.indices, 1);
+    test::GltfPrimitive g;
+    REQUIRE(test::load_gltf(base + ".glb", g));
+    const std::vector<float> &pos = g.positions, &uv = g.uvs, &tan = g.tangents;
+    const std::vector<std::uint32_t>& idx = g.indices;
     REQUIRE(idx.size() == 6 * nq);
     std::size_t bad = 0;
     for (std::size_t c = 0; c < idx.size(); ++c) {
@@ -164,8 +156,7 @@ TEST_CASE("glTF: a mesh glTF cannot hold is refused with what and where, before 
     CHECK(tspace::write_gltf(path, four, six.data(), {quad_and_pair, 1}).error == path + ": vertex 2 (face 0) has a non-finite position");
     CHECK_FALSE(std::filesystem::exists(path));
     // The same quad whole is written: four vertices (one frame each).
-    const std::vector<glm::vec4> frames(6, glm::vec4(1, 0, 0, 1));
-    const tspace::GltfWriteResult ok = tspace::write_gltf(path, quad.view(), frames.data());
+    const tspace::GltfWriteResult ok = tspace::write_gltf(path, quad.view(), six.data());
     CHECK(ok.ok);
     CHECK(ok.vertex_count == 4);
     CHECK(std::filesystem::exists(path));

@@ -84,17 +84,22 @@ inline std::string gltf_input_error(const MeshInput& mesh, const glm::vec4* corn
     if (!detail::streams_present(mesh)) return "the mesh has no position, normal or UV stream, or no index buffer";
     if (!corner_tangents) return "no tangents given";
     if (!faces.sizes && nc % 3 != 0) return std::to_string(nc) + " corners are not whole triangles";
-    std::vector<std::uint32_t> face_of;  // per corner, where faces are given (to name them)
     if (faces.sizes) {
+        std::size_t corners = 0;
         for (std::size_t f = 0; f < faces.count; ++f) {
             if (faces.sizes[f] != 3 && faces.sizes[f] != 4)
                 return "face " + std::to_string(f) + " has " + std::to_string(faces.sizes[f]) + " corners (glTF output takes triangles and quads)";
-            face_of.insert(face_of.end(), faces.sizes[f], std::uint32_t(f));
+            corners += faces.sizes[f];
         }
-        if (face_of.size() != nc)
-            return "the face sizes add up to " + std::to_string(face_of.size()) + " corners, the mesh has " + std::to_string(nc);
+        if (corners != nc) return "the face sizes add up to " + std::to_string(corners) + " corners, the mesh has " + std::to_string(nc);
     }
-    auto where = [&](std::size_t c) { return faces.sizes ? "face " + std::to_string(face_of[c]) : "triangle " + std::to_string(c / 3); };
+    // The face or triangle holding corner c, for a message (the faces are walked only when one is needed).
+    auto where = [&](std::size_t c) {
+        if (!faces.sizes) return "triangle " + std::to_string(c / 3);
+        std::size_t f = 0;
+        for (std::size_t first = 0; first + faces.sizes[f] <= c; first += faces.sizes[f++]) {}
+        return "face " + std::to_string(f);
+    };
     const std::size_t bad = detail::first_bad_corner(mesh);
     if (bad != SIZE_MAX) return where(bad) + " has a vertex index out of range";
     for (std::size_t c = 0; c < nc; ++c) {
