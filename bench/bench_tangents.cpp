@@ -209,21 +209,34 @@ void BM_fast_data_movement_floor(benchmark::State& state) {
     std::vector<std::uint32_t> indices(m.indices.size());
     auto one_pass = [&] {
         std::memset(sums.data(), 0, sums.size() * sizeof(float));
-        for (std::size_t t = 0; t < nt; ++t) {
-            const std::uint32_t* v = &m.indices[3 * t];
-            for (int c = 0; c < 3; ++c) {
-                float* s = &sums[4 * std::size_t(v[c])];
+        // Raw pointers and the tag bytes stored eight at a time: a byte store may alias anything, and after each
+        // one the compiler would reload every pointer (fast's passes avoid the same way).
+        const std::uint32_t* const index = m.indices.data();
+        const float* const pos = &positions[0].x;
+        const float* const nrm = &normals[0].x;
+        const glm::vec2* const uv = m.uvs.data();
+        float* const sum = sums.data();
+        std::size_t t = 0;
+        for (; t + 8 <= nt; t += 8) {
+            for (std::size_t l = 0; l < 8; ++l) {
+                const std::uint32_t* v = index + 3 * (t + l);
+                for (int c = 0; c < 3; ++c) {
+                    float* s = sum + 4 * std::size_t(v[c]);
 #if TSPACE_HAVE_SSE2
-                const __m128 p = _mm_loadu_ps(&positions[v[c]].x), n = _mm_loadu_ps(&normals[v[c]].x);
-                const __m128 uv = _mm_castsi128_ps(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(&m.uvs[v[c]])));
-                _mm_storeu_ps(s, _mm_add_ps(_mm_loadu_ps(s), _mm_add_ps(_mm_add_ps(p, n), uv)));
+                    const __m128 p = _mm_loadu_ps(pos + 3 * std::size_t(v[c])), n = _mm_loadu_ps(nrm + 3 * std::size_t(v[c]));
+                    const __m128 w = _mm_castsi128_ps(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(uv + v[c])));
+                    _mm_storeu_ps(s, _mm_add_ps(_mm_loadu_ps(s), _mm_add_ps(_mm_add_ps(p, n), w)));
 #else
-                const glm::vec3 d = positions[v[c]] + normals[v[c]] + glm::vec3(m.uvs[v[c]], 0.0f);
-                s[0] += d.x; s[1] += d.y; s[2] += d.z; s[3] += 1.0f;
+                    const float* p = pos + 3 * std::size_t(v[c]);
+                    const float* n = nrm + 3 * std::size_t(v[c]);
+                    s[0] += p[0] + n[0] + uv[v[c]].x; s[1] += p[1] + n[1] + uv[v[c]].y; s[2] += p[2] + n[2]; s[3] += 1.0f;
 #endif
+                }
             }
-            tags[t] = std::uint8_t(t);
+            const std::uint64_t eight = 0x0706050403020100ull + 0x0808080808080808ull * ((t / 8) & 0x1f);
+            std::memcpy(tags.data() + t, &eight, 8);
         }
+        for (; t < nt; ++t) tags[t] = std::uint8_t(t);
         for (std::size_t i = 0; i < nv; ++i) {
 #if TSPACE_HAVE_SSE2
             _mm_storeu_ps(&tangents[i].x, _mm_add_ps(_mm_loadu_ps(&sums[4 * i]), _mm_loadu_ps(&normals[i].x)));
