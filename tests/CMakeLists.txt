@@ -66,7 +66,7 @@ endforeach()
 # libepoxy-dev, libegl-dev, libglfw3-dev and Mesa): its shaders, its frames against the CPU reference, and the
 # normal_map_plane executable.
 if(TARGET normal_map_plane)
-  add_executable(tspace_gl_tests test_gl_shaders.cpp test_gl_frames.cpp)
+  add_executable(tspace_gl_tests main.cpp test_gl_shaders.cpp test_gl_frames.cpp)
   target_link_libraries(tspace_gl_tests PRIVATE tspace_test_library tspace::obj doctest::doctest PkgConfig::EPOXY PkgConfig::STB)
   target_include_directories(tspace_gl_tests PRIVATE ${PROJECT_SOURCE_DIR}/examples)
   target_compile_definitions(tspace_gl_tests PRIVATE

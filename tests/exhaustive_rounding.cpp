@@ -10,7 +10,7 @@
 #include <atomic>
 #include <thread>
 
-TEST_CASE("channel rounding equals lround's for all 2^32 floats; NaN gives code 0 (UNORM) and -127 (SNORM)") {
+TEST_CASE("channel rounding equals lround's for all 2^32 floats, NaN gives code 0 (UNORM) and -127 (SNORM)") {
     std::atomic<unsigned long long> floats{0}, mismatches{0}, nan_wrong{0};
     const auto range = [&](std::uint64_t begin, std::uint64_t end) {
         unsigned long long n = 0, bad = 0, nan_bad = 0;

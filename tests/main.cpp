@@ -1,2 +1,43 @@
-#define DOCTEST_CONFIG_IMPLEMENT_WITH_MAIN
+// doctest's main, with one rule added: a run whose filter selects no test case fails. CTest runs each test case
+// as `--test-case=<name>`, and doctest_discover_tests cuts a name at ';' (a CMake list separator), so a name with
+// one registered as tests matching nothing, which doctest reports as success; sixteen tests ran nowhere that way.
+#define DOCTEST_CONFIG_IMPLEMENT
 #include <doctest/doctest.h>
+
+#include <cstdio>
+
+namespace {
+
+bool g_ran_nothing = false;
+
+// Sees the end of a run (not of a listing or a count, which never start one).
+struct RanNothingListener : doctest::IReporter {
+    explicit RanNothingListener(const doctest::ContextOptions&) {}
+    void report_query(const doctest::QueryData&) override {}
+    void test_run_start() override {}
+    void test_run_end(const doctest::TestRunStats& stats) override { g_ran_nothing = stats.numTestCasesPassingFilters == 0; }
+    void test_case_start(const doctest::TestCaseData&) override {}
+    void test_case_reenter(const doctest::TestCaseData&) override {}
+    void test_case_end(const doctest::CurrentTestCaseStats&) override {}
+    void test_case_exception(const doctest::TestCaseException&) override {}
+    void subcase_start(const doctest::SubcaseSignature&) override {}
+    void subcase_end() override {}
+    void log_assert(const doctest::AssertData&) override {}
+    void log_message(const doctest::MessageData&) override {}
+    void test_case_skipped(const doctest::TestCaseData&) override {}
+};
+
+}  // namespace
+
+REGISTER_LISTENER("ran_nothing", 1, RanNothingListener);
+
+int main(int argc, char** argv) {
+    doctest::Context context(argc, argv);
+    const int result = context.run();
+    if (context.shouldExit() || result != 0) return result;
+    if (g_ran_nothing) {
+        std::fprintf(stderr, "no test case matches the filter (does its name hold a ';', where CTest cuts names?)\n");
+        return 1;
+    }
+    return 0;
+}

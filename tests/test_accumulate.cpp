@@ -237,7 +237,7 @@ TEST_CASE("errors are reported and nothing is written") {
     }
 }
 
-TEST_CASE("degenerate and isolated vertices get the fallback frame; degenerate triangles join a neighbour") {
+TEST_CASE("degenerate and isolated vertices get the fallback frame, degenerate triangles join a neighbour") {
     test::Mesh m = test::lab_quad();
     m.positions.push_back({5, 5, 5});  // vertex 4: isolated
     m.normals.push_back(glm::normalize(glm::vec3(1, 1, 1)));

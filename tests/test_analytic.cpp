@@ -30,7 +30,7 @@ test::ErrorStats error_vs_longitude(const tspace::ObjMesh& m, const std::vector<
 
 }  // namespace
 
-TEST_CASE("regular grids: stated bounds per method (48x24; a segment spans 7.5 degrees of longitude)") {
+TEST_CASE("regular grids: stated bounds per method (48x24, a segment spans 7.5 degrees of longitude)") {
     struct Bound { bool sphere; Method method; double mean, max; };
     // flat: each face's chord direction, off by up to half a segment (3.75 deg) from the vertex's tangent.
     // fast: on the torus exact in the interior by symmetry, and at the u = 0 / u = 1 seam only half of the

@@ -131,7 +131,7 @@ TEST_CASE("error of each encoding on 2M hemisphere samples matches DESIGN.md §5
     CHECK(best16.second < plain16.second);
 }
 
-TEST_CASE("the flat UNORM8 code (128, 128, 255) is 0.318 degrees off +Z; SNORM8 and UNORM16 flat codes are closer") {
+TEST_CASE("the flat UNORM8 code (128, 128, 255) is 0.318 degrees off +Z, SNORM8 and UNORM16 flat codes are closer") {
     const glm::vec3 flat = decode_rgb8({128, 128, 255});
     // Hand-derived: (1/255, 1/255, 1) -> atan(sqrt(2)/255) = 0.3178 degrees.
     CHECK(angle(flat, {0, 0, 1}) == doctest::Approx(std::atan(std::sqrt(2.0) / 255.0) * 180.0 / test::kPi).epsilon(1e-4));
@@ -296,7 +296,7 @@ TEST_CASE("random float bit patterns: every code is in range, NaN and Inf follow
     CHECK(scaled > 50000);
 }
 
-TEST_CASE("SNORM8: -128 decodes as -127; all 2^24 codes give unit vectors") {
+TEST_CASE("SNORM8: -128 decodes as -127, all 2^24 codes give unit vectors") {
     CHECK(decode_snorm8({-128, 0, 0}) == decode_snorm8({-127, 0, 0}));
     std::size_t bad = 0;
     for (std::uint32_t code = 0; code < (1u << 24); ++code)
@@ -304,7 +304,7 @@ TEST_CASE("SNORM8: -128 decodes as -127; all 2^24 codes give unit vectors") {
     CHECK(bad == 0);  // (0,0,0) decodes to +Z
 }
 
-TEST_CASE("RG: z is reconstructed; codes outside the unit disc still decode to unit vectors with z = 0") {
+TEST_CASE("RG: z is reconstructed, codes outside the unit disc still decode to unit vectors with z = 0") {
     CHECK(angle(decode_rg8(encode_rg8({0, 0, 1})), {0, 0, 1}) == doctest::Approx(0.318).epsilon(0.002));  // like UNORM8
     const glm::vec3 corner = decode_rg8({255, 255});
     CHECK(corner.z == 0.0f);
@@ -315,7 +315,7 @@ TEST_CASE("RG: z is reconstructed; codes outside the unit disc still decode to u
     CHECK(bad == 0);
 }
 
-TEST_CASE("green convention: DirectX is OpenGL with y negated; flipping a whole map twice is the identity") {
+TEST_CASE("green convention: DirectX is OpenGL with y negated, flipping a whole map twice is the identity") {
     const glm::vec3 n = glm::normalize(glm::vec3(0.3f, 0.5f, 0.8f));
     const RGB8 gl = encode_rgb8(n, Green::opengl), dx = encode_rgb8(n, Green::directx);
     CHECK(gl.r == dx.r);

@@ -16,7 +16,7 @@ using example::Lighting;
 using test::lit_pixels;
 using test::max_channel_difference;
 
-TEST_CASE("scene files: objects with their material and effects; errors name the line") {
+TEST_CASE("scene files: objects with their material and effects, errors name the line") {
     const example::SceneResult r = example::parse_scene(
         "# the lab's plane\nobject plane\nnormal_map brick\nspecular off\nrotation on\nlighting tangent_vertex\n\nobject data/spot.obj\n");
     REQUIRE(r.ok);
@@ -190,7 +190,7 @@ TEST_CASE("the lab's three lighting methods give the same CPU image within 1/255
     }
 }
 
-TEST_CASE("naive mapping on the plane rotated -89 deg about X is wrong; TBN matches the unrotated plane under the co-rotated light") {
+TEST_CASE("naive mapping on the plane rotated -89 deg about X is wrong, TBN matches the unrotated plane under the co-rotated light") {
     const example::NormalMap map = example::brick_normal_map(64);
     const glm::mat4 R = glm::rotate(glm::mat4(1.0f), glm::radians(-89.0f), glm::vec3(1, 0, 0));
     const glm::mat3 R3(R);

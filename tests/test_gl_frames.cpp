@@ -116,7 +116,7 @@ TEST_CASE("GL: the lab's three lighting methods give the same image within 1/255
     }
 }
 
-TEST_CASE("GL: naive mapping on the plane rotated -89 deg about X is wrong; TBN matches the unrotated plane") {
+TEST_CASE("GL: naive mapping on the plane rotated -89 deg about X is wrong, TBN matches the unrotated plane") {
     // Rotating the plane, the light and the camera together changes nothing a correct shader can see.
     const glm::mat4 R = glm::rotate(glm::mat4(1.0f), glm::radians(-89.0f), glm::vec3(1, 0, 0));
     const glm::mat3 R3(R);
@@ -140,7 +140,7 @@ TEST_CASE("GL: naive mapping on the plane rotated -89 deg about X is wrong; TBN 
     CHECK(mean_channel_difference(reference, turned) > 10.0);  // levels of 255, averaged over the whole frame
 }
 
-TEST_CASE("GL: a scene uploads only the streams its shaders read; the brick texture only with a normal map") {
+TEST_CASE("GL: a scene uploads only the streams its shaders read, the brick texture only with a normal map") {
     example::HeadlessGl gl(0, 0);
     REQUIRE_MESSAGE(gl.error().empty(), gl.error());
     struct Case {

@@ -1,7 +1,6 @@
 // The example's shader permutations compile and link on a real OpenGL 3.3 core driver: Mesa's llvmpipe
 // through EGL surfaceless (no window, no X server, no GPU). Every combination of normal map, specular and
 // lighting method; the inputs a permutation leaves out are really absent from the linked program.
-#define DOCTEST_CONFIG_IMPLEMENT_WITH_MAIN
 #include <doctest/doctest.h>
 
 #include "gl_renderer.hpp"

@@ -109,7 +109,7 @@ TEST_CASE("lab exercise: the plane under model matrices gives the transformed fr
     }
 }
 
-TEST_CASE("lab lighting: tangent-space lighting equals world-space lighting; the three methods agree") {
+TEST_CASE("lab lighting: tangent-space lighting equals world-space lighting, the three methods agree") {
     const test::Mesh q = test::lab_quad();
     const glm::vec4 t = quad_tangent(q, Method::quality);
     const glm::mat4 I(1.0f);
@@ -128,7 +128,7 @@ TEST_CASE("lab lighting: tangent-space lighting equals world-space lighting; the
     }
 }
 
-TEST_CASE("lab: the plane rotated -89 deg about X lit with TBN matches the unrotated plane under the co-rotated light; naive mapping does not") {
+TEST_CASE("lab: the plane rotated -89 deg about X lit with TBN matches the unrotated plane under the co-rotated light, naive mapping does not") {
     const test::Mesh q = test::lab_quad();
     const glm::vec4 t = quad_tangent(q, Method::fast);
     const glm::mat4 R = glm::rotate(glm::mat4(1.0f), glm::radians(-89.0f), glm::vec3(1, 0, 0));

@@ -195,7 +195,7 @@ TEST_CASE("mikktspace: the oracle stays live - 300 seeded random meshes through 
     CHECK(not_identical == 0);
 }
 
-TEST_CASE("mikktspace quads: split on the shorter UV diagonal; both halves take the larger half's handedness") {
+TEST_CASE("mikktspace quads: split on the shorter UV diagonal, both halves take the larger half's handedness") {
     // One planar quad, corners 0..3 counter-clockwise; UV diagonal 1-3 shorter than 0-2.
     test::Mesh q;
     q.positions = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}};

@@ -91,7 +91,7 @@ TEST_CASE("normalmap convert --to rg / oct: the stored channels decode back to t
     REQUIRE(nm(dir, "convert '" + rg + "' '" + (dir / "back.png") + "' --from rg").exit_code == 0);
 }
 
-TEST_CASE("normalmap from-height: 16-bit ramp right -> -x tilt; 8-bit ramp down -> +y tilt (OpenGL, y up)") {
+TEST_CASE("normalmap from-height: 16-bit ramp right -> -x tilt, 8-bit ramp down -> +y tilt (OpenGL, y up)") {
     test::TempDir dir;
     REQUIRE(nm(dir, "from-height '" TSPACE_TEST_DATA "/height_ramp16.png' '" + (dir / "n16.png") + "' --strength 10").exit_code == 0);
     const Png a = read_png(dir / "n16.png");

@@ -39,7 +39,7 @@ TEST_CASE("OBJ: the lab's quad loads as 4 unique vertices, 2 triangles, and give
     for (std::uint32_t v : t.indices) CHECK(t.tangents[v] == glm::vec4(1, 0, 0, 1));
 }
 
-TEST_CASE("OBJ: a position with two UVs becomes two vertices; shapes are concatenated in file order") {
+TEST_CASE("OBJ: a position with two UVs becomes two vertices, shapes are concatenated in file order") {
     test::TempDir dir;
     const tspace::ObjResult r = tspace::load_obj(dir.file("two.obj",
         "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nvt 0.5 0.5\nvn 0 0 1\n"
