@@ -17,7 +17,17 @@ struct Args {
     tspace::Options options;
     bool time = false;
     bool keep_quads = false;
+    unsigned threads = 1;  // mikktspace's parallel path (generate_mikktspace_corners); the others run on one
 };
+
+// A whole number in [lo, hi] written as plain decimal digits, or false.
+inline bool parse_count(const std::string& s, unsigned lo, unsigned hi, unsigned& out) {
+    if (s.empty() || s.size() > 9 || s.find_first_not_of("0123456789") != std::string::npos) return false;
+    const unsigned long v = std::stoul(s);
+    if (v < lo || v > hi) return false;
+    out = unsigned(v);
+    return true;
+}
 
 inline Args parse_args(int argc, const char* const* argv) {
     Args a;
@@ -39,6 +49,9 @@ inline Args parse_args(int argc, const char* const* argv) {
         } else if (arg == "--weighting") {
             const std::string w = value("--weighting");
             if (!tspace::parse_weighting(w, a.options.weighting)) throw CliError{2, "unknown weighting '" + w + "' (none, area, angle, angle_area)"};
+        } else if (arg == "--threads") {
+            const std::string n = value("--threads");
+            if (!parse_count(n, 1, 256, a.threads)) throw CliError{2, "--threads '" + n + "': a whole number from 1 to 256"};
         } else if (arg == "--time") a.time = true;
         else if (arg == "--keep-quads") a.keep_quads = true;
         else if (!arg.empty() && arg[0] == '-') throw CliError{2, "unknown option '" + arg + "'"};
@@ -50,6 +63,13 @@ inline Args parse_args(int argc, const char* const* argv) {
     if (a.command == "inspect" && !a.output.empty()) throw CliError{2, "inspect: takes no -o"};
     if (a.keep_quads && a.options.method != tspace::Method::mikktspace)
         throw CliError{2, "--keep-quads needs --method mikktspace (the other methods take triangles)"};
+    if (a.threads > 1 && a.options.method != tspace::Method::mikktspace)
+        throw CliError{2, "--threads needs --method mikktspace (the other methods run on one thread)"};
+    // Silently ignored, a weighting would look like a choice that was made.
+    if (a.options.weighting != tspace::Weighting::automatic && a.options.method != tspace::Method::fast &&
+        a.options.method != tspace::Method::quality)
+        throw CliError{2, std::string("--weighting applies to fast and quality (") +
+                              (a.options.method == tspace::Method::flat ? "flat is one frame per face" : "mikktspace weights by angle, as the reference") + ")"};
     return a;
 }
 

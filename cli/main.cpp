@@ -1,6 +1,6 @@
 // tspace: the command-line tool for asset pipelines.
 //   tspace tangents IN.obj -o OUT.txt|OUT.glb|OUT.gltf [--method flat|fast|quality|mikktspace] [--weighting W]
-//                   [--keep-quads] [--time]
+//                   [--keep-quads] [--threads N] [--time]
 //   tspace inspect IN.obj [--method M] [--keep-quads]
 // Failure: a non-zero exit, one line on stderr, and no output file (results go to a temporary file that is
 // renamed into place only when everything succeeded).
@@ -25,14 +25,16 @@ namespace {
 const char* kUsage =
     "usage:\n"
     "  tspace tangents IN.obj -o OUT.txt|OUT.glb|OUT.gltf [--method flat|fast|quality|mikktspace]\n"
-    "                  [--weighting none|area|angle|angle_area] [--keep-quads] [--time]\n"
+    "                  [--weighting none|area|angle|angle_area] [--keep-quads] [--threads N] [--time]\n"
     "  tspace inspect IN.obj [--method M] [--keep-quads]\n"
     "  tspace normalmap convert IN.png OUT.png [--from rgb|rg|oct] [--to rgb|rg|oct] [--flip-green]\n"
     "  tspace normalmap from-height IN.png OUT.png [--strength S] [--wrap] [--sobel]\n"
     "  tspace normalmap check IN.png\n"
     "tangents writes one line per face corner, 'x y z w', in OBJ face order (default method: quality);\n"
     "an output ending in .glb or .gltf gets glTF 2.0 instead (welded vertices, glTF's UV and handedness).\n"
-    "--keep-quads (mikktspace only) hands quads to MikkTSpace as quads, as bakers do.\n";
+    "--keep-quads (mikktspace only) hands quads to MikkTSpace as quads, as bakers do.\n"
+    "--threads N (mikktspace only, 1 to 256) runs its parallel path on N threads: the same output.\n"
+    "--weighting (fast and quality only) chooses the corner weights (fast: area, quality: angle).\n";
 
 struct Computed {
     tspace::Report report;
@@ -46,7 +48,7 @@ bool ends_with(const std::string& s, const char* suffix) {
 }
 
 // Runs the method (5 times with --time, the median reported: the tangent computation alone, no file I/O).
-Computed compute(const tspace::ObjMesh& mesh, const tspace::Options& options, bool time) {
+Computed compute(const tspace::ObjMesh& mesh, const tspace::Options& options, bool time, unsigned threads) {
     Computed c;
     const tspace::MeshInput in = mesh.view();
     const std::size_t corners = in.corner_count();
@@ -63,7 +65,7 @@ Computed compute(const tspace::ObjMesh& mesh, const tspace::Options& options, bo
     std::vector<double> ms;
     for (int run = 0; run < (time ? 5 : 1); ++run) {
         const auto t0 = std::chrono::steady_clock::now();
-        c.report = mikk ? tspace::generate_mikktspace_corners(in, c.corners.data(), faces, &ws)
+        c.report = mikk ? tspace::generate_mikktspace_corners(in, c.corners.data(), faces, &ws, threads)
                         : tspace::generate_tangents(in, out, options, &ws);
         ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
     }
@@ -106,7 +108,8 @@ void write_tangents(const std::string& path, const tspace::ObjMesh& mesh, const 
     }
 }
 
-void print_inspect(const std::string& path, const tspace::ObjMesh& mesh, const tspace::Options& options, const Computed& c) {
+void print_inspect(const std::string& path, const tspace::ObjMesh& mesh, const tspace::Options& options, unsigned threads,
+                   const Computed& c) {
     const tspace::Report& r = c.report;
     std::printf("file: %s\n", path.c_str());
     std::printf("shapes: %zu\n", mesh.shape_count);
@@ -125,6 +128,10 @@ void print_inspect(const std::string& path, const tspace::ObjMesh& mesh, const t
     std::printf("fallback frames: %zu\n", r.fallback_frames);
     std::printf("invalid normals: %zu\n", r.invalid_normals);
     if (options.method == tspace::Method::quality) std::printf("vertices sharing a frame across wrap-around seams: %zu\n", r.seam_merged_vertices);
+    if (options.method == tspace::Method::mikktspace) {
+        if (r.threads_used == threads) std::printf("threads: %u\n", threads);
+        else std::printf("threads: %u of %u asked (under 4096 triangles, quads or zero-UV-area triangles run on one)\n", r.threads_used, threads);
+    }
 }
 
 int run(int argc, char** argv) {
@@ -143,9 +150,9 @@ int run(int argc, char** argv) {
     load.triangulate = !a.keep_quads;
     tspace::ObjResult obj = tspace::load_obj(a.input, load);
     if (!obj.ok) throw CliError{1, obj.error};
-    const Computed c = compute(obj.mesh, a.options, a.time);
+    const Computed c = compute(obj.mesh, a.options, a.time, a.threads);
     if (a.command == "inspect") {
-        print_inspect(a.input, obj.mesh, a.options, c);
+        print_inspect(a.input, obj.mesh, a.options, a.threads, c);
         return 0;
     }
     write_tangents(a.output, obj.mesh, c);

@@ -19,6 +19,14 @@ const char* kMirroredStrip =
     "vt 0 0\nvt 1 0\nvt 0 1\nvt 1 1\nvn 0 0 1\n"
     "f 1/1/1 2/2/1 5/4/1\nf 1/1/1 5/4/1 4/3/1\nf 2/2/1 3/1/1 6/3/1\nf 2/2/1 6/3/1 5/4/1\n";
 
+// Two right-angled triangles meeting at the origin vertex (normal +z, one UV there): the large one (legs 2, |E1 x
+// E2| = 4) has T = +x, the small one (legs 1, |E1 x E2| = 1) T = +y, both det = +1. At the origin, equal weights
+// give (1, 1, 0) / sqrt 2 (so do the corner angles, both 90 degrees); area weights (4, 1, 0) / sqrt 17.
+const char* kUnequalFan =
+    "v 0 0 0\nv 2 0 0\nv 0 2 0\nv -1 0 0\nv 0 -1 0\n"
+    "vt 0 0\nvt 1 0\nvt 0 1\nvt -1 0\nvn 0 0 1\n"
+    "f 1/1/1 2/2/1 3/3/1\nf 1/1/1 4/3/1 5/4/1\n";
+
 }  // namespace
 
 TEST_CASE("cli tangents: one 'x y z w' line per corner in OBJ face order, signs as MikkTSpace") {
@@ -52,6 +60,54 @@ TEST_CASE("cli tangents: mirrored UVs give w = -1 on the mirrored half") {
     REQUIRE(t.size() == 12);
     for (std::size_t c = 0; c < 6; ++c) CHECK(t[c] == glm::vec4(1, 0, 0, 1));
     for (std::size_t c = 6; c < 12; ++c) CHECK(t[c] == glm::vec4(-1, 0, 0, -1));
+}
+
+TEST_CASE("cli tangents --weighting: the corner weights fast and quality use, against hand-derived frames") {
+    test::TempDir dir;
+    const std::string in = dir.file("fan.obj", kUnequalFan), out = dir / "fan.txt";
+    const glm::vec3 equal = glm::vec3(1, 1, 0) / std::sqrt(2.0f), by_area = glm::vec3(4, 1, 0) / std::sqrt(17.0f);
+    struct Case { const char* args; glm::vec3 origin; };
+    const Case cases[] = {
+        {"--method fast", by_area},  // fast's default
+        {"--method fast --weighting area", by_area},
+        {"--method fast --weighting none", equal},
+        {"--method fast --weighting angle", equal},
+        {"--method fast --weighting angle_area", by_area},
+        {"--method quality", equal},  // quality's default: angle
+        {"--method quality --weighting area", by_area},
+        {"--method quality --weighting none", equal},
+    };
+    for (const Case& c : cases) {
+        CAPTURE(c.args);
+        REQUIRE(cli(dir, "tangents '" + in + "' -o '" + out + "' " + c.args).exit_code == 0);
+        const std::vector<glm::vec4> t = test::read_corner_tangents(out);
+        REQUIRE(t.size() == 6);
+        for (std::size_t k : {0u, 3u}) {  // the origin's two corners
+            CHECK(glm::length(glm::vec3(t[k]) - c.origin) <= 1e-6f);
+            CHECK(t[k].w == 1.0f);
+        }
+        CHECK(glm::vec3(t[1]) == glm::vec3(1, 0, 0));  // vertices of one triangle: its own T
+        CHECK(glm::vec3(t[4]) == glm::vec3(0, 1, 0));
+    }
+}
+
+TEST_CASE("cli --threads: mikktspace's parallel path gives the reference's bits, and inspect says how many shares ran") {
+    test::TempDir dir;
+    const std::string spot = TSPACE_SOURCE_DIR "/data/spot.obj", out = dir / "spot.txt";  // 5856 triangles: parallel
+    const std::vector<glm::vec4> ref = test::read_corner_tangents(TSPACE_SOURCE_DIR "/data/spot.mikk.txt");
+    for (const char* threads : {"1", "2", "3"}) {
+        CAPTURE(threads);
+        REQUIRE(cli(dir, "tangents '" + spot + "' -o '" + out + "' --method mikktspace --threads " + threads).exit_code == 0);
+        CHECK(test::read_corner_tangents(out) == ref);  // 9 significant digits: the exact floats
+        const Run r = cli(dir, "inspect '" + spot + "' --method mikktspace --threads " + threads);
+        REQUIRE(r.exit_code == 0);
+        CHECK(r.out.find(std::string("\nthreads: ") + threads + "\n") != std::string::npos);
+    }
+    // A zero-UV-area triangle groups with any neighbour in the reference's triangle order: one share.
+    const Run z = cli(dir, "inspect '" TSPACE_TEST_DATA "/hard_zero_uv_area.obj' --method mikktspace --threads 2");
+    REQUIRE(z.exit_code == 0);
+    CHECK(z.out.find("\nthreads: 1 of 2 asked (under 4096 triangles, quads or zero-UV-area triangles run on one)\n") != std::string::npos);
+    CHECK(cli(dir, "inspect '" + spot + "' --method fast").out.find("threads") == std::string::npos);
 }
 
 TEST_CASE("cli tangents --time: one 'time: <ms> ms' line on stderr") {
@@ -103,6 +159,18 @@ TEST_CASE("cli failures: non-zero exit, one clear line on stderr, no output file
         {"tangents '" + bad + "'", "tspace: tangents: missing -o OUT.txt\n"},
         {"tangents '" + bad + "' -o '" + out + "' --method best", "tspace: unknown method 'best' (flat, fast, quality, mikktspace)\n"},
         {"tangents '" + bad + "' -o '" + out + "' --frobnicate", "tspace: unknown option '--frobnicate'\n"},
+        {"tangents '" + bad + "' -o '" + out + "' --weighting heavy", "tspace: unknown weighting 'heavy' (none, area, angle, angle_area)\n"},
+        {"tangents '" + bad + "' -o '" + out + "' --method flat --weighting area",
+         "tspace: --weighting applies to fast and quality (flat is one frame per face)\n"},
+        {"tangents '" + bad + "' -o '" + out + "' --method mikktspace --weighting none",
+         "tspace: --weighting applies to fast and quality (mikktspace weights by angle, as the reference)\n"},
+        {"tangents '" + bad + "' -o '" + out + "' --keep-quads", "tspace: --keep-quads needs --method mikktspace (the other methods take triangles)\n"},
+        {"tangents '" + bad + "' -o '" + out + "' --method fast --threads 2",
+         "tspace: --threads needs --method mikktspace (the other methods run on one thread)\n"},
+        {"tangents '" + bad + "' -o '" + out + "' --method mikktspace --threads 0", "tspace: --threads '0': a whole number from 1 to 256\n"},
+        {"tangents '" + bad + "' -o '" + out + "' --method mikktspace --threads 257", "tspace: --threads '257': a whole number from 1 to 256\n"},
+        {"tangents '" + bad + "' -o '" + out + "' --method mikktspace --threads -1", "tspace: --threads '-1': a whole number from 1 to 256\n"},
+        {"tangents '" + bad + "' -o '" + out + "' --method mikktspace --threads", "tspace: --threads needs a value\n"},
         {"tangents '" TSPACE_SOURCE_DIR "/data/spot.obj' -o '" + (dir / "no/such/dir/out.txt") + "'", ""},
         {"", "tspace: missing command (tangents, inspect or normalmap); see tspace --help\n"},
         {"frobnicate x", "tspace: unknown command 'frobnicate'; see tspace --help\n"},
