@@ -1,24 +1,32 @@
-// doctest's main, with one rule added: a run whose filter selects no test case fails. CTest runs each test case
-// as `--test-case=<name>`, and doctest_discover_tests cuts a name at ';' (a CMake list separator), so a name with
-// one registered as tests matching nothing, which doctest reports as success; sixteen tests ran nowhere that way.
+// doctest's main, with two rules added, for tests that cannot fail:
+// - a run whose filter selects no test case fails. CTest runs each test case as `--test-case=<name>`, and
+//   doctest_discover_tests cuts a name at ';' (a CMake list separator), so a name with one registered as tests
+//   matching nothing, which doctest reports as success (sixteen tests ran in no CTest suite that way);
+// - a test case that checked nothing (no assertion reached) fails.
 #define DOCTEST_CONFIG_IMPLEMENT
 #include <doctest/doctest.h>
 
 #include <cstdio>
+#include <string>
+#include <vector>
 
 namespace {
 
 bool g_ran_nothing = false;
+std::vector<std::string> g_checked_nothing;  // test cases that reached no assertion
+std::string g_current;
 
-// Sees the end of a run (not of a listing or a count, which never start one).
-struct RanNothingListener : doctest::IReporter {
-    explicit RanNothingListener(const doctest::ContextOptions&) {}
+// Sees the end of a run (not of a listing or a count, which never start one) and of every test case.
+struct CannotFailListener : doctest::IReporter {
+    explicit CannotFailListener(const doctest::ContextOptions&) {}
     void report_query(const doctest::QueryData&) override {}
     void test_run_start() override {}
     void test_run_end(const doctest::TestRunStats& stats) override { g_ran_nothing = stats.numTestCasesPassingFilters == 0; }
-    void test_case_start(const doctest::TestCaseData&) override {}
+    void test_case_start(const doctest::TestCaseData& data) override { g_current = data.m_name; }
     void test_case_reenter(const doctest::TestCaseData&) override {}
-    void test_case_end(const doctest::CurrentTestCaseStats&) override {}
+    void test_case_end(const doctest::CurrentTestCaseStats& stats) override {
+        if (stats.numAssertsCurrentTest == 0) g_checked_nothing.push_back(g_current);
+    }
     void test_case_exception(const doctest::TestCaseException&) override {}
     void subcase_start(const doctest::SubcaseSignature&) override {}
     void subcase_end() override {}
@@ -29,7 +37,7 @@ struct RanNothingListener : doctest::IReporter {
 
 }  // namespace
 
-REGISTER_LISTENER("ran_nothing", 1, RanNothingListener);
+REGISTER_LISTENER("cannot_fail", 1, CannotFailListener);
 
 int main(int argc, char** argv) {
     doctest::Context context(argc, argv);
@@ -39,5 +47,6 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "no test case matches the filter (does its name hold a ';', where CTest cuts names?)\n");
         return 1;
     }
-    return 0;
+    for (const std::string& name : g_checked_nothing) std::fprintf(stderr, "test case checked nothing: %s\n", name.c_str());
+    return g_checked_nothing.empty() ? 0 : 1;
 }
