@@ -1,7 +1,7 @@
 // tspace: the command-line tool for asset pipelines.
 //   tspace tangents IN.obj -o OUT.txt|OUT.glb|OUT.gltf [--method flat|fast|quality|mikktspace] [--weighting W]
 //                   [--keep-quads] [--threads N] [--time]
-//   tspace inspect IN.obj [--method M] [--keep-quads]
+//   tspace inspect IN.obj [--method M] [--keep-quads] [--threads N]
 // Failure: a non-zero exit, one line on stderr, and no output file (results go to a temporary file that is
 // renamed into place only when everything succeeded).
 #include "args.hpp"
@@ -26,7 +26,7 @@ const char* kUsage =
     "usage:\n"
     "  tspace tangents IN.obj -o OUT.txt|OUT.glb|OUT.gltf [--method flat|fast|quality|mikktspace]\n"
     "                  [--weighting none|area|angle|angle_area] [--keep-quads] [--threads N] [--time]\n"
-    "  tspace inspect IN.obj [--method M] [--keep-quads]\n"
+    "  tspace inspect IN.obj [--method M] [--keep-quads] [--threads N]\n"
     "  tspace normalmap convert IN.png OUT.png [--from rgb|rg|oct] [--to rgb|rg|oct] [--flip-green]\n"
     "  tspace normalmap from-height IN.png OUT.png [--strength S] [--wrap] [--sobel]\n"
     "  tspace normalmap check IN.png\n"
