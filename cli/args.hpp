@@ -51,7 +51,8 @@ inline Args parse_args(int argc, const char* const* argv) {
             if (!tspace::parse_weighting(w, a.options.weighting)) throw CliError{2, "unknown weighting '" + w + "' (none, area, angle, angle_area)"};
         } else if (arg == "--threads") {
             const std::string n = value("--threads");
-            if (!parse_count(n, 1, 256, a.threads)) throw CliError{2, "--threads '" + n + "': a whole number from 1 to 256"};
+            if (!parse_count(n, 1, tspace::kMikkMaxThreads, a.threads))
+                throw CliError{2, "--threads '" + n + "': a whole number from 1 to " + std::to_string(tspace::kMikkMaxThreads)};
         } else if (arg == "--time") a.time = true;
         else if (arg == "--keep-quads") a.keep_quads = true;
         else if (!arg.empty() && arg[0] == '-') throw CliError{2, "unknown option '" + arg + "'"};

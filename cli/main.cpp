@@ -130,7 +130,9 @@ void print_inspect(const std::string& path, const tspace::ObjMesh& mesh, const t
     if (options.method == tspace::Method::quality) std::printf("vertices sharing a frame across wrap-around seams: %zu\n", r.seam_merged_vertices);
     if (options.method == tspace::Method::mikktspace) {
         if (r.threads_used == threads) std::printf("threads: %u\n", threads);
-        else std::printf("threads: %u of %u asked (under 4096 triangles, quads or zero-UV-area triangles run on one)\n", r.threads_used, threads);
+        else
+            std::printf("threads: %u of %u asked (under %zu triangles, quads or zero-UV-area triangles run on one)\n", r.threads_used, threads,
+                        tspace::kMikkParallelTriangles);
     }
 }
 

@@ -108,7 +108,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         check(!a.input.empty());
         check(a.command != "tangents" || !a.output.empty());
         // Options a method would ignore are refused, never accepted silently.
-        check(a.threads >= 1 && a.threads <= 256 && (a.threads == 1 || a.options.method == tspace::Method::mikktspace));
+        check(a.threads >= 1 && a.threads <= tspace::kMikkMaxThreads && (a.threads == 1 || a.options.method == tspace::Method::mikktspace));
         check(!a.keep_quads || a.options.method == tspace::Method::mikktspace);
         check(a.options.weighting == tspace::Weighting::automatic || a.options.method == tspace::Method::fast ||
               a.options.method == tspace::Method::quality);

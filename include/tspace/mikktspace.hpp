@@ -57,9 +57,7 @@ struct FaceSizes {
 namespace detail {
 namespace mikk {
 
-// More threads than this are not started (each share would be tiny, and a caller's UINT_MAX would spawn until
-// the system refuses).
-constexpr unsigned kMaxThreads = 256;
+constexpr unsigned kMaxThreads = kMikkMaxThreads;  // (mesh.hpp says why)
 
 // f(args...) on a new std::thread, or here and now where the system refuses one (std::system_error); the
 // thread is joined by join() or, if the caller throws first, by the destructor (a joinable std::thread's
@@ -1660,7 +1658,7 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
     GroupScratch gs;  // the serial path's
     // Triangles are independent here, so the parallel path splits them (in whole blocks) whatever the mesh's
     // groups need.
-    const unsigned pass_workers = (threads > 1 && !m.has_quads() && nt >= 4096) ? threads : 1;
+    const unsigned pass_workers = (threads > 1 && !m.has_quads() && nt >= kMikkParallelTriangles) ? threads : 1;
     if (pass_workers == 1) {
         // One thread: chunks of triangles, each followed by its incidence entries and the one-group vertices
         // it completes, so their corner slots are read back while still in cache. Such a vertex touches no
