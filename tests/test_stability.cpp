@@ -190,6 +190,56 @@ TEST_CASE("stability: far UVs with tiny cells, far positions, quantised UVs, hug
     });
 }
 
+// fast and flat take their float prescale from a sample of the vertices (kPrescaleSampleFrom or more): here
+// the sampled ones (the first four of every 256) belong to unit triangles and the others to triangles scaled
+// by 2^-120 .. 2^120, which the sample never sees. Triangle i is the right triangle with legs s (cos a, sin a, 0)
+// and s (-sin a, cos a, 0), a = 0.37 i, UVs (0,0) (1,0) (0,1) and normal +z: its frame is (cos a, sin a, 0, +1)
+// at any scale s; float cannot take the extreme ones (their products overflow or underflow) and the double
+// path does.
+TEST_CASE("stability: scales 2^-120 .. 2^120 in one mesh beyond the prescale's sample, fast, flat and quality") {
+    constexpr int kTriangles = 1400;  // 4200 vertices: the prescale samples
+    const int kScales[] = {-120, -90, -60, -30, -8, 0, 8, 30, 60, 90, 120};
+    test::Mesh m;
+    std::vector<glm::vec4> expect;
+    for (int i = 0; i < kTriangles; ++i) {
+        const std::size_t v0 = m.positions.size();
+        const bool sampled = v0 % 256 < 4 || (v0 + 1) % 256 < 4 || (v0 + 2) % 256 < 4;
+        const float s = std::ldexp(1.0f, sampled ? 0 : kScales[i % 11]);
+        const double a = 0.37 * i;
+        const glm::vec3 du(float(std::cos(a)), float(std::sin(a)), 0.0f), dv(-du.y, du.x, 0.0f);
+        m.positions.insert(m.positions.end(), {glm::vec3(0.0f), du * s, dv * s});
+        m.uvs.insert(m.uvs.end(), {glm::vec2(0, 0), glm::vec2(1, 0), glm::vec2(0, 1)});
+        m.normals.insert(m.normals.end(), 3, glm::vec3(0, 0, 1));
+        for (int k = 0; k < 3; ++k) {
+            m.indices.push_back(std::uint32_t(v0 + std::size_t(k)));
+            expect.push_back(glm::vec4(du, 1.0f));
+        }
+    }
+    const tspace::MeshInput in = m.view();
+    REQUIRE(in.vertex_count >= tspace::detail::kPrescaleSampleFrom);
+    // The sample's largest coordinate is 1 (triangle 0's leg along x: prescale 2^-1); all of them would give
+    // 2^-121, beyond float, and every triangle would take the double path.
+    const tspace::detail::Prescale pre = tspace::detail::prescale_of(in);
+    CHECK(pre.float_ok);
+    CHECK(pre.ps == 0.5f);
+    CHECK(tspace::detail::area_weight_scale(in) == std::ldexp(1.0, -242));
+    for (Method method : kVertexMethods) {
+        CAPTURE(label(method));
+        const test::Result r = test::run(m, {method});
+        REQUIRE(r.report.ok());
+        check_valid(m, r, method);
+        CHECK(r.report.fallback_frames == 0);
+        std::size_t off = 0;
+        for (std::size_t c = 0; c < m.corner_count(); ++c) off += !near(r.corner_tangent(m, c), expect[c], 2e-6f);
+        CHECK(off == 0);
+    }
+    // Power-of-two scaling still changes no bit of fast's frames (the sample scales with the mesh). Up, so that
+    // the scaling is exact: some 2^-120 legs have subnormal coordinates, which halving would round.
+    test::Mesh larger = m;
+    for (glm::vec3& p : larger.positions) p *= 4.0f;
+    CHECK(test::same_bytes(test::run(larger, {Method::fast}).tangents, test::run(m, {Method::fast}).tangents));
+}
+
 TEST_CASE("stability: out-of-range indices and a corner count not a multiple of three, for every method") {
     for (Method method : kAllMethods) {
         CAPTURE(label(method));

@@ -135,16 +135,21 @@ inline double corner_angle(const glm::dvec3 p[3], int c) {
     return std::atan2(glm::length(glm::cross(a, b)), glm::dot(a, b));
 }
 
-// 2^-2e where maxabs = f 2^e: a power of two, so area weights are exactly scale invariant and lie in [0, 4].
-inline double area_weight_scale(const MeshInput& m) {
+// The largest finite |coordinate| (NaN and Inf count as 0) of the vertices scanned: every vertex, or with
+// `sample` the first four of every kPrescaleSampleEvery (about 1.6 % of them, one or two 64-byte lines in twelve
+// of a packed position array), for the float prescale of fast and flat.
+inline constexpr std::size_t kPrescaleSampleEvery = 256;
+inline float max_abs_coordinate(const MeshInput& m, bool sample) {
     float maxabs = 0.0f;
+    const std::size_t nv = m.vertex_count;
     std::size_t v = 0;
 #if TSPACE_HAVE_SSE2
-    if (m.positions.step() == 12) {  // packed: 3 n floats in a row, four at a time (16 per step of 4 vertices)
+    if (m.positions.step() == 12) {  // packed: 3 n floats in a row, four vertices (three quads of floats) at a time
+        const std::size_t every = sample ? kPrescaleSampleEvery : 4;
         const float* f = static_cast<const float*>(m.positions.data);
         const __m128 sign = _mm_set1_ps(-0.0f), largest = _mm_set1_ps(3.4028235e38f);
         __m128 best = _mm_setzero_ps();
-        for (; v + 4 <= m.vertex_count; v += 4)
+        for (; v + 4 <= nv; v += every)
             for (int q = 0; q < 3; ++q) {
                 const __m128 a = _mm_andnot_ps(sign, _mm_loadu_ps(f + 3 * v + 4 * q));
                 best = _mm_max_ps(best, _mm_and_ps(a, _mm_cmple_ps(a, largest)));  // NaN and Inf count as 0
@@ -152,20 +157,28 @@ inline double area_weight_scale(const MeshInput& m) {
         float lanes[4];
         _mm_storeu_ps(lanes, best);
         maxabs = std::max(std::max(lanes[0], lanes[1]), std::max(lanes[2], lanes[3]));
+        v = nv - nv % 4;  // the last (up to three) vertices, which no group of four covered
     }
 #endif
-    for (; v < m.vertex_count; ++v) {
+    for (; v < nv; v += (sample && v % kPrescaleSampleEvery == 3) ? kPrescaleSampleEvery - 3 : 1) {
         const glm::vec3 p = m.positions[v];
         for (int k = 0; k < 3; ++k) {
             const float a = std::fabs(p[k]);
             if (a > maxabs && a <= 3.4028235e38f) maxabs = a;  // skips NaN and Inf
         }
     }
+    return maxabs;
+}
+
+// 2^-2e where maxabs = f 2^e: a power of two, so area weights are exactly scale invariant. From every vertex
+// (quality), they lie in [0, 4].
+inline double area_weight_scale(float maxabs) {
     if (maxabs == 0.0f) return 1.0;
     int e = 0;
     std::frexp(double(maxabs), &e);
     return std::ldexp(1.0, -2 * e);
 }
+inline double area_weight_scale(const MeshInput& m) { return area_weight_scale(max_abs_coordinate(m, false)); }
 
 template <class Real>
 struct VertexSums {
@@ -456,12 +469,21 @@ TSPACE_INLINE FloatSolve float_solve(bool float_ok, const glm::vec3& p0, const g
     f.fn2 = dot_exact(f.fn, f.fn);
     f.dir2 = dot_exact(f.dir, f.dir);
     const float uvq = eps2 * dot_exact(d1, d1) * dot_exact(d2, d2), pq = eps2 * dot_exact(f.e1, f.e1) * dot_exact(f.e2, f.e2);
-    f.ok = float_ok && uvq < det2 && det2 < kHuge && pq < f.fn2 && f.fn2 < kHuge && 0.0f < f.dir2 && f.dir2 < kHuge;
+    // fn2 < kHuge dir2: the area weight sqrt(fn2 / dir2) is finite (a sampled prescale bounds no coordinate).
+    f.ok = float_ok && uvq < det2 && det2 < kHuge && pq < f.fn2 && f.fn2 < kHuge && 0.0f < f.dir2 && f.dir2 < kHuge &&
+           f.fn2 < kHuge * f.dir2;
     return f;
 }
 
-// The prescale 2^-e with max |coordinate| = f 2^e, f in [0.5, 1): scaled coordinates lie within [-1, 1].
-// float_ok is false where 2^-e is no float (then every triangle takes the double path).
+// The prescale 2^-e with max |coordinate| = f 2^e, f in [0.5, 1), the maximum taken over a sample of the
+// vertices (max_abs_coordinate) where there are kPrescaleSampleFrom or more: the scan of every vertex cost
+// ~4 % of fast's call, and nothing needs the true maximum. Any power of two gives the same frames wherever
+// float neither overflows nor underflows (each product scales exactly), and float_solve sends every triangle
+// where it might to the double path: an overflow is an Inf or NaN that fails its finite bounds, and a sample's
+// maximum is at most the true one, so its 2^-e is at least the full scan's and underflows no more often. The
+// sample scales with the mesh, so power-of-two scaling still changes no bit. float_ok is false where 2^-e is no
+// float (then every triangle takes the double path).
+inline constexpr std::size_t kPrescaleSampleFrom = 4096;
 struct Prescale {
     double area_scale;  // 2^-2e
     float ps;
@@ -469,7 +491,7 @@ struct Prescale {
 };
 inline Prescale prescale_of(const MeshInput& m) {
     Prescale p;
-    p.area_scale = area_weight_scale(m);
+    p.area_scale = area_weight_scale(max_abs_coordinate(m, m.vertex_count >= kPrescaleSampleFrom));
     int e = 0;
     std::frexp(std::sqrt(1.0 / p.area_scale), &e);
     p.float_ok = e > -100 && e < 100;

@@ -88,7 +88,9 @@ TSPACE_INLINE void fast_triangle(const MeshInput& m, const std::uint32_t v[3], s
         }
         const double area = glm::length(s.face_normal) * a.area_scale;
         dir = glm::vec3(glm::normalize(s.dpdu));
-        weight = by_area ? float(std::min(area, 1e30)) : 1.0f;
+        // Clamped into float's normal range: a weight that underflowed to 0 (a triangle tiny beside the
+        // prescale) would leave its vertex with a zero sum and the fallback frame.
+        weight = by_area ? float(std::min(std::max(area, 1e-30), 1e30)) : 1.0f;
         face = glm::vec3(s.face_normal / glm::length(s.face_normal));
         mirrored = s.uv_determinant < 0.0;
     }

@@ -141,7 +141,8 @@ TSPACE_INLINE Solve4 solve4(const Sse3& p0, const Sse3& p1, const Sse3& p2, __m1
     const __m128 pq = _mm_mul_ps(_mm_mul_ps(eps2, dot3(e1, e1)), dot3(e2, e2));
     const __m128 ok = _mm_and_ps(_mm_and_ps(_mm_and_ps(_mm_cmplt_ps(uvq, det2), _mm_cmplt_ps(det2, huge)),
                                             _mm_and_ps(_mm_cmplt_ps(pq, r.fn2), _mm_cmplt_ps(r.fn2, huge))),
-                                 _mm_and_ps(_mm_cmplt_ps(zero, r.dir2), _mm_cmplt_ps(r.dir2, huge)));
+                                 _mm_and_ps(_mm_and_ps(_mm_cmplt_ps(zero, r.dir2), _mm_cmplt_ps(r.dir2, huge)),
+                                            _mm_cmplt_ps(r.fn2, _mm_mul_ps(huge, r.dir2))));
     r.ok_bits = float_ok ? _mm_movemask_ps(ok) : 0;
     return r;
 }
@@ -302,7 +303,7 @@ TSPACE_TARGET_AVX2 TSPACE_INLINE Solve8 solve8(const Avx3& p0, const Avx3& p1, c
     const __m256 uvq = _mm256_mul_ps(_mm256_mul_ps(eps2, duv1), duv2);
     const __m256 pq = _mm256_mul_ps(_mm256_mul_ps(eps2, dot3(e1, e1)), dot3(e2, e2));
     const __m256 ok = _mm256_and_ps(_mm256_and_ps(_mm256_and_ps(lt(uvq, det2), lt(det2, huge)), _mm256_and_ps(lt(pq, r.fn2), lt(r.fn2, huge))),
-                                    _mm256_and_ps(lt(zero, r.dir2), lt(r.dir2, huge)));
+                                    _mm256_and_ps(_mm256_and_ps(lt(zero, r.dir2), lt(r.dir2, huge)), lt(r.fn2, _mm256_mul_ps(huge, r.dir2))));
     r.ok_bits = float_ok ? _mm256_movemask_ps(ok) : 0;
     return r;
 }
@@ -470,7 +471,8 @@ TSPACE_TARGET_AVX512 TSPACE_INLINE Solve16 solve16(const BlockStreams<Steps>& s,
     const __m512 duv2 = d2u * d2u + d2v * d2v;
     const __m512 uvq = eps2 * duv1 * duv2;
     const __m512 pq = eps2 * dot16(e1, e1) * dot16(e2, e2);
-    const __mmask16 ok = lt16(uvq, det2) & lt16(det2, huge) & lt16(pq, r.fn2) & lt16(r.fn2, huge) & lt16(zero, r.dir2) & lt16(r.dir2, huge);
+    const __mmask16 ok = lt16(uvq, det2) & lt16(det2, huge) & lt16(pq, r.fn2) & lt16(r.fn2, huge) & lt16(zero, r.dir2) & lt16(r.dir2, huge) &
+                         lt16(r.fn2, huge * r.dir2);
     r.ok_bits = float_ok ? unsigned(ok) : 0u;
     return r;
 }
