@@ -191,11 +191,11 @@ void BM_method(benchmark::State& state, tspace::Method method, tspace::Weighting
     state.counters["scratch_B_per_tri"] = scratch;
 }
 
-// The data movement of fast's two passes with none of its arithmetic: clear the 4-float sums (a mesh without
-// mirrored UVs has no w = -1 sums to clear); per triangle read the indices and each corner's position, normal
-// and UV (16-, 16- and 8-byte loads, as fast's blocks do) and add them, as one 16-byte update, to three sums, a
-// corner tag byte out; per vertex read the sum and normal and write a tangent; copy the index buffer. What fast
-// costs above this is its arithmetic.
+// The data movement of fast's two passes with none of its arithmetic, in a reused Workspace's steady state
+// (the sums start cleared; a mesh without mirrored UVs has no w = -1 sums): per triangle read the indices and
+// each corner's position, normal and UV (16-, 16- and 8-byte loads, as fast's blocks do) and add them, as one
+// 16-byte update, to three sums, a corner tag byte out; per vertex read the sum and normal, write a tangent and
+// clear the sum; copy the index buffer. What fast costs above this is its arithmetic.
 void BM_fast_data_movement_floor(benchmark::State& state) {
     const test::Mesh& m = mesh();
     const std::size_t nv = m.positions.size(), nt = m.indices.size() / 3;
@@ -208,7 +208,6 @@ void BM_fast_data_movement_floor(benchmark::State& state) {
     std::vector<glm::vec4> tangents(nv);
     std::vector<std::uint32_t> indices(m.indices.size());
     auto one_pass = [&] {
-        std::memset(sums.data(), 0, sums.size() * sizeof(float));
         // Raw pointers and the tag bytes stored eight at a time: a byte store may alias anything, and after each
         // one the compiler would reload every pointer (fast's passes avoid the same way).
         const std::uint32_t* const index = m.indices.data();
@@ -237,11 +236,13 @@ void BM_fast_data_movement_floor(benchmark::State& state) {
             std::memcpy(tags.data() + t, &eight, 8);
         }
         for (; t < nt; ++t) tags[t] = std::uint8_t(t);
-        for (std::size_t i = 0; i < nv; ++i) {
+        for (std::size_t i = 0; i < nv; ++i) {  // each sum cleared once read, for the next call (as fast does)
 #if TSPACE_HAVE_SSE2
             _mm_storeu_ps(&tangents[i].x, _mm_add_ps(_mm_loadu_ps(&sums[4 * i]), _mm_loadu_ps(&normals[i].x)));
+            _mm_storeu_ps(&sums[4 * i], _mm_setzero_ps());
 #else
             tangents[i] = glm::vec4(sums[4 * i], sums[4 * i + 1], sums[4 * i + 2], 1.0f) + glm::vec4(normals[i], 0.0f);
+            sums[4 * i] = sums[4 * i + 1] = sums[4 * i + 2] = sums[4 * i + 3] = 0.0f;
 #endif
         }
         std::memcpy(indices.data(), m.indices.data(), indices.size() * sizeof(std::uint32_t));

@@ -137,7 +137,7 @@ TEST_CASE("a reused Workspace gives a fresh one's bits, every method, across mes
         {Method::fast, Weighting::angle},         {Method::fast, Weighting::angle_area}, {Method::quality, Weighting::automatic},
         {Method::quality, Weighting::area},       {Method::mikktspace, Weighting::automatic}};
     tspace::Workspace shared;
-    std::size_t failures = 0, splits = 0, calls = 0;
+    std::size_t failures = 0, splits = 0, calls = 0, too_small = 0;
     // Each mesh through every method in turn, so a method finds the other methods' (and its own previous
     // mesh's) leftovers in the workspace; with a bitangent stream every other time.
     std::vector<Input> list = inputs();
@@ -157,13 +157,23 @@ TEST_CASE("a reused Workspace gives a fresh one's bits, every method, across mes
             }
             splits += fresh.report.split_vertices;
             // The exact capacity where fast and quality split: they count the splits before writing.
-            if (fresh.report.ok() && fresh.report.vertex_count && opt.method != Method::flat && opt.method != Method::mikktspace)
+            if (fresh.report.ok() && fresh.report.vertex_count && opt.method != Method::flat && opt.method != Method::mikktspace) {
                 check_same(run(in, opt, bitangents, fresh.report.vertex_count, &shared),
                            run(in, opt, bitangents, fresh.report.vertex_count, nullptr));
+                // One entry short: capacity_too_small after the triangle pass has filled the sums and before the
+                // vertex pass reads (and, in fast, clears) them; the calls after it must still match fresh ones.
+                if (fresh.report.vertex_count > 1) {
+                    const Outcome short_shared = run(in, opt, bitangents, fresh.report.vertex_count - 1, &shared);
+                    CHECK(short_shared.report.status == tspace::Status::capacity_too_small);
+                    check_same(short_shared, run(in, opt, bitangents, fresh.report.vertex_count - 1, nullptr));
+                    ++too_small;
+                }
+            }
         }
     }
-    // The sequence did hit what it is meant to: a failing call per method, and splits.
+    // The sequence did hit what it is meant to: a failing call per method, too small outputs, and splits.
     CHECK(failures == methods.size());
+    CHECK(too_small > 100);
     CHECK(splits > 0);
 }
 

@@ -52,6 +52,9 @@ struct detail_mikk_v3 {
 // allocate nothing (and touch no fresh pages). Sizes are O(vertices + triangles); see Report for what it holds.
 struct Workspace {
     std::vector<float> sums_float, sums_float_minus;  // fast: group + sums, group - sums where a mesh has any
+    // Whether every entry of sums_float is zero: fast's vertex pass clears each sum it reads, so a call after a
+    // successful one needs no clearing pass (resize() zeroes what it adds). Any other exit leaves it false.
+    bool sums_float_zero = true;
     std::vector<double> sums_double;
     std::vector<std::uint8_t> used, own_used, corner_tag;
     std::vector<std::uint32_t> split_slot, class_of;
@@ -200,6 +203,7 @@ struct VertexSums {
         return glm::vec<3, Real>(s[0], s[1], s[2]);
     }
     TSPACE_INLINE std::uint8_t groups(std::size_t v) const { return used[v]; }
+    void emitted(std::size_t) const {}  // (the sums are cleared by the next call's assign)
 };
 
 // Writes one frame (and the bitangent when asked); returns it for the report.
@@ -261,7 +265,7 @@ Report emit_vertices(const MeshInput& m, const TangentOutput& out, Report r, con
     }
 
     std::size_t next_slot = nv;
-    const auto emit_one = [&](std::size_t i) {
+    const auto emit_frames = [&](std::size_t i) {
         const std::uint32_t vi = static_cast<std::uint32_t>(i);
         const glm::vec3 normal = m.normals[i];
         const std::size_t slot = sum_slot(vi);
@@ -298,6 +302,10 @@ Report emit_vertices(const MeshInput& m, const TangentOutput& out, Report r, con
             r.fallback_frames += f & 1;
             if (groups == 2) r.invalid_normals += f >> 1;
         }
+    };
+    const auto emit_one = [&](std::size_t i) {
+        emit_frames(i);
+        sums.emitted(i);  // vertex i's own sums (fast's slot is the vertex), read for the last time
     };
     std::size_t i = 0;
     for (; i + Block::width <= nv; i += Block::width)

@@ -45,6 +45,9 @@ struct FastSums {
         float* s = (group ? minus : plus) + 4 * std::size_t(v);
         s[0] += d.x; s[1] += d.y; s[2] += d.z; s[3] += 1.0f;
     }
+    // After the vertex pass has read vertex v: its + sum cleared for the next call (Workspace::sums_float_zero;
+    // the - sums are made per call).
+    TSPACE_INLINE void emitted(std::size_t v) const { std::memset(plus + 4 * v, 0, 4 * sizeof(float)); }
 };
 
 struct FastLoopArgs {
@@ -264,6 +267,7 @@ TSPACE_INLINE bool FastEmitBlock4::write(std::size_t i) const {
     _mm_storeu_ps(reinterpret_cast<float*>(dst + 3 * step), f3);
     if (out.remap)
         for (int k = 0; k < 4; ++k) out.remap[i + std::size_t(k)] = v[k];
+    for (int k = 0; k < 4; ++k) _mm_storeu_ps(sums.plus + 4 * (i + std::size_t(k)), _mm_setzero_ps());  // (FastSums::emitted)
     return true;
 }
 
@@ -322,6 +326,7 @@ TSPACE_TARGET_AVX2 inline bool FastEmitBlock8::write(std::size_t i) const {
     }
     if (out.remap)
         for (int k = 0; k < 8; ++k) out.remap[i + std::size_t(k)] = std::uint32_t(i + std::size_t(k));
+    for (int k = 0; k < 4; ++k) _mm256_storeu_ps(sums.plus + 4 * i + 8 * std::size_t(k), _mm256_setzero_ps());  // (FastSums::emitted)
     return true;
 }
 #endif
@@ -646,6 +651,7 @@ TSPACE_TARGET_AVX512 inline bool FastEmitBlock16::write(std::size_t i) const {
     }
     if (out.remap)
         for (int k = 0; k < 16; ++k) out.remap[i + std::size_t(k)] = std::uint32_t(i + std::size_t(k));
+    for (int k = 0; k < 4; ++k) _mm512_storeu_ps(sums.plus + 4 * i + 16 * std::size_t(k), _mm512_setzero_ps());  // (FastSums::emitted)
     return true;
 }
 TSPACE_AVX512_REGION_END
@@ -704,8 +710,11 @@ Report fast_frames(const MeshInput& m, const TangentOutput& out, Workspace& ws) 
     r.triangle_count = nt;
 
     const Prescale pre = prescale_of(m);
+    // The + sums start at zero: left so by the last successful call (its vertex pass cleared each one it read,
+    // and resize() zeroes the entries it adds), or cleared here (vector::assign would fill float by float).
     ws.sums_float.resize(4 * nv);
-    std::memset(ws.sums_float.data(), 0, 4 * nv * sizeof(float));  // vector::assign fills float by float
+    if (!ws.sums_float_zero) std::memset(ws.sums_float.data(), 0, ws.sums_float.size() * sizeof(float));
+    ws.sums_float_zero = false;  // until this call's vertex pass has cleared them again
     FastSums sums{ws.sums_float.data(), nullptr, &ws.sums_float_minus, nv};
     std::vector<std::uint8_t>& corner_tag = ws.corner_tag;
     corner_tag.resize(nt);  // every entry is written below
@@ -722,21 +731,22 @@ Report fast_frames(const MeshInput& m, const TangentOutput& out, Workspace& ws) 
     const FloatFrameWriter write{out};
     const auto own_groups = [&sums](std::size_t v) { return sums.groups(v); };
     const auto same_slot = [](std::uint32_t v) { return std::size_t(v); };
+    // The vertex pass reads (and clears) every + sum, or fails before reading any (output too small).
+    const auto emit = [&](const auto& block) {
+        const Report done = emit_vertices(m, out, r, sums, own_groups, corner_tag, ws.split_slot, same_slot, write, block);
+        ws.sums_float_zero = done.ok();
+        return done;
+    };
 #if TSPACE_HAVE_SSE2
     if (kLanes > 1 && !out.bitangents && m.normals.step() >= 12) {
 #if TSPACE_HAVE_AVX2_DISPATCH
-        if (kLanes >= 16 && cpu_has_avx512())
-            return emit_vertices(m, out, r, sums, own_groups, corner_tag, ws.split_slot, same_slot, write,
-                                 FastEmitBlock16{m, out, sums});
-        if (kLanes >= 8 && cpu_has_avx2())
-            return emit_vertices(m, out, r, sums, own_groups, corner_tag, ws.split_slot, same_slot, write,
-                                 FastEmitBlock8{m, out, sums});
+        if (kLanes >= 16 && cpu_has_avx512()) return emit(FastEmitBlock16{m, out, sums});
+        if (kLanes >= 8 && cpu_has_avx2()) return emit(FastEmitBlock8{m, out, sums});
 #endif
-        return emit_vertices(m, out, r, sums, own_groups, corner_tag, ws.split_slot, same_slot, write,
-                             FastEmitBlock4{m, out, sums});
+        return emit(FastEmitBlock4{m, out, sums});
     }
 #endif
-    return emit_vertices(m, out, r, sums, own_groups, corner_tag, ws.split_slot, same_slot, write, NoBlock{});
+    return emit(NoBlock{});
 }
 
 // The weighting chosen at run time; kLanes as above (tests and the fuzzer run kLanes = 1 beside the default).
