@@ -5,6 +5,7 @@
 #include "support.hpp"
 
 #include <algorithm>
+#include <cstring>
 #include <initializer_list>
 
 using tspace::Method;
@@ -238,6 +239,44 @@ TEST_CASE("stability: scales 2^-120 .. 2^120 in one mesh beyond the prescale's s
     test::Mesh larger = m;
     for (glm::vec3& p : larger.positions) p *= 4.0f;
     CHECK(test::same_bytes(test::run(larger, {Method::fast}).tangents, test::run(m, {Method::fast}).tangents));
+}
+
+// What lets the prescale come from a sample: any power of two gives the same frames where float neither
+// overflows nor underflows. A jittered torus with a mirrored half (4941 vertices, both handedness groups and
+// split vertices) and one unused vertex 1024 times farther out than any other, once at index 0 (in the sample:
+// the full scan's prescale) and once at index 5 (outside it: a prescale 2^10 larger): every corner's frame is
+// the same bits, fast with area weights and with none.
+TEST_CASE("stability: fast's frames do not depend on whether the prescale's sample sees the largest coordinate") {
+    test::Mesh torus = test::torus(80, 60, 0.2);
+    for (std::size_t v = 0; v < torus.uvs.size(); ++v)
+        if (torus.positions[v].x < 0.0f) torus.uvs[v].x = -torus.uvs[v].x;
+    const auto with_far_vertex = [&](std::uint32_t at) {
+        test::Mesh m = torus;
+        m.positions.insert(m.positions.begin() + at, glm::vec3(1024.0f * 1.35f, 0.0f, 0.0f));
+        m.normals.insert(m.normals.begin() + at, glm::vec3(0, 0, 1));
+        m.uvs.insert(m.uvs.begin() + at, glm::vec2(0.0f));
+        for (std::uint32_t& i : m.indices) i += i >= at ? 1u : 0u;
+        return m;
+    };
+    const test::Mesh seen = with_far_vertex(0), missed = with_far_vertex(5);
+    REQUIRE(seen.positions.size() >= tspace::detail::kPrescaleSampleFrom);
+    CHECK(tspace::detail::prescale_of(seen.view()).ps == std::ldexp(1.0f, -11));   // 1382.4 = 0.675 2^11
+    CHECK(tspace::detail::prescale_of(missed.view()).ps == std::ldexp(1.0f, -1));  // the torus: at most 1.35 + jitter
+    for (tspace::Weighting weighting : {tspace::Weighting::area, tspace::Weighting::none}) {
+        CAPTURE(int(weighting));
+        const test::Result a = test::run(seen, {Method::fast, weighting}), b = test::run(missed, {Method::fast, weighting});
+        REQUIRE(a.report.ok());
+        REQUIRE(b.report.ok());
+        CHECK(a.report.split_vertices > 0);
+        CHECK(a.report.split_vertices == b.report.split_vertices);
+        CHECK(a.report.fallback_frames == b.report.fallback_frames);
+        std::size_t differ = 0;
+        for (std::size_t c = 0; c < torus.indices.size(); ++c) {
+            const glm::vec4 ta = a.corner_tangent(seen, c), tb = b.corner_tangent(missed, c);
+            differ += std::memcmp(&ta, &tb, sizeof ta) != 0;
+        }
+        CHECK(differ == 0);
+    }
 }
 
 TEST_CASE("stability: out-of-range indices and a corner count not a multiple of three, for every method") {
