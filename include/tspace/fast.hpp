@@ -45,9 +45,9 @@ struct FastSums {
         float* s = (group ? minus : plus) + 4 * std::size_t(v);
         s[0] += d.x; s[1] += d.y; s[2] += d.z; s[3] += 1.0f;
     }
-    // After the vertex pass has read vertex v: its + sum cleared for the next call (Workspace::sums_float_zero;
-    // the - sums are made per call).
-    TSPACE_INLINE void emitted(std::size_t v) const { std::memset(plus + 4 * v, 0, 4 * sizeof(float)); }
+    // After the vertex pass has read vertices v .. v + count - 1: their + sums cleared for the next call
+    // (Workspace::sums_float_zero; the - sums are made per call).
+    TSPACE_INLINE void emitted(std::size_t v, std::size_t count = 1) const { std::memset(plus + 4 * v, 0, 4 * count * sizeof(float)); }
 };
 
 struct FastLoopArgs {
@@ -267,7 +267,7 @@ TSPACE_INLINE bool FastEmitBlock4::write(std::size_t i) const {
     _mm_storeu_ps(reinterpret_cast<float*>(dst + 3 * step), f3);
     if (out.remap)
         for (int k = 0; k < 4; ++k) out.remap[i + std::size_t(k)] = v[k];
-    for (int k = 0; k < 4; ++k) _mm_storeu_ps(sums.plus + 4 * (i + std::size_t(k)), _mm_setzero_ps());  // (FastSums::emitted)
+    sums.emitted(i, width);
     return true;
 }
 
@@ -326,7 +326,7 @@ TSPACE_TARGET_AVX2 inline bool FastEmitBlock8::write(std::size_t i) const {
     }
     if (out.remap)
         for (int k = 0; k < 8; ++k) out.remap[i + std::size_t(k)] = std::uint32_t(i + std::size_t(k));
-    for (int k = 0; k < 4; ++k) _mm256_storeu_ps(sums.plus + 4 * i + 8 * std::size_t(k), _mm256_setzero_ps());  // (FastSums::emitted)
+    sums.emitted(i, width);
     return true;
 }
 #endif
@@ -651,7 +651,7 @@ TSPACE_TARGET_AVX512 inline bool FastEmitBlock16::write(std::size_t i) const {
     }
     if (out.remap)
         for (int k = 0; k < 16; ++k) out.remap[i + std::size_t(k)] = std::uint32_t(i + std::size_t(k));
-    for (int k = 0; k < 4; ++k) _mm512_storeu_ps(sums.plus + 4 * i + 16 * std::size_t(k), _mm512_setzero_ps());  // (FastSums::emitted)
+    sums.emitted(i, width);
     return true;
 }
 TSPACE_AVX512_REGION_END
