@@ -117,13 +117,13 @@ inline const char* status_message(Status s) {
     return "unknown status";
 }
 
-// What happened, counted. On any status but ok nothing was written to the output.
 // MikkTSpace's threads (generate_mikktspace_corners): counts above kMikkMaxThreads run as that many (each share
 // would be tiny, and a caller's UINT_MAX would spawn until the system refuses); a mesh of fewer than
 // kMikkParallelTriangles triangles, or with quads, runs on one.
 constexpr unsigned kMikkMaxThreads = 256;
 constexpr std::size_t kMikkParallelTriangles = 4096;
 
+// What happened, counted. On any status but ok nothing was written to the output.
 struct Report {
     Status status = Status::ok;
     std::size_t bad_triangle = SIZE_MAX;     // first offending triangle for index_out_of_range

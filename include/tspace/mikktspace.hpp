@@ -57,8 +57,6 @@ struct FaceSizes {
 namespace detail {
 namespace mikk {
 
-constexpr unsigned kMaxThreads = kMikkMaxThreads;  // (mesh.hpp says why)
-
 // f(args...) on a new std::thread, or here and now where the system refuses one (std::system_error); the
 // thread is joined by join() or, if the caller throws first, by the destructor (a joinable std::thread's
 // destructor would end the program).
@@ -1525,7 +1523,7 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
     if (!streams_present(in) || (!corner_out && nc) || nc >= (std::size_t(1) << 32) / 4 || (!faces.sizes && nc % 3 != 0))
         return fail(Status::invalid_argument);
     if (const std::size_t bad = first_bad_corner(in); bad != SIZE_MAX) return fail(Status::index_out_of_range, bad / 3);
-    threads = std::min(std::max(threads, 1u), kMaxThreads);
+    threads = std::min(std::max(threads, 1u), kMikkMaxThreads);  // (mesh.hpp says why)
 
     Mesh m{in, {}, {}, {}, {}, ws.mikk_weld, ws.mikk_derivatives, 0};
     if (faces.sizes) {
