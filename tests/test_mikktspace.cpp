@@ -975,8 +975,10 @@ TEST_CASE("mikktspace one-group shortcut: the fan walk's bits (its SSE lanes the
 // one_group_vertex8 replaces one_group_vertex's walk by a set test (no shared next or prev vertex, one
 // component): synthetic fans of 1-8 entries, most a cycle or a path around the vertex in shuffled entry
 // order, then broken by a shared vertex, a second ring, a flipped or group-with-anything triangle, a NaN,
-// flipped or turned slot. Both functions must agree on every case: the answer, every slot and flag bit.
-TEST_CASE("mikktspace one_group_vertex8: the walk's answer, slots and flag bits on 20,000 synthetic fans") {
+// flipped or turned slot. Both functions must agree on every case: the answer and every slot, and neither
+// writes a flag byte; the dispatcher one_group_vertex_lanes clears the assigned bits of exactly the corners
+// of a vertex both refuse (refuse_vertex), so that make_group takes them.
+TEST_CASE("mikktspace one_group_vertex8: the walk's answer and slots on 20,000 synthetic fans, and the refused vertex's bits") {
     using namespace tspace::detail::mikk;
     if (!tspace::detail::cpu_has_avx512()) {
         MESSAGE("this CPU has no AVX-512 F/DQ/CD/VL: one_group_vertex8 is on no path it takes");
@@ -1007,7 +1009,7 @@ TEST_CASE("mikktspace one_group_vertex8: the walk's answer, slots and flag bits 
             prev[a] = std::uint32_t(1 + base + (path ? i + 1 : (i + 1) % len) + (second ? 20 : 0));
         }
         if (chance(0.35)) (chance(0.5) ? next : prev)[std::size_t(pick(0, int(n) - 1))] = std::uint32_t(pick(1, int(n) + 1));
-        std::vector<std::uint8_t> flags(18, 0);
+        std::vector<std::uint8_t> flags(18, std::uint8_t(7 * kAssigned0));  // as appended where the shortcut runs
         const std::uint8_t orient = chance(0.5) ? kOrientPreserving : 0;
         std::vector<glm::vec4> out(3 * 18, glm::vec4(-7.0f));
         const float spread = std::array<float, 3>{0.05f, 0.4f, 1.2f}[std::size_t(pick(0, 2))];
@@ -1019,7 +1021,8 @@ TEST_CASE("mikktspace one_group_vertex8: the walk's answer, slots and flag bits 
             corner_id[3 * t + k] = 0;
             corner_id[3 * t + (k + 1) % 3] = next[a];
             corner_id[3 * t + (k + 2) % 3] = prev[a];
-            flags[t] = std::uint8_t(orient ^ (chance(0.03) ? kOrientPreserving : 0)) | (chance(0.02) ? kGroupWithAny : 0);
+            flags[t] = std::uint8_t(7 * kAssigned0) | std::uint8_t(orient ^ (chance(0.03) ? kOrientPreserving : 0)) |
+                       (chance(0.02) ? kGroupWithAny : 0);
             glm::vec3 os = base_dir + spread * glm::vec3(std::normal_distribution<float>()(rng), std::normal_distribution<float>()(rng),
                                                          std::normal_distribution<float>()(rng));
             os = glm::normalize(os);
@@ -1028,22 +1031,27 @@ TEST_CASE("mikktspace one_group_vertex8: the walk's answer, slots and flag bits 
             if (chance(0.02)) w = std::numeric_limits<float>::quiet_NaN();
             out[corners[a]] = glm::vec4(os, w);
         }
-        const std::uint32_t own_lo = std::uint32_t(pick(0, 3)), own_hi = std::uint32_t(pick(4, 30));
-        std::vector<glm::vec4> out_walk = out, out_lanes = out;
-        std::vector<std::uint8_t> flags_walk = flags, flags_lanes = flags;
-        FrameTally tally_walk, tally_lanes;
-        const bool walk = shared ? one_group_vertex<true>(flags_walk.data(), corner_id.data(), corners.data(), n, thres_cos, out_walk.data(),
-                                                           tally_walk, own_lo, own_hi)
-                                 : one_group_vertex<false>(flags_walk.data(), corner_id.data(), corners.data(), n, thres_cos, out_walk.data(), tally_walk);
-        const bool lanes = shared ? one_group_vertex8<true>(flags_lanes.data(), corner_id.data(), corners.data(), n, out_lanes.data(),
-                                                            tally_lanes, own_lo, own_hi)
-                                  : one_group_vertex8<false>(flags_lanes.data(), corner_id.data(), corners.data(), n, out_lanes.data(), tally_lanes);
+        std::vector<glm::vec4> out_walk = out, out_lanes = out, out_dispatch = out;
+        std::vector<std::uint8_t> flags_dispatch = flags;
+        FrameTally tally_walk, tally_lanes, tally_dispatch;
+        const bool walk = one_group_vertex(flags.data(), corner_id.data(), corners.data(), n, thres_cos, out_walk.data(), tally_walk);
+        const bool lanes = one_group_vertex8(flags.data(), corner_id.data(), corners.data(), n, out_lanes.data(), tally_lanes);
+        const bool dispatch = shared ? one_group_vertex_lanes<true>(true, flags_dispatch.data(), corner_id.data(), corners.data(), n, thres_cos,
+                                                                    out_dispatch.data(), tally_dispatch)
+                                     : one_group_vertex_lanes<false>(true, flags_dispatch.data(), corner_id.data(), corners.data(), n, thres_cos,
+                                                                     out_dispatch.data(), tally_dispatch);
         CAPTURE(trial);
         REQUIRE(walk == lanes);
         REQUIRE(std::memcmp(out_walk.data(), out_lanes.data(), out.size() * sizeof(glm::vec4)) == 0);
-        REQUIRE(flags_walk == flags_lanes);
         CHECK(tally_walk.zeros == tally_lanes.zeros);
         CHECK(tally_walk.non_finite == tally_lanes.non_finite);
+        REQUIRE(dispatch == walk);
+        REQUIRE(std::memcmp(out_walk.data(), out_dispatch.data(), out.size() * sizeof(glm::vec4)) == 0);
+        // Accepted: no flag byte written. Refused: the entries' corners lose their assigned bits, nothing else.
+        std::vector<std::uint8_t> expected = flags;
+        if (!walk)
+            for (std::size_t a = 0; a < n; ++a) expected[corners[a] / 3] &= std::uint8_t(~(kAssigned0 << (corners[a] % 3)));
+        REQUIRE(flags_dispatch == expected);
         accepted += walk;
         refused += !walk;
         // Refused although every slot and flag passes: the topology refused it.

@@ -118,7 +118,7 @@ enum : std::uint8_t {
     kQuadOneDegen = 2,    // the other half of its quad is degenerate
     kGroupWithAny = 4,    // zero UV area or a vanishing derivative: joins any group
     kOrientPreserving = 8,
-    kAssigned0 = 16,      // corner k assigned to a group: kAssigned0 << k
+    kAssigned0 = 16,      // corner k's frame is made by make_group or the one-group shortcut: kAssigned0 << k (refuse_vertex)
 };
 
 struct TriDerivatives {
@@ -736,13 +736,14 @@ inline glm::vec4 corner_data(const Mesh& m, std::size_t t, int k, const TriDeriv
 
 // A triangle's flag byte from its degenerate test and derivatives(), counted in the report (every width of
 // the triangle pass sets its flags through this but the 16-lane one, which sets the same bytes in lanes).
+// A good triangle's corners start out assigned (refuse_vertex says why).
 inline std::uint8_t triangle_flags(bool degenerate, bool orient, bool any, Report& r) {
     if (degenerate) {
         ++r.position_degenerate;
         return kDegenerate;
     }
     r.uv_degenerate += any;
-    return std::uint8_t((orient ? kOrientPreserving : 0) | (any ? kGroupWithAny : 0));
+    return std::uint8_t(7 * kAssigned0 | (orient ? kOrientPreserving : 0) | (any ? kGroupWithAny : 0));
 }
 
 #if TSPACE_HAVE_SSE2
@@ -1147,7 +1148,8 @@ TSPACE_TARGET_AVX512 inline void triangles16(const Mesh& m, std::size_t t, std::
     const __m512i flag_words = _mm512_or_epi32(
         _mm512_or_epi32(_mm512_maskz_mov_epi32(__mmask16(degenerate), _mm512_set1_epi32(kDegenerate)),
                         _mm512_maskz_mov_epi32(healthy & any, _mm512_set1_epi32(kGroupWithAny))),
-        _mm512_maskz_mov_epi32(healthy & orient, _mm512_set1_epi32(kOrientPreserving)));
+        _mm512_or_epi32(_mm512_maskz_mov_epi32(healthy & orient, _mm512_set1_epi32(kOrientPreserving)),
+                        _mm512_maskz_mov_epi32(healthy, _mm512_set1_epi32(7 * kAssigned0))));
     _mm_storeu_si128(reinterpret_cast<__m128i*>(flags + t), _mm512_cvtepi32_epi8(flag_words));
     r.position_degenerate += std::size_t(__builtin_popcount(degenerate & 0xFFFF));
     r.uv_degenerate += std::size_t(__builtin_popcount(unsigned(healthy & any)));
@@ -1212,26 +1214,19 @@ inline unsigned link_matches(std::uint32_t x, const std::uint32_t* prev, std::si
 #endif
 }
 
-template <bool kShared>
-bool one_group_vertex(std::uint8_t* flags, const std::uint32_t* corner_id, const std::uint32_t* corners, std::size_t n,
-                      float thres_cos, glm::vec4* out, FrameTally& tally, std::uint32_t own_lo = 0, std::uint32_t own_hi = 0) {
+inline bool one_group_vertex(const std::uint8_t* flags, const std::uint32_t* corner_id, const std::uint32_t* corners, std::size_t n,
+                             float thres_cos, glm::vec4* out, FrameTally& tally) {
     constexpr std::size_t kMax = 16;  // larger fans (rare) take make_group
     if (n == 0 || n > kMax || !(thres_cos <= -0.99995f)) return false;
     std::uint32_t next[kMax], prev[kMax] = {};  // (link_matches reads prev in blocks of four)
-    std::uint32_t tri[kMax];
-    std::uint8_t corner[kMax];
     const std::uint8_t f0 = load(flags[corners[0] / 3]);
     unsigned mixed = 0;  // any group-with-anything triangle or a change of orientation
-    unsigned own = 0;    // kShared: bit a set where all three vertices of entry a's triangle are this thread's
     for (std::size_t a = 0; a < n; ++a) {
         const std::uint32_t c = corners[a], t = c / 3, k = c - 3 * t;
         const std::uint8_t f = load(flags[t]);
         mixed |= (f & kGroupWithAny) | ((f ^ f0) & kOrientPreserving);
-        tri[a] = t;
-        corner[a] = std::uint8_t(k);
         next[a] = corner_id[k == 2 ? c - 2 : c + 1];
         prev[a] = corner_id[k == 0 ? c + 2 : c - 1];
-        if (kShared) own |= unsigned(next[a] - own_lo < own_hi - own_lo && prev[a] - own_lo < own_hi - own_lo) << a;
     }
     if (mixed) return false;
     const bool orient = f0 & kOrientPreserving;
@@ -1288,28 +1283,29 @@ bool one_group_vertex(std::uint8_t* flags, const std::uint32_t* corner_id, const
 #endif
     const V3 t = not_zero(sum_os) ? normalize(sum_os) : sum_os;
     const glm::vec4 frame(t.x, t.y, t.z, orient ? 1.0f : -1.0f);
-    // A flag byte only this thread's vertices use needs no atomic update (a locked OR costs more than the rest).
-    for (std::size_t a = 0; a < n; ++a) {
-        out[corners[a]] = frame;
-        const std::uint8_t bit = std::uint8_t(kAssigned0 << corner[a]);
-        if (kShared && !(own >> a & 1)) set_bits<true>(flags[tri[a]], bit);
-        else flags[tri[a]] = std::uint8_t(load(flags[tri[a]]) | bit);
-    }
+    for (std::size_t a = 0; a < n; ++a) out[corners[a]] = frame;
     tally.add(t, n);
     return true;
 }
 // The writes of an accepted one-group vertex (one_group_vertex8, flush_one_groups): its frame in each entry's
-// slot and the entry's assigned bit (kShared: atomically unless bit a of own says the triangle is this thread's).
+// slot. (Its corners' assigned bits were set when their triangles were appended: see refuse_vertex.)
+inline void write_one_group(const V3& tangent, const std::uint8_t* flags, const std::uint32_t* corners, std::size_t n, glm::vec4* out) {
+    const glm::vec4 frame(tangent.x, tangent.y, tangent.z, load(flags[corners[0] / 3]) & kOrientPreserving ? 1.0f : -1.0f);
+    for (std::size_t a = 0; a < n; ++a) out[corners[a]] = frame;
+}
+
+// A vertex the shortcut refused. The triangle pass sets each good triangle's three assigned bits (where the
+// shortcut does not run, as for quads, they are cleared after it), and a refused vertex clears its corners'
+// bits here, so the bits left clear are exactly the corners make_group has to group, and an accepted vertex
+// writes no flag byte (its read-modify-writes of them were ~5 % of a call). kShared: atomically, as the
+// parallel path's threads share triangles.
 template <bool kShared>
-inline void write_one_group(const V3& tangent, std::uint8_t* flags, const std::uint32_t* corners, std::size_t n, glm::vec4* out, unsigned own) {
-    const std::uint32_t t0 = corners[0] / 3;
-    const glm::vec4 frame(tangent.x, tangent.y, tangent.z, load(flags[t0]) & kOrientPreserving ? 1.0f : -1.0f);
+inline void refuse_vertex(std::uint8_t* flags, const std::uint32_t* corners, std::size_t n) {
     for (std::size_t a = 0; a < n; ++a) {
         const std::uint32_t c = corners[a], t = c / 3;
-        out[c] = frame;
-        const std::uint8_t bit = std::uint8_t(kAssigned0 << (c - 3 * t));
-        if (kShared && !(own >> a & 1)) set_bits<true>(flags[t], bit);
-        else flags[t] = std::uint8_t(load(flags[t]) | bit);
+        const std::uint8_t keep = std::uint8_t(~(kAssigned0 << (c - 3 * t)));
+        if (kShared) __atomic_fetch_and(&flags[t], keep, __ATOMIC_RELAXED);
+        else flags[t] = std::uint8_t(flags[t] & keep);
     }
 }
 
@@ -1323,12 +1319,10 @@ inline void write_one_group(const V3& tangent, std::uint8_t* flags, const std::u
 // rounds reach 2^3 = 8 entries back) then gives each entry the set of entries on its backward chain, and
 // one component holds all n exactly when some entry's chain does.
 TSPACE_AVX512_REGION_BEGIN
-// one_group_sum8 is the test and the sum (x y z of `sum`; kShared: `own`, as one_group_vertex's); the
-// frame is written by one_group_vertex8 at once, or by flush_one_groups for 16 vertices at a time.
-template <bool kShared>
+// one_group_sum8 is the test and the sum (x y z of `sum`); the frame is written by one_group_vertex8 at once,
+// or by flush_one_groups for 16 vertices at a time.
 TSPACE_TARGET_AVX512 TSPACE_INLINE bool one_group_sum8(const std::uint8_t* flags, const std::uint32_t* corner_id, const std::uint32_t* corners,
-                                         std::size_t n, const glm::vec4* out, __m128& sum, unsigned& own, std::uint32_t own_lo = 0,
-                                         std::uint32_t own_hi = 0) {
+                                                       std::size_t n, const glm::vec4* out, __m128& sum) {
     assert(n >= 1 && n <= 8);
     const __mmask8 valid = __mmask8((1u << n) - 1);
     const __m256i one = _mm256_set1_epi32(1), two = _mm256_set1_epi32(2);
@@ -1358,7 +1352,6 @@ TSPACE_TARGET_AVX512 TSPACE_INLINE bool one_group_sum8(const std::uint8_t* flags
     const __m512i pick = _mm512_inserti64x4(_mm512_castsi256_si512(_mm256_add_epi32(entry_base, _mm256_sub_epi32(next_c, first))),
                                             _mm256_add_epi32(entry_base, _mm256_sub_epi32(prev_c, first)), 1);
     const __m512i next_prev = _mm512_permutex2var_epi32(table_lo, pick, table_hi);
-    const __m256i next = _mm512_castsi512_si256(next_prev), prev = _mm512_extracti64x4_epi64(next_prev, 1);
 
     // Lane j of conflict() has bit i set where lane i < j holds the same value: bits 0-7 of a next lane are
     // earlier next lanes, of a prev lane b the entries a with next[a] == prev[b] (lanes >= n, which repeat
@@ -1406,25 +1399,18 @@ TSPACE_TARGET_AVX512 TSPACE_INLINE bool one_group_sum8(const std::uint8_t* flags
     _mm256_store_ps(weight, _mm256_andnot_ps(_mm256_set1_ps(-0.0f), w));
     sum = _mm_setzero_ps();
     for (std::size_t a = 0; a < n; ++a) sum = _mm_add_ps(sum, _mm_mul_ps(_mm_set1_ps(weight[a]), d[a]));
-    // kShared: a flag byte whose triangle's three vertices are this thread's needs no atomic update.
-    own = kShared ? unsigned(_mm256_cmplt_epu32_mask(_mm256_sub_epi32(next, _mm256_set1_epi32(int(own_lo))), _mm256_set1_epi32(int(own_hi - own_lo))) &
-                             _mm256_cmplt_epu32_mask(_mm256_sub_epi32(prev, _mm256_set1_epi32(int(own_lo))), _mm256_set1_epi32(int(own_hi - own_lo))))
-                  : 0u;
     return true;
 }
 
-template <bool kShared>
-TSPACE_TARGET_AVX512 bool one_group_vertex8(std::uint8_t* flags, const std::uint32_t* corner_id, const std::uint32_t* corners,
-                                            std::size_t n, glm::vec4* out, FrameTally& tally, std::uint32_t own_lo = 0,
-                                            std::uint32_t own_hi = 0) {
+TSPACE_TARGET_AVX512 inline bool one_group_vertex8(const std::uint8_t* flags, const std::uint32_t* corner_id, const std::uint32_t* corners,
+                                                   std::size_t n, glm::vec4* out, FrameTally& tally) {
     __m128 sum;
-    unsigned own = 0;
-    if (!one_group_sum8<kShared>(flags, corner_id, corners, n, out, sum, own, own_lo, own_hi)) return false;
+    if (!one_group_sum8(flags, corner_id, corners, n, out, sum)) return false;
     alignas(16) float lanes[4];
     _mm_store_ps(lanes, sum);
     const V3 sum_os{lanes[0], lanes[1], lanes[2]};
     const V3 tangent = not_zero(sum_os) ? normalize(sum_os) : sum_os;
-    write_one_group<kShared>(tangent, flags, corners, n, out, own);
+    write_one_group(tangent, flags, corners, n, out);
     tally.add(tangent, n);
     return true;
 }
@@ -1432,21 +1418,19 @@ TSPACE_TARGET_AVX512 bool one_group_vertex8(std::uint8_t* flags, const std::uint
 // one_group_sum8 for code built without AVX-512 (it cannot inline an AVX-512 function).
 TSPACE_TARGET_AVX512 inline bool one_group_sum8_call(const std::uint8_t* flags, const std::uint32_t* corner_id, const std::uint32_t* corners,
                                                      std::size_t n, const glm::vec4* out, __m128& sum) {
-    unsigned own = 0;
-    return one_group_sum8<false>(flags, corner_id, corners, n, out, sum, own);
+    return one_group_sum8(flags, corner_id, corners, n, out, sum);
 }
 
 // One-group vertices accepted by one_group_sum8 whose frames are not written yet (one thread only): 16 sums
 // normalised in lanes (normalize()'s operations, as project16 does them) take the latency of the square root
-// and division off each vertex. Nothing reads a pending vertex's slots or assigned bits before the flush (its
-// slots are its own; assigned bits are read only after the triangle pass).
+// and division off each vertex. Nothing reads a pending vertex's slots before the flush (they are its own).
 struct OneGroupBatch {
     __m128 sum[16];
     const std::uint32_t* corners[16];
     std::uint32_t n[16];
     unsigned count = 0;
 };
-TSPACE_TARGET_AVX512 inline void flush_one_groups(OneGroupBatch& b, std::uint8_t* flags, glm::vec4* out, FrameTally& tally) {
+TSPACE_TARGET_AVX512 inline void flush_one_groups(OneGroupBatch& b, const std::uint8_t* flags, glm::vec4* out, FrameTally& tally) {
     for (unsigned i = b.count; i < 16; ++i) b.sum[i] = _mm_setzero_ps();
     // Rows j: sums j, 4 + j, 8 + j, 12 + j; the 4 x 4 transpose in each 128-bit lane gives lane i = sum i.
     __m512 r[4];
@@ -1465,7 +1449,7 @@ TSPACE_TARGET_AVX512 inline void flush_one_groups(OneGroupBatch& b, std::uint8_t
     _mm512_store_ps(z, _mm512_mask_blend_ps(nonzero, s.z, q.z));
     for (unsigned i = 0; i < b.count; ++i) {
         const V3 tangent{x[i], y[i], z[i]};
-        write_one_group<false>(tangent, flags, b.corners[i], b.n[i], out, 0);
+        write_one_group(tangent, flags, b.corners[i], b.n[i], out);
         tally.add(tangent, b.n[i]);
     }
     b.count = 0;
@@ -1476,17 +1460,20 @@ TSPACE_AVX512_REGION_END
 // Whether one_group_vertex8 takes a fan of n entries (1 to 8, under one_group_vertex's threshold condition).
 inline bool fits_vertex_lanes(std::size_t n, float thres_cos) { return n - 1 < 8 && thres_cos <= -0.99995f; }
 
-// one_group_vertex8 where the caller has checked the CPU (avx512) and the fan fits its lanes, else one_group_vertex.
+// one_group_vertex8 where the caller has checked the CPU (avx512) and the fan fits its lanes, else one_group_vertex;
+// a vertex both refuse is handed to make_group (refuse_vertex).
 template <bool kShared>
 inline bool one_group_vertex_lanes(bool avx512, std::uint8_t* flags, const std::uint32_t* corner_id, const std::uint32_t* corners,
-                                   std::size_t n, float thres_cos, glm::vec4* out, FrameTally& tally, std::uint32_t own_lo = 0,
-                                   std::uint32_t own_hi = 0) {
+                                   std::size_t n, float thres_cos, glm::vec4* out, FrameTally& tally) {
 #if TSPACE_HAVE_AVX2_DISPATCH
-    if (avx512 && fits_vertex_lanes(n, thres_cos)) return one_group_vertex8<kShared>(flags, corner_id, corners, n, out, tally, own_lo, own_hi);
+    const bool accepted = avx512 && fits_vertex_lanes(n, thres_cos) ? one_group_vertex8(flags, corner_id, corners, n, out, tally)
+                                                                     : one_group_vertex(flags, corner_id, corners, n, thres_cos, out, tally);
 #else
     (void)avx512;
+    const bool accepted = one_group_vertex(flags, corner_id, corners, n, thres_cos, out, tally);
 #endif
-    return one_group_vertex<kShared>(flags, corner_id, corners, n, thres_cos, out, tally, own_lo, own_hi);
+    if (!accepted) refuse_vertex<kShared>(flags, corners, n);
+    return accepted;
 }
 
 // work(w) for every w < workers, w = 0 on the calling thread and the others on std::threads, joined. The
@@ -1697,6 +1684,8 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
                         pending.n[pending.count] = std::uint32_t(n);
                         ++shortcut_vertices;
                         if (++pending.count == 16) flush_one_groups(pending, flags.data(), corner_out, gs.tally);
+                    } else {
+                        refuse_vertex<false>(flags.data(), list, n);
                     }
                     continue;
                 }
@@ -1718,6 +1707,8 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
         }
         for (std::size_t t = 0; t < nt; ++t) append(t);
     }
+    if (!try_shortcut)  // every corner is make_group's (see refuse_vertex)
+        for (std::size_t t = 0; t < nt; ++t) flags[t] = std::uint8_t(flags[t] & ~(7 * kAssigned0));
     if (m.has_quads()) {
         for (std::size_t t = 0; t + 1 < nt; ++t) {
             if (m.face(t) != m.face(t + 1)) continue;
@@ -1798,8 +1789,7 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
             std::size_t count = 0;  // (a local: neighbouring counters of two threads would share a cache line)
             for (std::size_t v = v0; v < v1; ++v) {
                 if (try_shortcut && one_group_vertex_lanes<true>(wide_vertices, flags.data(), corner_id.data(), incident.data() + start[v],
-                                                                 end[v] - start[v], thres_cos, corner_out, local.tally, std::uint32_t(v0),
-                                                                 std::uint32_t(v1))) {
+                                                                 end[v] - start[v], thres_cos, corner_out, local.tally)) {
                     ++count;
                     continue;
                 }
