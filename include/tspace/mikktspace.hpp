@@ -1372,33 +1372,44 @@ TSPACE_TARGET_AVX512 TSPACE_INLINE bool one_group_sum8(const std::uint8_t* flags
 
     // Flag bytes one per byte of a word (lanes >= n read entry 0's): any group-with-anything triangle or a
     // change of orientation refuses the vertex.
-    std::uint64_t f = 0;
-    for (int a = 0; a < 8; ++a) f |= std::uint64_t(load(flags[tri[a]])) << (8 * a);
+    // (Written out, as the loads below: GCC -O2 keeps an eight-step loop here.)
+    const auto flag = [&](int a) { return std::uint64_t(load(flags[tri[a]])) << (8 * a); };
+    const std::uint64_t f = flag(0) | flag(1) | flag(2) | flag(3) | flag(4) | flag(5) | flag(6) | flag(7);
     constexpr std::uint64_t kBytes = 0x0101010101010101ull;
     const std::uint64_t mixed = ((f & (kGroupWithAny * kBytes)) | ((f ^ (f & 0xFF) * kBytes) & (kOrientPreserving * kBytes))) &
                                 (~std::uint64_t(0) >> (64 - 8 * n));
 
     // The slots (x y z w each) and their columns: every member fits, has member 0's side and os within 45
     // degrees of member 0's (one_group_vertex's tests, the same float operations).
-    __m128 d[8];
-    for (int a = 0; a < 8; ++a) d[a] = _mm_loadu_ps(&out[slot[a]].x);
+    // (Named one by one: as an array indexed by a < n below, GCC kept them on the stack.)
+    const auto slot_row = [&](int a) { return _mm_loadu_ps(&out[slot[a]].x); };
+    const __m128 d0 = slot_row(0), d1 = slot_row(1), d2 = slot_row(2), d3 = slot_row(3);
+    const __m128 d4 = slot_row(4), d5 = slot_row(5), d6 = slot_row(6), d7 = slot_row(7);
     __m256 x, y, z, w;
-    transpose_halves(_mm256_set_m128(d[4], d[0]), _mm256_set_m128(d[5], d[1]), _mm256_set_m128(d[6], d[2]),
-                     _mm256_set_m128(d[7], d[3]), x, y, z, w);
-    const __m256 along = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(x, _mm256_broadcastss_ps(_mm_set_ss(_mm_cvtss_f32(d[0])))),
-                                                     _mm256_mul_ps(y, _mm256_broadcastss_ps(_mm_shuffle_ps(d[0], d[0], 1)))),
-                                       _mm256_mul_ps(z, _mm256_broadcastss_ps(_mm_movehl_ps(d[0], d[0]))));
+    transpose_halves(_mm256_set_m128(d4, d0), _mm256_set_m128(d5, d1), _mm256_set_m128(d6, d2), _mm256_set_m128(d7, d3), x, y, z, w);
+    const __m256 along = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(x, _mm256_broadcastss_ps(_mm_set_ss(_mm_cvtss_f32(d0)))),
+                                                     _mm256_mul_ps(y, _mm256_broadcastss_ps(_mm_shuffle_ps(d0, d0, 1)))),
+                                       _mm256_mul_ps(z, _mm256_broadcastss_ps(_mm_movehl_ps(d0, d0))));
     const __m256i w_bits = _mm256_castps_si256(w);
     const __mmask8 refused = (_mm256_cmp_ps_mask(along, _mm256_set1_ps(0.7072f), _CMP_NGT_UQ) | _mm256_cmp_ps_mask(w, w, _CMP_UNORD_Q) |
                               _mm256_movepi32_mask(_mm256_xor_si256(w_bits, _mm256_broadcastd_epi32(_mm256_castsi256_si128(w_bits))))) &
                              valid;
     if (mixed || shared || !one_component || refused) return false;
 
-    // The weighted sum in entry order, each coordinate the scalar sum's operations (SSE lanes are IEEE).
+    // The weighted sum in entry order, each coordinate the scalar sum's operations (SSE lanes are IEEE), over
+    // all eight rows with weight 0 past n: a sum from +0 is never -0, and adding the +-0 of a zero weight times
+    // a finite row (lanes >= n repeat entry 0's, which passed) leaves every other value as it is.
     alignas(32) float weight[8];
-    _mm256_store_ps(weight, _mm256_andnot_ps(_mm256_set1_ps(-0.0f), w));
-    sum = _mm_setzero_ps();
-    for (std::size_t a = 0; a < n; ++a) sum = _mm_add_ps(sum, _mm_mul_ps(_mm_set1_ps(weight[a]), d[a]));
+    _mm256_store_ps(weight, _mm256_maskz_mov_ps(valid, _mm256_andnot_ps(_mm256_set1_ps(-0.0f), w)));
+    const auto term = [&](int a, __m128 row) { return _mm_mul_ps(_mm_set1_ps(weight[a]), row); };
+    sum = _mm_add_ps(_mm_setzero_ps(), term(0, d0));
+    sum = _mm_add_ps(sum, term(1, d1));
+    sum = _mm_add_ps(sum, term(2, d2));
+    sum = _mm_add_ps(sum, term(3, d3));
+    sum = _mm_add_ps(sum, term(4, d4));
+    sum = _mm_add_ps(sum, term(5, d5));
+    sum = _mm_add_ps(sum, term(6, d6));
+    sum = _mm_add_ps(sum, term(7, d7));
     return true;
 }
 
