@@ -1675,13 +1675,27 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
             // The chunk's entries first, then the vertices they complete (last[v] is their corner): a vector
             // load of a list right after its newest entry's store would wait for the store to retire.
             std::size_t completed = 0;
-            for (std::size_t t = t0; t < t1; ++t) {
-                append(t);
-                if (!try_shortcut) continue;  // (quads keep no corner_id)
-                for (int k = 0; k < 3; ++k) {
-                    const std::uint32_t v = corner_id[3 * t + std::size_t(k)];
-                    done[completed] = v;
-                    completed += last[v] == 3 * t + std::size_t(k);
+            if (!try_shortcut) {  // (quads keep no corner_id)
+                for (std::size_t t = t0; t < t1; ++t) append(t);
+            } else {
+                // append() written out for a triangle mesh on raw pointers: through the lambda GCC tested for
+                // quads and reloaded the list's pointer at every corner.
+                const std::uint8_t* const flag = flags.data();
+                const std::uint32_t* const ids = corner_id.data();
+                std::uint32_t* const list = incident.data();
+                for (std::size_t t = t0; t < t1; ++t) {
+                    const std::uint32_t c = std::uint32_t(3 * t), v0 = ids[c], v1 = ids[c + 1], v2 = ids[c + 2];
+                    if (!(flag[t] & kDegenerate)) {
+                        list[end[v0]++] = c;
+                        list[end[v1]++] = c + 1;
+                        list[end[v2]++] = c + 2;
+                    }
+                    done[completed] = v0;
+                    completed += last[v0] == c;
+                    done[completed] = v1;
+                    completed += last[v1] == c + 1;
+                    done[completed] = v2;
+                    completed += last[v2] == c + 2;
                 }
             }
             for (std::size_t i = 0; i < completed; ++i) {
