@@ -438,7 +438,7 @@ TEST_CASE("mikktspace weld: one class per value as floats compare (+0 == -0, NaN
     add(p, n, {0.0f, 0.5f});                                           // 7: -> 0
     add({0.0f, 1.0f, 2.0f}, n, {0.0f, -0.5f});                         // 8: v negated -> itself
     std::vector<std::uint32_t> weld, table;
-    tspace::detail::mikk::weld_vertices(m.view(), weld, table);
+    CHECK(tspace::detail::mikk::weld_vertices(m.view(), weld, table) == 4);  // vertices 1, 5, 6 and 7 joined others
     CHECK(weld == std::vector<std::uint32_t>{0, 0, 2, 3, 4, 4, 0, 0, 8});
 
     // 4,000 vertices drawn from 40 values (signs of zero flipped at random, one in 20 with a NaN): each vertex's
@@ -457,7 +457,7 @@ TEST_CASE("mikktspace weld: one class per value as floats compare (+0 == -0, NaN
         r.normals.push_back({v[3], v[4], v[5]});
         r.uvs.push_back({v[6], v[7]});
     }
-    tspace::detail::mikk::weld_vertices(r.view(), weld, table);
+    const std::size_t reported = tspace::detail::mikk::weld_vertices(r.view(), weld, table);
     std::size_t wrong = 0, merged = 0;
     for (std::size_t v = 0; v < r.positions.size(); ++v) {
         std::size_t lowest = v;
@@ -467,6 +467,7 @@ TEST_CASE("mikktspace weld: one class per value as floats compare (+0 == -0, NaN
         merged += lowest != v;
     }
     CHECK(wrong == 0);
+    CHECK(reported == merged);
     CHECK(merged > 3000);  // the case exercises merging (4,000 draws of 40 values), not only distinct vertices
 
     // Two threads hash halves of a mesh with at least 65,536 vertices: the same classes as one thread.
@@ -478,12 +479,14 @@ TEST_CASE("mikktspace weld: one class per value as floats compare (+0 == -0, NaN
         big.uvs.push_back(i % 3 ? r.uvs[v] : glm::vec2(float(i), 0.5f));  // a third distinct, the rest from 4,000
     }
     std::vector<std::uint32_t> weld_two;
-    tspace::detail::mikk::weld_vertices(big.view(), weld, table, 1);
-    tspace::detail::mikk::weld_vertices(big.view(), weld_two, table, 2);
+    const std::size_t reported_one = tspace::detail::mikk::weld_vertices(big.view(), weld, table, 1);
+    const std::size_t reported_two = tspace::detail::mikk::weld_vertices(big.view(), weld_two, table, 2);
     CHECK(weld_two == weld);
     std::size_t big_merged = 0;
     for (std::size_t v = 0; v < weld.size(); ++v) big_merged += weld[v] != v;
     CHECK(big_merged > 40000);
+    CHECK(reported_one == big_merged);
+    CHECK(reported_two == big_merged);
 
 #if TSPACE_HAVE_AVX2_DISPATCH
     // The AVX-512 hash (eight packed vertices at a time) gives the scalar hash's bits: on the mesh above (zeros of

@@ -246,8 +246,9 @@ TSPACE_AVX512_REGION_END
 // the hash's low bits, and a probe reads the slot vertex's attributes (up to three more cache misses) only
 // where the whole hash matches, almost only for a true duplicate.
 // With threads > 1 (and many vertices) a second thread hashes half the vertices while the table is cleared.
-inline void weld_vertices(const MeshInput& m, std::vector<std::uint32_t>& weld, std::vector<std::uint32_t>& table,
-                          unsigned threads = 1) {
+// Returns how many vertices joined a lower one's class (0: the weld is the identity).
+inline std::size_t weld_vertices(const MeshInput& m, std::vector<std::uint32_t>& weld, std::vector<std::uint32_t>& table,
+                                 unsigned threads = 1) {
     const std::size_t n = m.vertex_count;
     weld.resize(n);
     const std::size_t size = table_size_for(n), mask = size - 1;  // n < 2^30: slots fit below UINT32_MAX
@@ -279,6 +280,7 @@ inline void weld_vertices(const MeshInput& m, std::vector<std::uint32_t>& weld, 
         return m.positions[a] == m.positions[b] && m.normals[a] == m.normals[b] && m.uvs[a] == m.uvs[b];
     };
     constexpr std::size_t kAhead = 16;
+    std::size_t merged = 0;
     for (std::size_t v = 0; v < n; ++v) {
 #if defined(__GNUC__) || defined(__clang__)
         if (v + kAhead < n && weld[v + kAhead] != kWeldHasNan) __builtin_prefetch(&table[2 * (weld[v + kAhead] & mask)], 1);
@@ -293,9 +295,14 @@ inline void weld_vertices(const MeshInput& m, std::vector<std::uint32_t>& weld, 
                 table[2 * i + 1] = hash;
                 break;
             }
-            if (table[2 * i + 1] == hash && values_equal(there, v)) { weld[v] = weld[there]; break; }
+            if (table[2 * i + 1] == hash && values_equal(there, v)) {
+                weld[v] = weld[there];
+                ++merged;
+                break;
+            }
         }
     }
+    return merged;
 }
 
 // Eq. 18/19 of the paper and the reference's flags, for triangle t (never stored: recomputed when needed).
@@ -1556,7 +1563,7 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
     r.triangle_count = nt;
     r.vertex_count = nc;
 
-    weld_vertices(in, m.weld, ws.mikk_table, threads);
+    const bool weld_identity = weld_vertices(in, m.weld, ws.mikk_table, threads) == 0;
 
     // Flags: degenerate (two equal positions), orientation, group-with-anything; the triangle pass writes each.
     std::vector<std::uint8_t>& flags = ws.corner_tag;
@@ -1584,13 +1591,19 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
     std::uint32_t* const end = ws.mikk_table.data();  // the weld table (at least 4 nv entries) is no longer needed
     std::uint32_t* const last = end + nv;
     if (const std::uint32_t* u32 = m.u32_vertices()) {  // (the common layout: no per-corner index dispatch)
+        const auto count = [&](auto welded) {
+            for (std::size_t c = 0; c < 3 * nt; ++c) {
+                const std::uint32_t v = welded(u32[c]);
+                corner_id[c] = v;
+                ++start[v + 1];
+                last[v] = std::uint32_t(c);
+            }
+        };
         const std::uint32_t* weld = m.weld.data();
-        for (std::size_t c = 0; c < 3 * nt; ++c) {
-            const std::uint32_t v = weld[u32[c]];
-            corner_id[c] = v;
-            ++start[v + 1];
-            last[v] = std::uint32_t(c);
-        }
+        if (weld_identity)  // (most indexed meshes: no dependent load of weld[] per corner)
+            count([](std::uint32_t v) { return v; });
+        else
+            count([weld](std::uint32_t v) { return weld[v]; });
     } else {
         for (std::size_t t = 0; t < nt; ++t)
             for (int k = 0; k < 3; ++k) {
