@@ -241,10 +241,11 @@ TSPACE_AVX512_REGION_END
 // Position, normal and UV equal as floats (so +0 == -0 and NaN equals nothing): one class per value, named
 // by its lowest vertex (whatever the hash, linear probing finds the class's first vertex, so the hash only
 // decides speed). Two passes: each vertex's 32-bit hash is written into weld[] first (a streaming pass, eight
-// vertices at a time in AVX-512 where the streams are packed), then the probes run with the table line of a
-// vertex 16 ahead prefetched, since each probe is a cache miss. A slot holds (vertex, hash): its home slot is
-// the hash's low bits, and a probe reads the slot vertex's attributes (up to three more cache misses) only
-// where the whole hash matches, almost only for a true duplicate.
+// vertices at a time in AVX-512 where the streams are packed), then the table is cleared (after the hashes: the
+// newest data in cache) and the probes run with the table line of a vertex 48 ahead prefetched, since each
+// probe is a cache miss (at 16 ahead a third of the weld waited on them). A slot holds (vertex, hash): its
+// home slot is the hash's low bits, and a probe reads the slot vertex's attributes (up to three more cache
+// misses) only where the whole hash matches, almost only for a true duplicate.
 // With threads > 1 (and many vertices) a second thread hashes half the vertices while the table is cleared.
 // Returns how many vertices joined a lower one's class (0: the weld is the identity).
 inline std::size_t weld_vertices(const MeshInput& m, std::vector<std::uint32_t>& weld, std::vector<std::uint32_t>& table,
@@ -273,13 +274,13 @@ inline std::size_t weld_vertices(const MeshInput& m, std::vector<std::uint32_t>&
         hash_range(0, n / 2);
         helper.join();
     } else {
-        table.assign(2 * size, UINT32_MAX);
         hash_range(0, n);
+        table.assign(2 * size, UINT32_MAX);
     }
     auto values_equal = [&](std::size_t a, std::size_t b) {
         return m.positions[a] == m.positions[b] && m.normals[a] == m.normals[b] && m.uvs[a] == m.uvs[b];
     };
-    constexpr std::size_t kAhead = 16;
+    constexpr std::size_t kAhead = 48;
     std::size_t merged = 0;
     for (std::size_t v = 0; v < n; ++v) {
 #if defined(__GNUC__) || defined(__clang__)
