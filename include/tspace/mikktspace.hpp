@@ -267,15 +267,20 @@ inline std::size_t weld_vertices(const MeshInput& m, std::vector<std::uint32_t>&
 #endif
         for (; v < v1; ++v) weld[v] = weld_hash(pos, nrm, uv, ps, ns, us, v);
     };
-    // table[2 s]: the vertex in slot s (UINT32_MAX: empty), table[2 s + 1]: its hash
+    // table[2 s]: the vertex in slot s (UINT32_MAX: empty), table[2 s + 1]: its hash. Cleared by memset (every
+    // byte 0xFF): vector::assign fills it element by element at -O2, ~1.7x the time (perf).
+    const auto clear_table = [&] {
+        table.resize(2 * size);
+        std::memset(table.data(), 0xFF, table.size() * sizeof(std::uint32_t));
+    };
     if (threads > 1 && n >= 65536) {
         HelperThread helper(hash_range, n / 2, n);
-        table.assign(2 * size, UINT32_MAX);
+        clear_table();
         hash_range(0, n / 2);
         helper.join();
     } else {
         hash_range(0, n);
-        table.assign(2 * size, UINT32_MAX);
+        clear_table();
     }
     auto values_equal = [&](std::size_t a, std::size_t b) {
         return m.positions[a] == m.positions[b] && m.normals[a] == m.normals[b] && m.uvs[a] == m.uvs[b];
