@@ -71,6 +71,20 @@ const test::Mesh& mirrored_mesh() {
     return m;
 }
 
+// The torus with a bit-equal copy of vertex 0 appended and used by one corner: mikktspace's weld then merges a
+// vertex, so it keeps a welded id per corner instead of reading the indices as those ids (its scratch maximum).
+const test::Mesh& duplicated_vertex_mesh() {
+    static const test::Mesh m = [] {
+        test::Mesh h = mesh();
+        h.positions.push_back(h.positions[h.indices[0]]);
+        h.normals.push_back(h.normals[h.indices[0]]);
+        h.uvs.push_back(h.uvs[h.indices[0]]);
+        h.indices[0] = std::uint32_t(h.positions.size() - 1);
+        return h;
+    }();
+    return m;
+}
+
 // Bytes a tangent generator must at least read and write: positions, normals, UVs and indices in; a vec4
 // tangent per vertex and the rewritten index buffer out.
 std::size_t vertex_io_bytes() {
@@ -266,6 +280,10 @@ void BM_mikktspace(benchmark::State& state, unsigned threads) {
         tspace::Workspace fresh;
         tspace::generate_mikktspace_corners(in, corners.data(), {}, &fresh, threads);
     });
+    const double scratch_welding = scratch_per_triangle([&] {
+        tspace::Workspace fresh;
+        tspace::generate_mikktspace_corners(duplicated_vertex_mesh().view(), corners.data(), {}, &fresh, threads);
+    });
     tspace::Workspace ws;
     tspace::generate_mikktspace_corners(in, corners.data(), {}, &ws, threads);  // warm: the workspace has its size
     const auto start = std::chrono::steady_clock::now();
@@ -280,6 +298,7 @@ void BM_mikktspace(benchmark::State& state, unsigned threads) {
         benchmark::DoNotOptimize(r);
     }, corner_io_bytes());
     state.counters["scratch_B_per_tri"] = scratch;
+    state.counters["scratch_B_per_tri_welding"] = scratch_welding;  // the indexed path's maximum
 }
 
 }  // namespace

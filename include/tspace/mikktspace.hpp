@@ -1353,12 +1353,12 @@ TSPACE_TARGET_AVX512 TSPACE_INLINE bool one_group_sum8(const std::uint8_t* flags
     alignas(32) std::uint32_t slot[8], tri[8];
     _mm256_store_si256(reinterpret_cast<__m256i*>(slot), c);
     _mm256_store_si256(reinterpret_cast<__m256i*>(tri), t);
-    // The next and prev corners' welded ids from one 16-byte load of each entry's triangle (ids 3t .. 3t + 3:
-    // corner_id has an entry of padding past the last triangle), entry a's at dwords 4a .. 4a + 3 of two
-    // registers, picked by one two-table permute: next in lanes 0-7, prev in 8-15. (Two 8-lane gathers of the
-    // same ids took a quarter of this function's time.)
+    // The next and prev corners' welded ids from one masked load of each entry's triangle (ids 3t .. 3t + 2,
+    // for the last triangle perhaps the end of the caller's index buffer), entry a's at dwords 4a .. 4a + 2 of
+    // two registers, picked by one two-table permute: next in lanes 0-7, prev in 8-15. (Two 8-lane gathers of
+    // the same ids took a quarter of this function's time.)
     // (Loads named one by one: as an array GCC stores them to the stack and reloads them.)
-    auto ids = [&](int a) { return _mm_loadu_si128(reinterpret_cast<const __m128i*>(corner_id + 3 * std::size_t(tri[a]))); };
+    auto ids = [&](int a) { return _mm_maskz_loadu_epi32(0x7, corner_id + 3 * std::size_t(tri[a])); };
     const __m512i table_lo = _mm512_inserti64x4(_mm512_castsi256_si512(_mm256_set_m128i(ids(1), ids(0))), _mm256_set_m128i(ids(3), ids(2)), 1);
     const __m512i table_hi = _mm512_inserti64x4(_mm512_castsi256_si512(_mm256_set_m128i(ids(5), ids(4))), _mm256_set_m128i(ids(7), ids(6)), 1);
     const __m256i first = _mm256_sub_epi32(c, k), entry_base = _mm256_setr_epi32(0, 4, 8, 12, 16, 20, 24, 28);
@@ -1576,15 +1576,19 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
     flags.resize(nt);
     // Quads store each triangle's derivatives for make_group. Triangle meshes instead keep, per corner, its
     // welded vertex and (in its output slot) what one_group_vertex needs; make_group recomputes derivatives.
-    std::vector<std::uint32_t>& corner_id = ws.mikk_corner_id;
+    // Where the weld is the identity, a triangle mesh's 32-bit indices are those ids, read where they are.
+    std::vector<std::uint32_t>& corner_id_storage = ws.mikk_corner_id;
+    const std::uint32_t* const u32 = m.u32_vertices();
+    const bool ids_are_indices = u32 && weld_identity;
     if (m.has_quads()) {
         m.derivative.resize(2 * nt);
-        corner_id.clear();
+        corner_id_storage.clear();
     } else {
         m.derivative.clear();
-        corner_id.resize(nc + 1);
-        corner_id[nc] = 0;  // padding: one_group_sum8 reads each triangle's ids as four
+        corner_id_storage.resize(ids_are_indices ? 0 : nc);
     }
+    std::uint32_t* const welded_ids = corner_id_storage.data();  // written by the counting pass below
+    const std::uint32_t* const corner_id = ids_are_indices ? u32 : welded_ids;  // (unused for quads)
     auto id_of = [&](std::size_t t, int k) { return m.has_quads() ? m.id(t, k) : corner_id[3 * t + std::size_t(k)]; };
 
     // Corner incidence per welded vertex, ascending by triangle: entry = 3 t + k. Vertex v has room for all its
@@ -1596,25 +1600,25 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
     start.assign(nv + 1, 0);
     std::uint32_t* const end = ws.mikk_table.data();  // the weld table (at least 4 nv entries) is no longer needed
     std::uint32_t* const last = end + nv;
-    if (const std::uint32_t* u32 = m.u32_vertices()) {  // (the common layout: no per-corner index dispatch)
-        const auto count = [&](auto welded) {
-            for (std::size_t c = 0; c < 3 * nt; ++c) {
-                const std::uint32_t v = welded(u32[c]);
-                corner_id[c] = v;
-                ++start[v + 1];
-                last[v] = std::uint32_t(c);
-            }
-        };
+    if (ids_are_indices) {  // (most indexed meshes: neither a dependent load of weld[] nor a store per corner)
+        for (std::size_t c = 0; c < 3 * nt; ++c) {
+            const std::uint32_t v = u32[c];
+            ++start[v + 1];
+            last[v] = std::uint32_t(c);
+        }
+    } else if (u32) {  // (the common layout: no per-corner index dispatch)
         const std::uint32_t* weld = m.weld.data();
-        if (weld_identity)  // (most indexed meshes: no dependent load of weld[] per corner)
-            count([](std::uint32_t v) { return v; });
-        else
-            count([weld](std::uint32_t v) { return weld[v]; });
+        for (std::size_t c = 0; c < 3 * nt; ++c) {
+            const std::uint32_t v = weld[u32[c]];
+            welded_ids[c] = v;
+            ++start[v + 1];
+            last[v] = std::uint32_t(c);
+        }
     } else {
         for (std::size_t t = 0; t < nt; ++t)
             for (int k = 0; k < 3; ++k) {
                 const std::uint32_t v = m.id(t, k);
-                if (!m.has_quads()) corner_id[3 * t + std::size_t(k)] = v;
+                if (!m.has_quads()) welded_ids[3 * t + std::size_t(k)] = v;
                 ++start[v + 1];
                 last[v] = std::uint32_t(3 * t + std::size_t(k));
             }
@@ -1700,7 +1704,7 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
                 // append() written out for a triangle mesh on raw pointers: through the lambda GCC tested for
                 // quads and reloaded the list's pointer at every corner.
                 const std::uint8_t* const flag = flags.data();
-                const std::uint32_t* const ids = corner_id.data();
+                const std::uint32_t* const ids = corner_id;
                 std::uint32_t* const list = incident.data();
                 for (std::size_t t = t0; t < t1; ++t) {
                     const std::uint32_t c = std::uint32_t(3 * t), v0 = ids[c], v1 = ids[c + 1], v2 = ids[c + 2];
@@ -1723,7 +1727,7 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
                 const std::size_t n = end[v] - start[v];
 #if TSPACE_HAVE_AVX2_DISPATCH
                 if (wide_vertices && fits_vertex_lanes(n, thres_cos)) {
-                    if (one_group_sum8_call(flags.data(), corner_id.data(), list, n, corner_out, pending.sum[pending.count])) {
+                    if (one_group_sum8_call(flags.data(), corner_id, list, n, corner_out, pending.sum[pending.count])) {
                         pending.corners[pending.count] = list;
                         pending.n[pending.count] = std::uint32_t(n);
                         ++shortcut_vertices;
@@ -1734,7 +1738,7 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
                     continue;
                 }
 #endif
-                shortcut_vertices += one_group_vertex_lanes<false>(wide_vertices, flags.data(), corner_id.data(), list, n, thres_cos,
+                shortcut_vertices += one_group_vertex_lanes<false>(wide_vertices, flags.data(), corner_id, list, n, thres_cos,
                                                                    corner_out, gs.tally);
             }
         }
@@ -1801,7 +1805,7 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
         // One-group vertices first (the one-thread pass above took them already), as argued there.
         if (try_shortcut && pass_workers > 1)
             for (std::size_t v = 0; v < nv; ++v)
-                shortcut_vertices += one_group_vertex_lanes<false>(wide_vertices, flags.data(), corner_id.data(), incident.data() + start[v],
+                shortcut_vertices += one_group_vertex_lanes<false>(wide_vertices, flags.data(), corner_id, incident.data() + start[v],
                                                                    end[v] - start[v], thres_cos, corner_out, gs.tally);
         for (std::size_t f = 0; f < nt; ++f) {
             // Eight flag bytes at a time past triangles with nothing to do (degenerate, group with anything, or
@@ -1832,7 +1836,7 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
             GroupScratch local;
             std::size_t count = 0;  // (a local: neighbouring counters of two threads would share a cache line)
             for (std::size_t v = v0; v < v1; ++v) {
-                if (try_shortcut && one_group_vertex_lanes<true>(wide_vertices, flags.data(), corner_id.data(), incident.data() + start[v],
+                if (try_shortcut && one_group_vertex_lanes<true>(wide_vertices, flags.data(), corner_id, incident.data() + start[v],
                                                                  end[v] - start[v], thres_cos, corner_out, local.tally)) {
                     ++count;
                     continue;
