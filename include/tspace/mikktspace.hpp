@@ -1439,12 +1439,6 @@ TSPACE_TARGET_AVX512 inline bool one_group_vertex8(const std::uint8_t* flags, co
     return true;
 }
 
-// one_group_sum8 for code built without AVX-512 (it cannot inline an AVX-512 function).
-TSPACE_TARGET_AVX512 inline bool one_group_sum8_call(const std::uint8_t* flags, const std::uint32_t* corner_id, const std::uint32_t* corners,
-                                                     std::size_t n, const glm::vec4* out, __m128& sum) {
-    return one_group_sum8(flags, corner_id, corners, n, out, sum);
-}
-
 // One-group vertices accepted by one_group_sum8 whose frames are not written yet (one thread only): 16 sums
 // normalised in lanes (normalize()'s operations, as project16 does them) take the latency of the square root
 // and division off each vertex. Nothing reads a pending vertex's slots before the flush (they are its own).
@@ -1499,6 +1493,37 @@ inline bool one_group_vertex_lanes(bool avx512, std::uint8_t* flags, const std::
     if (!accepted) refuse_vertex<kShared>(flags, corners, n);
     return accepted;
 }
+
+#if TSPACE_HAVE_AVX2_DISPATCH
+TSPACE_AVX512_REGION_BEGIN
+// The one-thread chunk loop's completed vertices done[0 .. count - 1] in AVX-512 code, so that one_group_sum8
+// inlines instead of being called per vertex: a fan that fits the lanes is tested and summed there and its
+// frame queued in `pending` (refused: make_group's, refuse_vertex), others take one_group_vertex_lanes.
+// Returns how many vertices it accepted. Called only where cpu_has_avx512().
+TSPACE_TARGET_AVX512 inline std::size_t one_group_vertices8(const std::uint32_t* done, std::size_t count, const std::uint32_t* incident,
+                                                            const std::uint32_t* start, const std::uint32_t* end, std::uint8_t* flags,
+                                                            const std::uint32_t* corner_id, float thres_cos, glm::vec4* out,
+                                                            OneGroupBatch& pending, FrameTally& tally) {
+    std::size_t accepted = 0;
+    for (std::size_t i = 0; i < count; ++i) {
+        const std::uint32_t v = done[i];
+        const std::uint32_t* const list = incident + start[v];
+        const std::size_t n = end[v] - start[v];
+        if (!fits_vertex_lanes(n, thres_cos)) {
+            accepted += one_group_vertex_lanes<false>(true, flags, corner_id, list, n, thres_cos, out, tally);
+        } else if (one_group_sum8(flags, corner_id, list, n, out, pending.sum[pending.count])) {
+            pending.corners[pending.count] = list;
+            pending.n[pending.count] = std::uint32_t(n);
+            ++accepted;
+            if (++pending.count == 16) flush_one_groups(pending, flags, out, tally);
+        } else {
+            refuse_vertex<false>(flags, list, n);
+        }
+    }
+    return accepted;
+}
+TSPACE_AVX512_REGION_END
+#endif
 
 // work(w) for every w < workers, w = 0 on the calling thread and the others on std::threads, joined. The
 // shares are independent, so one the system gives no thread for runs on the calling thread, same output.
@@ -1721,25 +1746,17 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
                     completed += last[v2] == c + 2;
                 }
             }
+#if TSPACE_HAVE_AVX2_DISPATCH
+            if (wide_vertices) {
+                shortcut_vertices += one_group_vertices8(done, completed, incident.data(), start.data(), end, flags.data(), corner_id,
+                                                         thres_cos, corner_out, pending, gs.tally);
+                continue;
+            }
+#endif
             for (std::size_t i = 0; i < completed; ++i) {
                 const std::uint32_t v = done[i];
-                const std::uint32_t* list = incident.data() + start[v];
-                const std::size_t n = end[v] - start[v];
-#if TSPACE_HAVE_AVX2_DISPATCH
-                if (wide_vertices && fits_vertex_lanes(n, thres_cos)) {
-                    if (one_group_sum8_call(flags.data(), corner_id, list, n, corner_out, pending.sum[pending.count])) {
-                        pending.corners[pending.count] = list;
-                        pending.n[pending.count] = std::uint32_t(n);
-                        ++shortcut_vertices;
-                        if (++pending.count == 16) flush_one_groups(pending, flags.data(), corner_out, gs.tally);
-                    } else {
-                        refuse_vertex<false>(flags.data(), list, n);
-                    }
-                    continue;
-                }
-#endif
-                shortcut_vertices += one_group_vertex_lanes<false>(wide_vertices, flags.data(), corner_id, list, n, thres_cos,
-                                                                   corner_out, gs.tally);
+                shortcut_vertices += one_group_vertex_lanes<false>(wide_vertices, flags.data(), corner_id, incident.data() + start[v],
+                                                                   end[v] - start[v], thres_cos, corner_out, gs.tally);
             }
         }
 #if TSPACE_HAVE_AVX2_DISPATCH
