@@ -141,6 +141,13 @@ TSPACE_INLINE void add_update3(float* plus, float* minus, const std::uint32_t* v
     _mm_storeu_ps(s2, _mm_add_ps(_mm_loadu_ps(s2), update));
 }
 // ... and where every corner of the block is w = +1 (most blocks of most meshes): no selection at all.
+// `into` is `plus` itself, named apart (fast_block16 says why).
+template <std::size_t kScale = 4>
+TSPACE_INLINE void add_update3(const float* plus, float* into, const std::uint32_t* v, __m128 update) {
+    _mm_storeu_ps(into + kScale * std::size_t(v[0]), _mm_add_ps(_mm_loadu_ps(plus + kScale * std::size_t(v[0])), update));
+    _mm_storeu_ps(into + kScale * std::size_t(v[1]), _mm_add_ps(_mm_loadu_ps(plus + kScale * std::size_t(v[1])), update));
+    _mm_storeu_ps(into + kScale * std::size_t(v[2]), _mm_add_ps(_mm_loadu_ps(plus + kScale * std::size_t(v[2])), update));
+}
 template <std::size_t kScale = 4>
 TSPACE_INLINE void add_update3(float* plus, const std::uint32_t* v, __m128 update) {
     float* const s0 = plus + kScale * std::size_t(v[0]);
@@ -530,8 +537,15 @@ TSPACE_TARGET_AVX512 TSPACE_INLINE void fast_block16(const MeshInput& m, const B
     need_minus(g0, g1, g2, ok_bits, a);
     float* const plus = a.sums->plus;
     float* const minus = a.sums->minus;
-    if (ok_bits == 0xffffu && !(g0 | g1 | g2))
-        for_each_row16(r0, r1, r2, r3, [&](int k, __m128 update) TSPACE_LAMBDA_INLINE { add_update3<1>(plus, o.sum + 3 * k, update); });
+    if (ok_bits == 0xffffu && !(g0 | g1 | g2)) {
+        // The adds load through `plus` and store through a copy the compiler cannot see is `plus`: with one
+        // pointer GCC computed each sum's address into a register for its load and store (a lea per corner,
+        // 48 of the block's ~800 instructions); with two, each is an addressing mode. (They are the same
+        // pointer, so the loads and stores keep their order.)
+        float* into = plus;
+        __asm__("" : "+r"(into));
+        for_each_row16(r0, r1, r2, r3, [&](int k, __m128 update) TSPACE_LAMBDA_INLINE { add_update3<1>(plus, into, o.sum + 3 * k, update); });
+    }
     else if (ok_bits == 0xffffu)
         for_each_row16(r0, r1, r2, r3, [&](int k, __m128 update) TSPACE_LAMBDA_INLINE {
             add_update3<1>(plus, minus, o.sum + 3 * k, update, g0 >> k, g1 >> k, g2 >> k);
