@@ -1332,6 +1332,10 @@ inline void refuse_vertex(std::uint8_t* flags, const std::uint32_t* corners, std
 // rounds reach 2^3 = 8 entries back) then gives each entry the set of entries on its backward chain, and
 // one component holds all n exactly when some entry's chain does.
 TSPACE_AVX512_REGION_BEGIN
+// Triangle t's three welded ids in dwords 0-2 (a masked load: it never reads past the last triangle's).
+TSPACE_TARGET_AVX512 TSPACE_INLINE __m128i triangle_ids(const std::uint32_t* corner_id, std::uint32_t t) {
+    return _mm_maskz_loadu_epi32(0x7, corner_id + 3 * std::size_t(t));
+}
 // one_group_sum8 is the test and the sum (x y z of `sum`); the frame is written by one_group_vertex8 at once,
 // or by flush_one_groups for 16 vertices at a time.
 TSPACE_TARGET_AVX512 TSPACE_INLINE bool one_group_sum8(const std::uint8_t* flags, const std::uint32_t* corner_id, const std::uint32_t* corners,
@@ -1358,9 +1362,12 @@ TSPACE_TARGET_AVX512 TSPACE_INLINE bool one_group_sum8(const std::uint8_t* flags
     // two registers, picked by one two-table permute: next in lanes 0-7, prev in 8-15. (Two 8-lane gathers of
     // the same ids took a quarter of this function's time.)
     // (Loads named one by one: as an array GCC stores them to the stack and reloads them.)
-    auto ids = [&](int a) { return _mm_maskz_loadu_epi32(0x7, corner_id + 3 * std::size_t(tri[a])); };
-    const __m512i table_lo = _mm512_inserti64x4(_mm512_castsi256_si512(_mm256_set_m128i(ids(1), ids(0))), _mm256_set_m128i(ids(3), ids(2)), 1);
-    const __m512i table_hi = _mm512_inserti64x4(_mm512_castsi256_si512(_mm256_set_m128i(ids(5), ids(4))), _mm256_set_m128i(ids(7), ids(6)), 1);
+    // (No lambda: Clang gives lambdas no target attribute, and the masked load is AVX-512 VL.)
+    const __m128i id0 = triangle_ids(corner_id, tri[0]), id1 = triangle_ids(corner_id, tri[1]), id2 = triangle_ids(corner_id, tri[2]);
+    const __m128i id3 = triangle_ids(corner_id, tri[3]), id4 = triangle_ids(corner_id, tri[4]), id5 = triangle_ids(corner_id, tri[5]);
+    const __m128i id6 = triangle_ids(corner_id, tri[6]), id7 = triangle_ids(corner_id, tri[7]);
+    const __m512i table_lo = _mm512_inserti64x4(_mm512_castsi256_si512(_mm256_set_m128i(id1, id0)), _mm256_set_m128i(id3, id2), 1);
+    const __m512i table_hi = _mm512_inserti64x4(_mm512_castsi256_si512(_mm256_set_m128i(id5, id4)), _mm256_set_m128i(id7, id6), 1);
     const __m256i first = _mm256_sub_epi32(c, k), entry_base = _mm256_setr_epi32(0, 4, 8, 12, 16, 20, 24, 28);
     const __m512i pick = _mm512_inserti64x4(_mm512_castsi256_si512(_mm256_add_epi32(entry_base, _mm256_sub_epi32(next_c, first))),
                                             _mm256_add_epi32(entry_base, _mm256_sub_epi32(prev_c, first)), 1);
