@@ -1301,7 +1301,7 @@ inline bool one_group_vertex(const std::uint8_t* flags, const std::uint32_t* cor
     return true;
 }
 // The writes of an accepted one-group vertex (one_group_vertex8, flush_one_groups): its frame in each entry's
-// slot. (Its corners' assigned bits were set when their triangles were appended: see refuse_vertex.)
+// slot. (The triangle pass set its corners' assigned bits: see refuse_vertex.)
 inline void write_one_group(const V3& tangent, const std::uint8_t* flags, const std::uint32_t* corners, std::size_t n, glm::vec4* out) {
     const glm::vec4 frame(tangent.x, tangent.y, tangent.z, load(flags[corners[0] / 3]) & kOrientPreserving ? 1.0f : -1.0f);
     for (std::size_t a = 0; a < n; ++a) out[corners[a]] = frame;
