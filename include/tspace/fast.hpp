@@ -150,12 +150,7 @@ TSPACE_INLINE void add_update3(const float* plus, float* into, const std::uint32
 }
 template <std::size_t kScale = 4>
 TSPACE_INLINE void add_update3(float* plus, const std::uint32_t* v, __m128 update) {
-    float* const s0 = plus + kScale * std::size_t(v[0]);
-    _mm_storeu_ps(s0, _mm_add_ps(_mm_loadu_ps(s0), update));
-    float* const s1 = plus + kScale * std::size_t(v[1]);
-    _mm_storeu_ps(s1, _mm_add_ps(_mm_loadu_ps(s1), update));
-    float* const s2 = plus + kScale * std::size_t(v[2]);
-    _mm_storeu_ps(s2, _mm_add_ps(_mm_loadu_ps(s2), update));
+    add_update3<kScale>(plus, plus, v, update);
 }
 
 // Lane k of a 4-, 8- or 16-triangle block (vertices v[3k + c], update x y z 1): its three corners' sums (group

@@ -559,14 +559,19 @@ struct GroupScratch {
 };
 
 // Flag bytes are shared by the three corners of a triangle, which the parallel path hands to different
-// threads: reads and bit-sets are atomic (relaxed: each bit has one writer).
+// threads: reads, bit-sets and bit-clears are atomic (relaxed: each bit has one writer).
 // A relaxed load is a plain load; the atomic OR is a locked instruction (~20 cycles, a full fence on x86),
-// so the serial path (kShared = false) sets its bits with a plain OR.
+// so the serial path (kShared = false) sets and clears its bits with plain operations.
 inline std::uint8_t load(const std::uint8_t& b) { return __atomic_load_n(&b, __ATOMIC_RELAXED); }
 template <bool kShared>
 inline void set_bits(std::uint8_t& b, std::uint8_t bits) {
     if (kShared) __atomic_fetch_or(&b, bits, __ATOMIC_RELAXED);
     else b = std::uint8_t(b | bits);
+}
+template <bool kShared>
+inline void clear_bits(std::uint8_t& b, std::uint8_t bits) {
+    if (kShared) __atomic_fetch_and(&b, std::uint8_t(~bits), __ATOMIC_RELAXED);
+    else b = std::uint8_t(b & ~bits);
 }
 
 // A linear-time proof that no pair of a group fails the subgroup test (dot > thres_cos for both
@@ -1227,6 +1232,13 @@ inline unsigned link_matches(std::uint32_t x, const std::uint32_t* prev, std::si
 #endif
 }
 
+// The writes of an accepted one-group vertex (one_group_vertex, one_group_vertex8, flush_one_groups): its
+// frame in each entry's slot. (The triangle pass set its corners' assigned bits: see refuse_vertex.)
+inline void write_one_group(const V3& tangent, const std::uint8_t* flags, const std::uint32_t* corners, std::size_t n, glm::vec4* out) {
+    const glm::vec4 frame(tangent.x, tangent.y, tangent.z, load(flags[corners[0] / 3]) & kOrientPreserving ? 1.0f : -1.0f);
+    for (std::size_t a = 0; a < n; ++a) out[corners[a]] = frame;
+}
+
 inline bool one_group_vertex(const std::uint8_t* flags, const std::uint32_t* corner_id, const std::uint32_t* corners, std::size_t n,
                              float thres_cos, glm::vec4* out, FrameTally& tally) {
     constexpr std::size_t kMax = 16;  // larger fans (rare) take make_group
@@ -1242,7 +1254,6 @@ inline bool one_group_vertex(const std::uint8_t* flags, const std::uint32_t* cor
         prev[a] = corner_id[k == 0 ? c + 2 : c - 1];
     }
     if (mixed) return false;
-    const bool orient = f0 & kOrientPreserving;
     // Pairing: entry a's outgoing edge meets entry b's incoming one when next[a] == prev[b]. The walk below
     // accepts only if these links, followed from the lowest entry without a predecessor (entry 0 if all have
     // one), visit all n entries once and then end (a path) or return to entry 0 (a cycle). Then no two
@@ -1295,16 +1306,9 @@ inline bool one_group_vertex(const std::uint8_t* flags, const std::uint32_t* cor
     }
 #endif
     const V3 t = not_zero(sum_os) ? normalize(sum_os) : sum_os;
-    const glm::vec4 frame(t.x, t.y, t.z, orient ? 1.0f : -1.0f);
-    for (std::size_t a = 0; a < n; ++a) out[corners[a]] = frame;
+    write_one_group(t, flags, corners, n, out);
     tally.add(t, n);
     return true;
-}
-// The writes of an accepted one-group vertex (one_group_vertex8, flush_one_groups): its frame in each entry's
-// slot. (The triangle pass set its corners' assigned bits: see refuse_vertex.)
-inline void write_one_group(const V3& tangent, const std::uint8_t* flags, const std::uint32_t* corners, std::size_t n, glm::vec4* out) {
-    const glm::vec4 frame(tangent.x, tangent.y, tangent.z, load(flags[corners[0] / 3]) & kOrientPreserving ? 1.0f : -1.0f);
-    for (std::size_t a = 0; a < n; ++a) out[corners[a]] = frame;
 }
 
 // A vertex the shortcut refused. The triangle pass sets each good triangle's three assigned bits (where the
@@ -1316,9 +1320,7 @@ template <bool kShared>
 inline void refuse_vertex(std::uint8_t* flags, const std::uint32_t* corners, std::size_t n) {
     for (std::size_t a = 0; a < n; ++a) {
         const std::uint32_t c = corners[a], t = c / 3;
-        const std::uint8_t keep = std::uint8_t(~(kAssigned0 << (c - 3 * t)));
-        if (kShared) __atomic_fetch_and(&flags[t], keep, __ATOMIC_RELAXED);
-        else flags[t] = std::uint8_t(flags[t] & keep);
+        clear_bits<kShared>(flags[t], std::uint8_t(kAssigned0 << (c - 3 * t)));
     }
 }
 
