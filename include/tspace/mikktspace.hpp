@@ -1782,7 +1782,7 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
         for (std::size_t t = 0; t < nt; ++t) append(t);
     }
     if (!try_shortcut)  // every corner is make_group's (see refuse_vertex)
-        for (std::size_t t = 0; t < nt; ++t) flags[t] = std::uint8_t(flags[t] & ~(7 * kAssigned0));
+        for (std::size_t t = 0; t < nt; ++t) clear_bits<false>(flags[t], std::uint8_t(7 * kAssigned0));
     if (m.has_quads()) {
         for (std::size_t t = 0; t + 1 < nt; ++t) {
             if (m.face(t) != m.face(t + 1)) continue;
