@@ -3,7 +3,10 @@
 
 #include <tspace/mesh.hpp>
 
+#include <cctype>
+#include <filesystem>
 #include <string>
+#include <system_error>
 
 namespace tspace_cli {
 
@@ -27,6 +30,25 @@ inline bool parse_count(const std::string& s, unsigned lo, unsigned hi, unsigned
     if (v < lo || v > hi) return false;
     out = unsigned(v);
     return true;
+}
+
+// Whether path ends in suffix (".glb"), letters compared without case: OUT.GLB is a glTF binary too.
+inline bool has_extension(const std::string& path, const char* suffix) {
+    const std::string s(suffix);
+    if (path.size() < s.size()) return false;
+    for (std::size_t i = 0; i < s.size(); ++i)
+        if (std::tolower(static_cast<unsigned char>(path[path.size() - s.size() + i])) != std::tolower(static_cast<unsigned char>(s[i]))) return false;
+    return true;
+}
+
+// The output path checks made before any work (parse_args only parses, for the fuzzer): a directory cannot
+// be written over, and unless in_place is allowed, an output naming the input's file (by file identity, so
+// ./a.obj is a.obj) would destroy the mesh or picture the user still needs. Nothing is written either way.
+inline void check_output_path(const std::string& input, const std::string& output, bool in_place) {
+    std::error_code ec;
+    if (std::filesystem::is_directory(output, ec)) throw CliError{1, output + ": is a directory (give a file name)"};
+    if (!in_place && std::filesystem::equivalent(input, output, ec))
+        throw CliError{2, output + ": is the input file" + (output == input ? std::string() : " (" + input + ")") + " and would be overwritten"};
 }
 
 inline Args parse_args(int argc, const char* const* argv) {

@@ -31,7 +31,7 @@ const char* kUsage =
     "  tspace normalmap from-height IN.png OUT.png [--strength S] [--wrap] [--sobel]\n"
     "  tspace normalmap check IN.png\n"
     "tangents writes one line per face corner, 'x y z w', in OBJ face order (default method: quality);\n"
-    "an output ending in .glb or .gltf gets glTF 2.0 instead (welded vertices, glTF's UV and handedness).\n"
+    "an output ending in .glb or .gltf (any case) gets glTF 2.0 instead (welded vertices, glTF's UV and handedness).\n"
     "--keep-quads (mikktspace only) hands quads to MikkTSpace as quads, as bakers do.\n"
     "--threads N (mikktspace only, 1 to 256) runs its parallel path on N threads: the same output.\n"
     "--weighting (fast and quality only) chooses the corner weights (fast: area, quality: angle).\n";
@@ -41,11 +41,6 @@ struct Computed {
     std::vector<glm::vec4> corners;  // one frame per face corner, in OBJ face order
     double median_ms = 0.0;
 };
-
-bool ends_with(const std::string& s, const char* suffix) {
-    const std::size_t n = std::strlen(suffix);
-    return s.size() >= n && s.compare(s.size() - n, n, suffix) == 0;
-}
 
 // Runs the method (5 times with --time, the median reported: the tangent computation alone, no file I/O).
 Computed compute(const tspace::ObjMesh& mesh, const tspace::Options& options, bool time, unsigned threads) {
@@ -90,7 +85,7 @@ Computed compute(const tspace::ObjMesh& mesh, const tspace::Options& options, bo
 }
 
 void write_tangents(const std::string& path, const tspace::ObjMesh& mesh, const Computed& c) {
-    if (ends_with(path, ".glb") || ends_with(path, ".gltf")) {
+    if (has_extension(path, ".glb") || has_extension(path, ".gltf")) {
         const tspace::FaceSizes faces{mesh.face_sizes.empty() ? nullptr : mesh.face_sizes.data(), mesh.face_sizes.size()};
         const tspace::GltfWriteResult g = tspace::write_gltf(path, mesh.view(), c.corners.data(), faces);
         if (!g.ok) throw CliError{1, g.error};
@@ -147,6 +142,7 @@ int run(int argc, char** argv) {
     }
     if (argc >= 2 && std::strcmp(argv[1], "normalmap") == 0) return run_normalmap(argc, argv);
     const Args a = parse_args(argc, argv);
+    if (a.command == "tangents") check_output_path(a.input, a.output, false);
     tspace::ObjLoadOptions load;
     load.require_uvs = a.command == "tangents";
     load.triangulate = !a.keep_quads;

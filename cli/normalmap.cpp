@@ -15,6 +15,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <memory>
 #include <string>
 #include <vector>
@@ -32,6 +33,8 @@ struct Picture {
 
 Picture load_png(const std::string& path) {
     Picture p;
+    std::error_code fs_error;
+    if (std::filesystem::is_directory(path, fs_error)) throw CliError{1, path + ": is a directory, not a PNG"};
     std::FILE* f = std::fopen(path.c_str(), "rb");
     if (!f) throw CliError{1, path + ": cannot open file"};
     const bool sixteen = stbi_is_16_bit_from_file(f);
@@ -92,6 +95,15 @@ void write_normal(std::uint8_t* out, const glm::vec3& n, Format to) {
     }
 }
 
+// The output checks of convert and from-height, before the input is read: stb writes PNG whatever the name,
+// so OUT must say .png (out.jpg holding PNG bytes would mislead the next tool); check_output_path for the rest.
+// A conversion may overwrite its input (a normal map stays a normal map, through a renamed temporary file);
+// from-height may not (the height map would be lost).
+void check_png_output(const std::string& in, const std::string& out, bool in_place) {
+    if (!tspace_cli::has_extension(out, ".png")) throw CliError{2, out + ": the output is written as PNG; name it .png"};
+    tspace_cli::check_output_path(in, out, in_place);
+}
+
 // What an argument that is no known option means to convert and from-height: IN, then OUT, else an error.
 void take_in_out(const std::string& arg, std::string& in, std::string& out) {
     if (arg.rfind("--", 0) == 0) throw CliError{2, "unknown option '" + arg + "'"};
@@ -113,6 +125,7 @@ int convert(const std::vector<std::string>& args) {
         } else take_in_out(args[i], in, out);
     }
     if (in.empty() || out.empty()) throw CliError{2, "normalmap convert: needs IN.png OUT.png"};
+    check_png_output(in, out, true);
     const Picture p = load_png(in);
     if (p.channels < 2) throw CliError{1, in + ": a normal map needs at least 2 channels (this one has " + std::to_string(p.channels) + ")"};
     std::vector<std::uint8_t> rgb(std::size_t(p.width) * std::size_t(p.height) * 3);
@@ -154,6 +167,7 @@ int from_height(const std::vector<std::string>& args) {
         } else take_in_out(args[i], in, out);
     }
     if (in.empty() || out.empty()) throw CliError{2, "normalmap from-height: needs IN.png OUT.png"};
+    check_png_output(in, out, false);
     const Picture p = load_png(in);
     if (p.channels > 2) throw CliError{1, in + ": a height map must be grey (8- or 16-bit), this one has " + std::to_string(p.channels) + " channels"};
     // Heights in texels: a full-range step is 255 (8-bit) or 65535 (16-bit) levels; strength scales it,

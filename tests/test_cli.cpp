@@ -152,6 +152,9 @@ TEST_CASE("cli failures: non-zero exit, one clear line on stderr, no output file
     struct Case { std::string args, message; };
     const std::string bad = dir.file("bad.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/1 9/1\n");
     const std::string nouv = dir.file("nouv.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+    const std::string mesh = dir.file("mesh.obj", kMirroredStrip), link = dir / "link.obj";
+    std::filesystem::create_directory(dir / "sub");
+    std::filesystem::create_symlink(mesh, link);
     const Case cases[] = {
         {"tangents '" + (dir / "missing.obj") + "' -o '" + out + "'", "tspace: " + (dir / "missing.obj") + ": cannot open file\n"},
         {"tangents '" + bad + "' -o '" + out + "'", "tspace: " + bad + ":5: face: vertex index 9 out of range (3 vertices)\n"},
@@ -172,6 +175,17 @@ TEST_CASE("cli failures: non-zero exit, one clear line on stderr, no output file
         {"tangents '" + bad + "' -o '" + out + "' --method mikktspace --threads -1", "tspace: --threads '-1': a whole number from 1 to 256\n"},
         {"tangents '" + bad + "' -o '" + out + "' --method mikktspace --threads", "tspace: --threads needs a value\n"},
         {"tangents '" TSPACE_SOURCE_DIR "/data/spot.obj' -o '" + (dir / "no/such/dir/out.txt") + "'", ""},
+        {"tangents '" TSPACE_SOURCE_DIR "/data/spot.obj' -o '" + (dir / "no/such/dir/out.glb") + "'",
+         "tspace: " + (dir / "no/such/dir/out.glb") + ": cannot write (No such file or directory)\n"},
+        // The output must not be the input (by file identity) nor a directory; the input not a directory.
+        {"tangents '" + mesh + "' -o '" + mesh + "'", "tspace: " + mesh + ": is the input file and would be overwritten\n"},
+        {"tangents '" + mesh + "' -o '" + (dir / "sub/../mesh.obj") + "'",
+         "tspace: " + (dir / "sub/../mesh.obj") + ": is the input file (" + mesh + ") and would be overwritten\n"},
+        {"tangents '" + link + "' -o '" + mesh + "' --method mikktspace",
+         "tspace: " + mesh + ": is the input file (" + link + ") and would be overwritten\n"},
+        {"tangents '" + mesh + "' -o '" + (dir / "sub") + "'", "tspace: " + (dir / "sub") + ": is a directory (give a file name)\n"},
+        {"tangents '" + (dir / "sub") + "' -o '" + out + "'", "tspace: " + (dir / "sub") + ": is a directory, not an OBJ file\n"},
+        {"inspect '" + (dir / "sub") + "'", "tspace: " + (dir / "sub") + ": is a directory, not an OBJ file\n"},
         {"", "tspace: missing command (tangents, inspect or normalmap); see tspace --help\n"},
         {"frobnicate x", "tspace: unknown command 'frobnicate'; see tspace --help\n"},
     };
@@ -184,6 +198,8 @@ TEST_CASE("cli failures: non-zero exit, one clear line on stderr, no output file
         CHECK_FALSE(std::filesystem::exists(out));
         CHECK_FALSE(std::filesystem::exists(out + ".tmp"));
     }
+    CHECK(slurp(mesh) == kMirroredStrip);  // the refused overwrites left the input as it was
+    CHECK(std::filesystem::is_empty(dir / "sub"));
 }
 
 TEST_CASE("cli tangents on every hard case: valid frames for flat/fast/quality, the reference's bits for mikktspace") {

@@ -2,6 +2,7 @@
 // v flipped, w negated, welded vertices), validated by the Khronos glTF validator (npm gltf-validator), and
 // the weld step on its own.
 #include "gltf_read.hpp"
+#include "run_process.hpp"
 #include "support.hpp"
 #include "temp_dir.hpp"
 
@@ -109,6 +110,19 @@ TEST_CASE("glTF: --keep-quads writes each quad as the two triangles MikkTSpace s
     CHECK(bad == 0);
     const std::string v = "node '" TSPACE_SOURCE_DIR "/tools/oracle/validate_gltf.mjs' '" + base + ".glb' >/dev/null";
     CHECK(std::system(v.c_str()) == 0);
+}
+
+TEST_CASE("glTF: the extension is read without case: OUT.GLB is the binary container, OUT.GLTF JSON") {
+    test::TempDir dir;
+    const std::string cli = std::string("'") + TSPACE_CLI + "' tangents '" TSPACE_SOURCE_DIR "/data/spot.obj' --method mikktspace -o '";
+    for (const char* name : {"lower.glb", "upper.GLB", "mixed.Glb", "lower.gltf", "upper.GLTF"})
+        REQUIRE(std::system((cli + (dir / name) + "'").c_str()) == 0);
+    const std::string glb = test::slurp(dir / "lower.glb"), gltf = test::slurp(dir / "lower.gltf");
+    CHECK(glb.compare(0, 4, "glTF") == 0);  // the GLB header's magic
+    CHECK(gltf.compare(0, 1, "{") == 0);
+    CHECK(test::slurp(dir / "upper.GLB") == glb);
+    CHECK(test::slurp(dir / "mixed.Glb") == glb);
+    CHECK(test::slurp(dir / "upper.GLTF") == gltf);
 }
 
 TEST_CASE("glTF: a failed write leaves no file") {

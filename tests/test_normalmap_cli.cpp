@@ -132,3 +132,39 @@ TEST_CASE("normalmap failures: one line on stderr, non-zero exit, no output file
     }
     CHECK(nm(dir, "check '" + (dir / "missing.png") + "'").err == "tspace: " + (dir / "missing.png") + ": cannot open file\n");
 }
+
+TEST_CASE("normalmap output paths: named .png, not a directory, and from-height never over its input") {
+    test::TempDir dir;
+    struct Case { std::string args, message; };
+    const std::string heights = dir / "heights.png";
+    std::filesystem::copy_file(TSPACE_TEST_DATA "/height_ramp8.png", heights);
+    const std::string before = test::slurp(heights);
+    const Case cases[] = {
+        // stb writes PNG bytes whatever the name: a .jpg holding them would mislead the next tool.
+        {"convert '" + kHelmet + "' '" + (dir / "out.jpg") + "'", "tspace: " + (dir / "out.jpg") + ": the output is written as PNG; name it .png\n"},
+        {"from-height '" + heights + "' '" + (dir / "out.tga") + "'", "tspace: " + (dir / "out.tga") + ": the output is written as PNG; name it .png\n"},
+        {"from-height '" + heights + "' '" + heights + "'", "tspace: " + heights + ": is the input file and would be overwritten\n"},
+        {"convert '" + kHelmet + "' '" + (dir / "sub.png") + "'", "tspace: " + (dir / "sub.png") + ": is a directory (give a file name)\n"},
+        {"check '" + dir.path.string() + "'", "tspace: " + dir.path.string() + ": is a directory, not a PNG\n"},
+    };
+    std::filesystem::create_directory(dir / "sub.png");
+    for (const Case& c : cases) {
+        CAPTURE(c.args);
+        const Run r = nm(dir, c.args);
+        CHECK(r.exit_code != 0);
+        CHECK(r.err == c.message);
+    }
+    CHECK_FALSE(std::filesystem::exists(dir / "out.jpg"));
+    CHECK_FALSE(std::filesystem::exists(dir / "out.tga"));
+    CHECK(test::slurp(heights) == before);
+    CHECK(std::filesystem::is_empty(dir / "sub.png"));
+    // A conversion may run in place (a temporary file renamed over it) and gives what it gives elsewhere;
+    // the extension is read without case.
+    const std::string map = dir / "map.PNG";
+    std::filesystem::copy_file(kHelmet, map);
+    REQUIRE(nm(dir, "convert '" + kHelmet + "' '" + (dir / "flipped.png") + "' --flip-green").exit_code == 0);
+    REQUIRE(nm(dir, "convert '" + map + "' '" + map + "' --flip-green").exit_code == 0);
+    CHECK(test::slurp(map) == test::slurp(dir / "flipped.png"));
+    const Png original = read_png(kHelmet), flipped = read_png(map);
+    CHECK(flipped.at(100, 200).g == 255 - original.at(100, 200).g);
+}

@@ -79,6 +79,8 @@ TEST_CASE("OBJ: missing normals are generated (area-weighted, per position) and 
 TEST_CASE("OBJ: bad input is refused with the file and the line") {
     test::TempDir dir;
     CHECK(tspace::load_obj(dir / "does_not_exist.obj").error == (dir / "does_not_exist.obj") + ": cannot open file");
+    // A directory opens as a stream that reads nothing; it must not pass for an empty mesh ("no faces").
+    CHECK(tspace::load_obj(dir.path.string()).error == dir.path.string() + ": is a directory, not an OBJ file");
     CHECK(load_error(dir, "v 0 0 0\nv nan 0 0\n") == "2: vertex position: non-finite number 'nan'");
     CHECK(load_error(dir, "v 0 0 0\nv 1e999 0 0\n") == "2: vertex position: non-finite number '1e999'");
     CHECK(load_error(dir, "v 0 0 0\nvt inf 0\n") == "2: texture coordinate: non-finite number 'inf'");

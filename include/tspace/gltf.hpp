@@ -19,6 +19,8 @@
 
 #include <algorithm>
 #include <array>
+#include <cctype>
+#include <cerrno>
 #include <cfloat>
 #include <cmath>
 #include <cstdio>
@@ -114,9 +116,9 @@ inline std::string gltf_input_error(const MeshInput& mesh, const glm::vec4* corn
     return "";
 }
 
-// Writes path (.glb: binary; anything else: .gltf JSON with the buffer embedded). Written to path + ".tmp"
-// first and renamed, so a failure leaves no file behind; a mesh glTF cannot hold (gltf_input_error) is
-// refused before anything is written. `faces` (as for generate_mikktspace_corners): quads are written as the
+// Writes path (.glb in any case: binary; anything else: .gltf JSON with the buffer embedded). Written to
+// path + ".tmp" first and renamed, so a failure leaves no file behind; a mesh glTF cannot hold
+// (gltf_input_error) is refused before anything is written. `faces` (as for generate_mikktspace_corners): quads are written as the
 // two triangles MikkTSpace split them into, each corner with its quad corner's frame.
 inline GltfWriteResult write_gltf(const std::string& path, const MeshInput& mesh, const glm::vec4* corner_tangents,
                                   FaceSizes faces = {}) {
@@ -218,8 +220,18 @@ inline GltfWriteResult write_gltf(const std::string& path, const MeshInput& mesh
     model.scenes.push_back(scene);
     model.defaultScene = 0;
 
-    const bool binary = path.size() >= 4 && path.compare(path.size() - 4, 4, ".glb") == 0;
+    // .glb in any case (OUT.GLB too) is the binary container.
+    const std::size_t n = path.size();
+    const auto lower = [&](std::size_t i) { return std::tolower(static_cast<unsigned char>(path[i])); };
+    const bool binary = n >= 4 && path[n - 4] == '.' && lower(n - 3) == 'g' && lower(n - 2) == 'l' && lower(n - 1) == 'b';
     const std::string tmp = path + ".tmp";
+    // tinygltf says only that it failed; opening the file first names the reason (no such directory, ...).
+    if (std::FILE* probe = std::fopen(tmp.c_str(), "wb")) {
+        std::fclose(probe);
+    } else {
+        res.error = path + ": cannot write (" + std::strerror(errno) + ")";
+        return res;
+    }
     tinygltf::TinyGLTF writer;
     if (!writer.WriteGltfSceneToFile(&model, tmp, false, true, !binary, binary)) {
         std::remove(tmp.c_str());

@@ -20,8 +20,10 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <string>
+#include <system_error>
 #include <unordered_map>
 #include <vector>
 
@@ -195,6 +197,8 @@ struct TripleHash {
 
 inline ObjResult load_obj(const std::string& path, const ObjLoadOptions& options = {}) {
     ObjResult result;
+    std::error_code fs_error;  // (an ifstream opens a directory and reads nothing: it would say "no faces")
+    if (std::filesystem::is_directory(path, fs_error)) { result.error = path + ": is a directory, not an OBJ file"; return result; }
     std::ifstream file(path);
     if (!file) { result.error = path + ": cannot open file"; return result; }
     detail::ObjScan scan = detail::scan_obj(path, file, options.require_uvs);
