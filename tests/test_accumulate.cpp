@@ -3,6 +3,7 @@
 #include "support.hpp"
 
 #include <algorithm>
+#include <cstring>
 #include <utility>
 
 using tspace::Method;
@@ -150,6 +151,60 @@ TEST_CASE("input layouts: 16-bit, 32-bit, unindexed and interleaved give the sam
     CHECK(ru.report.vertex_count == m.indices.size());
     for (std::size_t c = 0; c < m.indices.size(); ++c)
         CHECK(glm::length(glm::vec3(ru.tangents[c]) - glm::vec3(rf.corner_tangent(m, c))) < 1e-6f);
+}
+
+// The engine's layout: one interleaved vertex array holding the inputs and, in the same rows, the tangent
+// (and bitangent) outputs. No method may use its output rows as scratch it reads back through an input
+// stream, or write beyond its 16 (12) bytes a row: the frames must be the bits of separate buffers, with
+// seams split (split rows appended past the input rows).
+TEST_CASE("frames written into the input's own interleaved vertex rows: the bits of separate buffers, every method") {
+    struct Vertex { glm::vec3 p; glm::vec4 t; glm::vec2 uv; glm::vec3 b; glm::vec3 n; };
+    for (const bool mirrored : {false, true}) {
+        test::Mesh m = test::torus(24, 12, 0.2);
+        if (mirrored)  // the +x half runs its u backwards: w = -1 there and two seams of split vertices
+            for (std::size_t v = 0; v < m.uvs.size(); ++v)
+                if (m.positions[v].x > 0.0f) m.uvs[v].x = -m.uvs[v].x;
+        for (const Method method : {Method::flat, Method::fast, Method::quality, Method::mikktspace}) {
+            CAPTURE(mirrored);
+            CAPTURE(tspace::method_name(method));
+            const test::Result ref = test::run(m, {method}, true);
+            REQUIRE(ref.report.ok());
+            const std::size_t cap = tspace::output_capacity(method, m.view());
+            std::vector<Vertex> rows(cap, Vertex{glm::vec3(0), glm::vec4(-7.0f), glm::vec2(0), glm::vec3(-7.0f), glm::vec3(0)});
+            for (std::size_t v = 0; v < m.positions.size(); ++v) {
+                rows[v].p = m.positions[v];
+                rows[v].n = m.normals[v];
+                rows[v].uv = m.uvs[v];
+            }
+            tspace::MeshInput in = m.view();
+            in.positions = {&rows[0].p, sizeof(Vertex)};
+            in.normals = {&rows[0].n, sizeof(Vertex)};
+            in.uvs = {&rows[0].uv, sizeof(Vertex)};
+            std::vector<std::uint32_t> remap(cap), indices(m.indices.size());
+            tspace::TangentOutput out;
+            out.tangents = &rows[0].t.x;
+            out.tangent_stride = sizeof(Vertex);
+            out.bitangents = &rows[0].b.x;
+            out.bitangent_stride = sizeof(Vertex);
+            out.capacity = cap;
+            out.remap = remap.data();
+            out.indices = indices.data();
+            const tspace::Report r = tspace::generate_tangents(in, out, {method});
+            REQUIRE(r.ok());
+            REQUIRE(r.vertex_count == ref.report.vertex_count);
+            CHECK(r.split_vertices == ref.report.split_vertices);
+            CHECK(indices == ref.indices);
+            std::size_t differing = 0;
+            for (std::size_t v = 0; v < r.vertex_count; ++v) {
+                differing += std::memcmp(&rows[v].t, &ref.tangents[v], 16) != 0 || std::memcmp(&rows[v].b, &ref.bitangents[v], 12) != 0 ||
+                             remap[v] != ref.remap[v];
+                if (v < m.positions.size())  // the inputs are as they were
+                    differing += rows[v].p != m.positions[v] || rows[v].n != m.normals[v] || rows[v].uv != m.uvs[v];
+            }
+            CHECK(differing == 0);
+            if (mirrored && method != Method::flat) CHECK(r.split_vertices > 0);
+        }
+    }
 }
 
 TEST_CASE("the bitangent stream is written only when asked, and equals w cross(N, T)") {

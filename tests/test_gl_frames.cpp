@@ -212,6 +212,8 @@ TEST_CASE("normal_map_plane: bad arguments, scenes and meshes fail with what and
              {"--frames 0", 2, "--frames: '0' is not a count of 1..1000000"},
              {"--headless --renderer vulkan --screenshot '" + out + "'", 2, "--renderer: gl or cpu"},
              {"--headless --glow --screenshot '" + out + "'", 2, "unknown argument '--glow'"},
+             {"--headless --screenshot '" + (dir / "out.jpg") + "'", 2, "--screenshot: '" + (dir / "out.jpg") + "' is written as PNG; name it .png"},
+             {"--frames 1 --screenshot '" + (dir / "out.jpg") + "'", 2, "is written as PNG; name it .png"},
              {"--headless --scene '" + (dir / "none.txt") + "' --screenshot '" + out + "'", 1, dir / "none.txt" + ": cannot open the scene file"},
              {"--headless --scene '" + bad_scene + "' --screenshot '" + out + "'", 1, bad_scene + ":2: normal_map: 'brick' or 'none', not 'bricks'"},
              {"--headless --scene '" + bad_mesh + "' --screenshot '" + out + "'", 1, (dir / "broken.obj") + ":5:"},
@@ -225,6 +227,12 @@ TEST_CASE("normal_map_plane: bad arguments, scenes and meshes fail with what and
         CHECK_FALSE(std::filesystem::exists(out));
         CHECK_FALSE(std::filesystem::exists(out + ".tmp"));
     }
+    CHECK_FALSE(std::filesystem::exists(dir / "out.jpg"));
+    // --help is no error: the usage on stdout, exit 0, and nothing drawn.
+    const test::Run help = test::run_process(dir, NORMAL_MAP_PLANE, "--help");
+    CHECK(help.exit_code == 0);
+    CHECK(help.out.rfind("usage: normal_map_plane", 0) == 0);
+    CHECK(help.err.empty());
     // No display: the window mode says so and points to --headless instead of crashing.
     const test::Run r = test::run_process(dir, "env", "-u DISPLAY -u WAYLAND_DISPLAY '" NORMAL_MAP_PLANE "'");
     CHECK(r.exit_code == 1);

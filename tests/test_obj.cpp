@@ -113,6 +113,27 @@ TEST_CASE("OBJ: bad input is refused with the file and the line") {
     CHECK(empty.error == (dir / "empty.obj") + ": no faces");
 }
 
+TEST_CASE("OBJ: a UTF-8 byte-order mark is skipped: the same mesh, the same line numbers") {
+    test::TempDir dir;
+    const std::string bom = "\xEF\xBB\xBF";
+    const tspace::ObjResult plain = tspace::load_obj(dir.file("plain.obj", kQuadObj));
+    const tspace::ObjResult marked = tspace::load_obj(dir.file("marked.obj", bom + kQuadObj));
+    REQUIRE(plain.ok);
+    REQUIRE(marked.ok);
+    CHECK(marked.mesh.positions == plain.mesh.positions);
+    CHECK(marked.mesh.uvs == plain.mesh.uvs);
+    CHECK(marked.mesh.normals == plain.mesh.normals);
+    CHECK(marked.mesh.indices == plain.mesh.indices);
+    // The comment, 4 v, 4 vt and a vn line come first: the faces are lines 11 and 12 either way.
+    CHECK(marked.mesh.face_lines == std::vector<std::uint32_t>{11, 12});
+    CHECK(plain.mesh.face_lines == marked.mesh.face_lines);
+    // The mark before a first line that is a vertex (it used to hide that vertex: "index 3 out of range").
+    CHECK(tspace::load_obj(dir.file("first.obj", bom + "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/1 3/1\n")).ok);
+    CHECK(load_error(dir, bom + "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/1 4/1\n") == "5: face: vertex index 4 out of range (3 vertices)");
+    // Only a whole mark at the very start is one: two bytes of it are an unknown statement, as before.
+    CHECK(load_error(dir, "\xEF\xBBv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/1 3/1\n") == "5: face: vertex index 3 out of range (2 vertices)");
+}
+
 TEST_CASE("OBJ: faces without UVs are accepted when UVs are not required, and counted") {
     test::TempDir dir;
     tspace::ObjLoadOptions o;
