@@ -2,13 +2,14 @@
 //   tspace tangents IN.obj -o OUT.txt|OUT.glb|OUT.gltf [--method flat|fast|quality|mikktspace] [--weighting W]
 //                   [--keep-quads] [--threads N] [--time]
 //   tspace inspect IN.obj [--method M] [--keep-quads] [--threads N]
-// Failure: a non-zero exit, one line on stderr, and no output file (results go to a temporary file that is
-// renamed into place only when everything succeeded).
+// Failure: a non-zero exit, one line on stderr, and no output file (results go to a temporary file beside
+// it, tspace::temp_path_beside, renamed into place only when everything succeeded).
 #include "args.hpp"
 #include "normalmap.hpp"
 
 #include <tspace/gltf.hpp>
 #include <tspace/obj.hpp>
+#include <tspace/output_file.hpp>
 #include <tspace/tspace.hpp>
 
 #include <algorithm>
@@ -91,8 +92,8 @@ void write_tangents(const std::string& path, const tspace::ObjMesh& mesh, const 
         if (!g.ok) throw CliError{1, g.error};
         return;
     }
-    const std::string tmp = path + ".tmp";
-    std::FILE* f = std::fopen(tmp.c_str(), "w");
+    const std::string tmp = tspace::temp_path_beside(path);
+    std::FILE* f = std::fopen(tmp.c_str(), "wx");
     if (!f) throw CliError{1, path + ": cannot write (" + std::strerror(errno) + ")"};
     bool ok = true;
     for (const glm::vec4& t : c.corners) ok = ok && std::fprintf(f, "%.9g %.9g %.9g %.9g\n", t.x, t.y, t.z, t.w) > 0;

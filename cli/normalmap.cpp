@@ -8,6 +8,7 @@
 #include "args.hpp"
 
 #include <tspace/encode.hpp>
+#include <tspace/output_file.hpp>
 
 #include <stb_image.h>
 #include <stb_image_write.h>
@@ -56,9 +57,9 @@ Picture load_png(const std::string& path) {
     return p;
 }
 
-// RGB8 PNG written to path.tmp and renamed: nothing half-written survives a failure.
+// RGB8 PNG written to a temporary beside path and renamed: nothing half-written survives a failure.
 void save_png(const std::string& path, int width, int height, const std::vector<std::uint8_t>& rgb) {
-    const std::string tmp = path + ".tmp";
+    const std::string tmp = tspace::temp_path_beside(path);
     if (!stbi_write_png(tmp.c_str(), width, height, 3, rgb.data(), width * 3) || std::rename(tmp.c_str(), path.c_str()) != 0) {
         std::remove(tmp.c_str());
         throw CliError{1, path + ": cannot write PNG"};

@@ -11,6 +11,8 @@
 #include "gl_renderer.hpp"
 #include "reference_renderer.hpp"
 
+#include <tspace/output_file.hpp>
+
 #define GLFW_INCLUDE_NONE  // GL comes from libepoxy
 #include <GLFW/glfw3.h>
 #include <stb_image_write.h>
@@ -88,9 +90,9 @@ std::string parse(int argc, char** argv, Args& a) {
     return {};
 }
 
-// PNG to path.tmp, then renamed: nothing half-written survives a failure.
+// PNG to a temporary beside path, then renamed: nothing half-written survives a failure.
 bool write_png(const std::string& path, const example::Frame& f) {
-    const std::string tmp = path + ".tmp";
+    const std::string tmp = tspace::temp_path_beside(path);
     if (stbi_write_png(tmp.c_str(), f.width, f.height, 3, f.rgb.data(), f.width * 3) && std::rename(tmp.c_str(), path.c_str()) == 0)
         return true;
     std::remove(tmp.c_str());

@@ -25,6 +25,13 @@ struct TempDir {
         return p;
     }
     std::string operator/(const std::string& name) const { return (path / name).string(); }
+    // Files in the folder whose names start with `name`: a writer's leftovers (its temporary is
+    // name + ".tmp-...") after a run that should have left none, or only `name` itself.
+    std::size_t entries_starting(const std::string& name) const {
+        std::size_t n = 0;
+        for (const auto& e : std::filesystem::directory_iterator(path)) n += e.path().filename().string().rfind(name, 0) == 0;
+        return n;
+    }
 };
 
 }  // namespace test

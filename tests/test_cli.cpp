@@ -3,6 +3,8 @@
 #include "support.hpp"
 #include "run_process.hpp"
 
+#include <tspace/output_file.hpp>
+
 #include <filesystem>
 
 namespace {
@@ -195,11 +197,27 @@ TEST_CASE("cli failures: non-zero exit, one clear line on stderr, no output file
         CHECK(r.exit_code != 0);
         CHECK(count_lines(r.err) == 1);
         if (!c.message.empty()) CHECK(r.err == c.message);
-        CHECK_FALSE(std::filesystem::exists(out));
-        CHECK_FALSE(std::filesystem::exists(out + ".tmp"));
+        CHECK(dir.entries_starting("out.txt") == 0);  // neither the output nor a temporary of it
     }
     CHECK(slurp(mesh) == kMirroredStrip);  // the refused overwrites left the input as it was
     CHECK(std::filesystem::is_empty(dir / "sub"));
+}
+
+TEST_CASE("cli output goes through a temporary of its own: a user's OUT.tmp is left alone, nothing else stays") {
+    test::TempDir dir;
+    const std::string out = dir / "out.txt", mine = dir.file("out.txt.tmp", "the user's own file\n");
+    const std::string mesh = dir.file("mesh.obj", kMirroredStrip), bad = dir.file("bad.obj", "v 0 0 0\nvt 0 0\nf 1/1 1/1 9/1\n");
+    REQUIRE(cli(dir, "tangents '" + mesh + "' -o '" + out + "'").exit_code == 0);
+    CHECK(count_lines(slurp(out)) == 12);  // 4 triangles
+    CHECK(cli(dir, "tangents '" + bad + "' -o '" + (dir / "out.txt.gltf") + "'").exit_code == 1);
+    REQUIRE(cli(dir, "tangents '" + mesh + "' -o '" + (dir / "out.txt.glb") + "'").exit_code == 0);
+    CHECK(slurp(mine) == "the user's own file\n");
+    CHECK(dir.entries_starting("out.txt") == 3);  // out.txt, out.txt.tmp, out.txt.glb
+    // Every call names its own temporary (two runs writing one target at once cannot share it).
+    const std::string a = tspace::temp_path_beside(out), b = tspace::temp_path_beside(out);
+    CHECK(a != b);
+    CHECK(a.rfind(out + ".tmp-", 0) == 0);
+    CHECK(b.rfind(out + ".tmp-", 0) == 0);
 }
 
 TEST_CASE("cli tangents on every hard case: valid frames for flat/fast/quality, the reference's bits for mikktspace") {

@@ -224,8 +224,7 @@ TEST_CASE("normal_map_plane: bad arguments, scenes and meshes fail with what and
         CAPTURE(r.err);
         CHECK(r.exit_code == c.exit_code);
         CHECK(r.err.find(c.message) != std::string::npos);
-        CHECK_FALSE(std::filesystem::exists(out));
-        CHECK_FALSE(std::filesystem::exists(out + ".tmp"));
+        CHECK(dir.entries_starting("out.png") == 0);  // neither the output nor a temporary of it
     }
     CHECK_FALSE(std::filesystem::exists(dir / "out.jpg"));
     // --help is no error: the usage on stdout, exit 0, and nothing drawn.

@@ -131,7 +131,13 @@ TEST_CASE("glTF: a failed write leaves no file") {
     const std::string cmd = std::string("'") + TSPACE_CLI + "' tangents '" TSPACE_SOURCE_DIR "/data/spot.obj' -o '" + target + "' 2>/dev/null";
     CHECK(std::system(cmd.c_str()) != 0);
     CHECK_FALSE(std::filesystem::exists(target));
-    CHECK_FALSE(std::filesystem::exists(target + ".tmp"));
+    CHECK_FALSE(std::filesystem::exists(dir / "missing_dir"));
+    // Failing after the file is written (the rename onto a folder that is in the way): the temporary goes too.
+    std::filesystem::create_directories(dir / "taken.glb/inside");
+    const tspace::GltfWriteResult r = tspace::write_gltf(dir / "taken.glb", test::lab_quad().view(), std::vector<glm::vec4>(6, glm::vec4(1, 0, 0, 1)).data());
+    CHECK_FALSE(r.ok);
+    CHECK(r.error == (dir / "taken.glb") + ": cannot write");
+    CHECK(dir.entries_starting("taken.glb") == 1);  // the folder alone
 }
 
 TEST_CASE("glTF: a mesh glTF cannot hold is refused with what and where, before any file is written") {
@@ -143,8 +149,7 @@ TEST_CASE("glTF: a mesh glTF cannot hold is refused with what and where, before 
         in.indices.count = corners;
         const tspace::GltfWriteResult r = tspace::write_gltf(path, in, frames.data());
         CHECK_FALSE(r.ok);
-        CHECK_FALSE(std::filesystem::exists(path));
-        CHECK_FALSE(std::filesystem::exists(path + ".tmp"));
+        CHECK(dir.entries_starting("out.glb") == 0);  // neither the file nor a temporary of it
         return r.error;
     };
     const test::Mesh quad = test::lab_quad();  // triangles (0, 1, 2) and (0, 2, 3)

@@ -127,8 +127,7 @@ TEST_CASE("normalmap failures: one line on stderr, non-zero exit, no output file
         CHECK(r.exit_code != 0);
         CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
         CHECK(r.err.rfind("tspace: ", 0) == 0);
-        CHECK_FALSE(std::filesystem::exists(out));
-        CHECK_FALSE(std::filesystem::exists(out + ".tmp"));
+        CHECK(dir.entries_starting("out.png") == 0);  // neither the output nor a temporary of it
     }
     CHECK(nm(dir, "check '" + (dir / "missing.png") + "'").err == "tspace: " + (dir / "missing.png") + ": cannot open file\n");
 }

@@ -13,6 +13,7 @@
 #include <tspace/basis.hpp>
 #include <tspace/mesh.hpp>
 #include <tspace/mikktspace.hpp>
+#include <tspace/output_file.hpp>
 #include <tspace/seams.hpp>
 
 #include <tiny_gltf.h>
@@ -116,10 +117,11 @@ inline std::string gltf_input_error(const MeshInput& mesh, const glm::vec4* corn
     return "";
 }
 
-// Writes path (.glb in any case: binary; anything else: .gltf JSON with the buffer embedded). Written to
-// path + ".tmp" first and renamed, so a failure leaves no file behind; a mesh glTF cannot hold
-// (gltf_input_error) is refused before anything is written. `faces` (as for generate_mikktspace_corners): quads are written as the
-// two triangles MikkTSpace split them into, each corner with its quad corner's frame.
+// Writes path (.glb in any case: binary; anything else: .gltf JSON with the buffer embedded). Written to a
+// temporary beside it first (temp_path_beside) and renamed, so a failure leaves no file behind; a mesh glTF
+// cannot hold (gltf_input_error) is refused before anything is written. `faces` (as for
+// generate_mikktspace_corners): quads are written as the two triangles MikkTSpace split them into, each
+// corner with its quad corner's frame.
 inline GltfWriteResult write_gltf(const std::string& path, const MeshInput& mesh, const glm::vec4* corner_tangents,
                                   FaceSizes faces = {}) {
     GltfWriteResult res;
@@ -224,9 +226,9 @@ inline GltfWriteResult write_gltf(const std::string& path, const MeshInput& mesh
     const std::size_t n = path.size();
     const auto lower = [&](std::size_t i) { return std::tolower(static_cast<unsigned char>(path[i])); };
     const bool binary = n >= 4 && path[n - 4] == '.' && lower(n - 3) == 'g' && lower(n - 2) == 'l' && lower(n - 1) == 'b';
-    const std::string tmp = path + ".tmp";
-    // tinygltf says only that it failed; opening the file first names the reason (no such directory, ...).
-    if (std::FILE* probe = std::fopen(tmp.c_str(), "wb")) {
+    const std::string tmp = temp_path_beside(path);
+    // tinygltf says only that it failed; creating the file first names the reason (no such directory, ...).
+    if (std::FILE* probe = std::fopen(tmp.c_str(), "wbx")) {
         std::fclose(probe);
     } else {
         res.error = path + ": cannot write (" + std::strerror(errno) + ")";

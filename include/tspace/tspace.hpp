@@ -9,7 +9,8 @@
 //   mikktspace.hpp  MikkTSpace-identical per-corner frames, welded into vertices
 //   generate.hpp    generate_tangents(): the method picked by Options::method
 //   tbn.hpp         TBN matrix, world <-> tangent space, transforming frames by a model matrix
-// The OBJ adapter (obj.hpp) is separate: it is the only header that needs tinyobjloader.
+// The OBJ adapter (obj.hpp) is separate: it is the only header that needs tinyobjloader. So are glTF output
+// (gltf.hpp, tinygltf), the normal-map encodings (encode.hpp) and output_file.hpp (their temporary files).
 #pragma once
 
 #include <tspace/config.hpp>

@@ -1,0 +1,24 @@
+// tspace: output files written whole. A writer (write_gltf, the CLI, the example) writes to a temporary file
+// beside its target and renames it into place only when everything succeeded, so a failure leaves no file and
+// a reader never sees half of one (rename within a folder replaces the target in one step, POSIX rename()).
+#pragma once
+
+#include <atomic>
+#include <cstdio>
+#include <random>
+#include <string>
+
+namespace tspace {
+
+// A temporary name beside `path`, unique to this call ("OUT.glb.tmp-<random>-<n>"): with one fixed name two
+// runs writing the same target at once would share the temporary, and one could rename the other's
+// half-written file into place; and a user's own OUT.glb.tmp is never overwritten or removed.
+inline std::string temp_path_beside(const std::string& path) {
+    static std::atomic<unsigned> calls{0};
+    std::random_device entropy;
+    char suffix[48];
+    std::snprintf(suffix, sizeof suffix, ".tmp-%08x%08x-%u", unsigned(entropy()), unsigned(entropy()), calls++);
+    return path + suffix;
+}
+
+}  // namespace tspace
