@@ -3,7 +3,6 @@
 
 #include <tspace/mesh.hpp>
 
-#include <cctype>
 #include <filesystem>
 #include <string>
 #include <system_error>
@@ -29,15 +28,6 @@ inline bool parse_count(const std::string& s, unsigned lo, unsigned hi, unsigned
     const unsigned long v = std::stoul(s);
     if (v < lo || v > hi) return false;
     out = unsigned(v);
-    return true;
-}
-
-// Whether path ends in suffix (".glb"), letters compared without case: OUT.GLB is a glTF binary too.
-inline bool has_extension(const std::string& path, const char* suffix) {
-    const std::string s(suffix);
-    if (path.size() < s.size()) return false;
-    for (std::size_t i = 0; i < s.size(); ++i)
-        if (std::tolower(static_cast<unsigned char>(path[path.size() - s.size() + i])) != std::tolower(static_cast<unsigned char>(s[i]))) return false;
     return true;
 }
 

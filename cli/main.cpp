@@ -86,7 +86,7 @@ Computed compute(const tspace::ObjMesh& mesh, const tspace::Options& options, bo
 }
 
 void write_tangents(const std::string& path, const tspace::ObjMesh& mesh, const Computed& c) {
-    if (has_extension(path, ".glb") || has_extension(path, ".gltf")) {
+    if (tspace::has_extension(path, ".glb") || tspace::has_extension(path, ".gltf")) {
         const tspace::FaceSizes faces{mesh.face_sizes.empty() ? nullptr : mesh.face_sizes.data(), mesh.face_sizes.size()};
         const tspace::GltfWriteResult g = tspace::write_gltf(path, mesh.view(), c.corners.data(), faces);
         if (!g.ok) throw CliError{1, g.error};

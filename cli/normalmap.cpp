@@ -101,7 +101,7 @@ void write_normal(std::uint8_t* out, const glm::vec3& n, Format to) {
 // A conversion may overwrite its input (a normal map stays a normal map, through a renamed temporary file);
 // from-height may not (the height map would be lost).
 void check_png_output(const std::string& in, const std::string& out, bool in_place) {
-    if (!tspace_cli::has_extension(out, ".png")) throw CliError{2, out + ": the output is written as PNG; name it .png"};
+    if (!tspace::has_extension(out, ".png")) throw CliError{2, out + ": the output is written as PNG; name it .png"};
     tspace_cli::check_output_path(in, out, in_place);
 }
 

@@ -17,7 +17,6 @@
 #include <GLFW/glfw3.h>
 #include <stb_image_write.h>
 
-#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -81,9 +80,7 @@ std::string parse(int argc, char** argv, Args& a) {
     }
     if (a.headless && a.screenshot.empty()) return "--headless needs --screenshot OUT.png";
     // stb writes PNG bytes whatever the name; a .jpg holding them would mislead the next tool.
-    std::string ext = a.screenshot.size() >= 4 ? a.screenshot.substr(a.screenshot.size() - 4) : "";
-    for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
-    if (!a.screenshot.empty() && ext != ".png") return "--screenshot: '" + a.screenshot + "' is written as PNG; name it .png";
+    if (!a.screenshot.empty() && !tspace::has_extension(a.screenshot, ".png")) return "--screenshot: '" + a.screenshot + "' is written as PNG; name it .png";
     if (!a.headless && !a.screenshot.empty() && !a.frames) return "--screenshot needs --headless or --frames";
     if (a.headless && a.frames) return "--frames is for the window; --headless draws one frame";
     if (!a.headless && a.renderer != "gl") return "--renderer needs --headless";

@@ -20,7 +20,6 @@
 
 #include <algorithm>
 #include <array>
-#include <cctype>
 #include <cerrno>
 #include <cfloat>
 #include <cmath>
@@ -222,10 +221,7 @@ inline GltfWriteResult write_gltf(const std::string& path, const MeshInput& mesh
     model.scenes.push_back(scene);
     model.defaultScene = 0;
 
-    // .glb in any case (OUT.GLB too) is the binary container.
-    const std::size_t n = path.size();
-    const auto lower = [&](std::size_t i) { return std::tolower(static_cast<unsigned char>(path[i])); };
-    const bool binary = n >= 4 && path[n - 4] == '.' && lower(n - 3) == 'g' && lower(n - 2) == 'l' && lower(n - 1) == 'b';
+    const bool binary = has_extension(path, ".glb");  // in any case: OUT.GLB too
     const std::string tmp = temp_path_beside(path);
     // tinygltf says only that it failed; creating the file first names the reason (no such directory, ...).
     if (std::FILE* probe = std::fopen(tmp.c_str(), "wbx")) {

@@ -1,14 +1,27 @@
-// tspace: output files written whole. A writer (write_gltf, the CLI, the example) writes to a temporary file
+// tspace: output files: the format a name asks for, and files written whole. A writer (write_gltf, the CLI, the example) writes to a temporary file
 // beside its target and renames it into place only when everything succeeded, so a failure leaves no file and
 // a reader never sees half of one (rename within a folder replaces the target in one step, POSIX rename()).
 #pragma once
 
 #include <atomic>
+#include <cctype>
 #include <cstdio>
+#include <cstring>
 #include <random>
 #include <string>
 
 namespace tspace {
+
+// Whether path ends in suffix (".glb"), letters compared without case: the name says the format, and
+// OUT.GLB is a glTF binary as out.glb is.
+inline bool has_extension(const std::string& path, const char* suffix) {
+    const std::size_t n = std::strlen(suffix);
+    if (path.size() < n) return false;
+    for (std::size_t i = 0; i < n; ++i)
+        if (std::tolower(static_cast<unsigned char>(path[path.size() - n + i])) != std::tolower(static_cast<unsigned char>(suffix[i])))
+            return false;
+    return true;
+}
 
 // A temporary name beside `path`, unique to this call ("OUT.glb.tmp-<random>-<n>"): with one fixed name two
 // runs writing the same target at once would share the temporary, and one could rename the other's
