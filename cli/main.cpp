@@ -3,7 +3,7 @@
 //                   [--keep-quads] [--threads N] [--time]
 //   tspace inspect IN.obj [--method M] [--keep-quads] [--threads N]
 // Failure: a non-zero exit, one line on stderr, and no output file (results go to a temporary file beside
-// it, tspace::temp_path_beside, renamed into place only when everything succeeded).
+// it, tspace::write_whole, renamed into place only when everything succeeded).
 #include "args.hpp"
 #include "normalmap.hpp"
 
@@ -92,16 +92,18 @@ void write_tangents(const std::string& path, const tspace::ObjMesh& mesh, const 
         if (!g.ok) throw CliError{1, g.error};
         return;
     }
-    const std::string tmp = tspace::temp_path_beside(path);
-    std::FILE* f = std::fopen(tmp.c_str(), "wx");
-    if (!f) throw CliError{1, path + ": cannot write (" + std::strerror(errno) + ")"};
-    bool ok = true;
-    for (const glm::vec4& t : c.corners) ok = ok && std::fprintf(f, "%.9g %.9g %.9g %.9g\n", t.x, t.y, t.z, t.w) > 0;
-    ok = (std::fclose(f) == 0) && ok;
-    if (!ok || std::rename(tmp.c_str(), path.c_str()) != 0) {
-        std::remove(tmp.c_str());
-        throw CliError{1, path + ": write failed"};
-    }
+    std::string error = path + ": write failed";
+    const bool ok = tspace::write_whole(path, [&](const std::string& tmp) {
+        std::FILE* f = std::fopen(tmp.c_str(), "wx");
+        if (!f) {
+            error = path + ": cannot write (" + std::strerror(errno) + ")";
+            return false;
+        }
+        bool written = true;
+        for (const glm::vec4& t : c.corners) written = written && std::fprintf(f, "%.9g %.9g %.9g %.9g\n", t.x, t.y, t.z, t.w) > 0;
+        return (std::fclose(f) == 0) && written;
+    });
+    if (!ok) throw CliError{1, error};
 }
 
 void print_inspect(const std::string& path, const tspace::ObjMesh& mesh, const tspace::Options& options, unsigned threads,

@@ -59,11 +59,8 @@ Picture load_png(const std::string& path) {
 
 // RGB8 PNG written to a temporary beside path and renamed: nothing half-written survives a failure.
 void save_png(const std::string& path, int width, int height, const std::vector<std::uint8_t>& rgb) {
-    const std::string tmp = tspace::temp_path_beside(path);
-    if (!stbi_write_png(tmp.c_str(), width, height, 3, rgb.data(), width * 3) || std::rename(tmp.c_str(), path.c_str()) != 0) {
-        std::remove(tmp.c_str());
+    if (!tspace::write_whole(path, [&](const std::string& tmp) { return stbi_write_png(tmp.c_str(), width, height, 3, rgb.data(), width * 3) != 0; }))
         throw CliError{1, path + ": cannot write PNG"};
-    }
 }
 
 enum class Format { rgb, rg, oct };

@@ -89,10 +89,8 @@ std::string parse(int argc, char** argv, Args& a) {
 
 // PNG to a temporary beside path, then renamed: nothing half-written survives a failure.
 bool write_png(const std::string& path, const example::Frame& f) {
-    const std::string tmp = tspace::temp_path_beside(path);
-    if (stbi_write_png(tmp.c_str(), f.width, f.height, 3, f.rgb.data(), f.width * 3) && std::rename(tmp.c_str(), path.c_str()) == 0)
+    if (tspace::write_whole(path, [&](const std::string& tmp) { return stbi_write_png(tmp.c_str(), f.width, f.height, 3, f.rgb.data(), f.width * 3) != 0; }))
         return true;
-    std::remove(tmp.c_str());
     std::cerr << "normal_map_plane: " << path << ": cannot write the PNG\n";
     return false;
 }

@@ -117,7 +117,7 @@ inline std::string gltf_input_error(const MeshInput& mesh, const glm::vec4* corn
 }
 
 // Writes path (.glb in any case: binary; anything else: .gltf JSON with the buffer embedded). Written to a
-// temporary beside it first (temp_path_beside) and renamed, so a failure leaves no file behind; a mesh glTF
+// temporary beside it first (write_whole) and renamed, so a failure leaves no file behind; a mesh glTF
 // cannot hold (gltf_input_error) is refused before anything is written. `faces` (as for
 // generate_mikktspace_corners): quads are written as the two triangles MikkTSpace split them into, each
 // corner with its quad corner's frame.
@@ -222,26 +222,22 @@ inline GltfWriteResult write_gltf(const std::string& path, const MeshInput& mesh
     model.defaultScene = 0;
 
     const bool binary = has_extension(path, ".glb");  // in any case: OUT.GLB too
-    const std::string tmp = temp_path_beside(path);
-    // tinygltf says only that it failed; creating the file first names the reason (no such directory, ...).
-    if (std::FILE* probe = std::fopen(tmp.c_str(), "wbx")) {
+    res.ok = write_whole(path, [&](const std::string& tmp) {
+        // tinygltf says only that it failed; creating the file first names the reason (no such directory, ...).
+        std::FILE* probe = std::fopen(tmp.c_str(), "wbx");
+        if (!probe) {
+            res.error = path + ": cannot write (" + std::strerror(errno) + ")";
+            return false;
+        }
         std::fclose(probe);
-    } else {
-        res.error = path + ": cannot write (" + std::strerror(errno) + ")";
-        return res;
-    }
-    tinygltf::TinyGLTF writer;
-    if (!writer.WriteGltfSceneToFile(&model, tmp, false, true, !binary, binary)) {
-        std::remove(tmp.c_str());
-        res.error = path + ": writing glTF failed";
-        return res;
-    }
-    if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-        std::remove(tmp.c_str());
-        res.error = path + ": cannot write";
-        return res;
-    }
-    res.ok = true;
+        tinygltf::TinyGLTF writer;
+        if (!writer.WriteGltfSceneToFile(&model, tmp, false, true, !binary, binary)) {
+            res.error = path + ": writing glTF failed";
+            return false;
+        }
+        return true;
+    });
+    if (!res.ok && res.error.empty()) res.error = path + ": cannot write";  // the rename failed
     return res;
 }
 

@@ -166,9 +166,12 @@ inline ObjScan scan_obj(const std::string& path, std::istream& in, bool require_
     return r;
 }
 
-// A UTF-8 byte-order mark (some Windows editors start a file with one) is no OBJ statement, and neither the
-// scan nor tinyobjloader would see the first line's "v" behind it: both read from just past it.
-inline void skip_utf8_bom(std::istream& in) {
+// The stream back at the file's first statement, for each of its two readers (the scan, then tinyobjloader):
+// a UTF-8 byte-order mark (some Windows editors start a file with one) is no OBJ statement, and neither
+// reader would see the first line's "v" behind it, so both start just past it.
+inline void rewind_past_utf8_bom(std::istream& in) {
+    in.clear();
+    in.seekg(0);
     char mark[3] = {};
     if (in.read(mark, 3) && mark[0] == '\xEF' && mark[1] == '\xBB' && mark[2] == '\xBF') return;
     in.clear();
@@ -210,7 +213,7 @@ inline ObjResult load_obj(const std::string& path, const ObjLoadOptions& options
     if (std::filesystem::is_directory(path, fs_error)) { result.error = path + ": is a directory, not an OBJ file"; return result; }
     std::ifstream file(path);
     if (!file) { result.error = path + ": cannot open file"; return result; }
-    detail::skip_utf8_bom(file);
+    detail::rewind_past_utf8_bom(file);
     detail::ObjScan scan = detail::scan_obj(path, file, options.require_uvs);
     if (!scan.error.empty()) { result.error = scan.error; return result; }
     if (!options.triangulate)
@@ -226,11 +229,9 @@ inline ObjResult load_obj(const std::string& path, const ObjLoadOptions& options
     std::vector<tinyobj::material_t> materials;
     std::string warn, err;
     const std::string dir = path.find('/') == std::string::npos ? std::string() : path.substr(0, path.rfind('/') + 1);
-    // The same file again from its start (past any byte-order mark), materials from its folder: what
-    // tinyobjloader's path overload does, with the stream in our hands.
-    file.clear();
-    file.seekg(0);
-    detail::skip_utf8_bom(file);
+    // The same file again (past any byte-order mark), materials from its folder: what tinyobjloader's path
+    // overload does, with the stream in our hands.
+    detail::rewind_past_utf8_bom(file);
     tinyobj::MaterialFileReader material_reader(dir);
     if (!tinyobj::LoadObj(&attrib, &shapes, &materials, &warn, &err, &file, &material_reader, options.triangulate)) {
         std::string first = err.substr(0, err.find('\n'));

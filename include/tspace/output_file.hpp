@@ -1,6 +1,7 @@
-// tspace: output files: the format a name asks for, and files written whole. A writer (write_gltf, the CLI, the example) writes to a temporary file
-// beside its target and renames it into place only when everything succeeded, so a failure leaves no file and
-// a reader never sees half of one (rename within a folder replaces the target in one step, POSIX rename()).
+// tspace: output files: the format a name asks for, and files written whole. Every writer (write_gltf, the
+// CLI, the example) goes through write_whole: a temporary file beside the target, renamed into place only
+// when everything succeeded, so a failure leaves no file and a reader never sees half of one (rename within
+// a folder replaces the target in one step, POSIX rename()).
 #pragma once
 
 #include <atomic>
@@ -32,6 +33,17 @@ inline std::string temp_path_beside(const std::string& path) {
     char suffix[48];
     std::snprintf(suffix, sizeof suffix, ".tmp-%08x%08x-%u", unsigned(entropy()), unsigned(entropy()), calls++);
     return path + suffix;
+}
+
+// Writes `path` whole: write(tmp) creates and fills a temporary beside it (temp_path_beside) and returns
+// whether it succeeded; then the temporary is renamed over `path`. On any failure the temporary is removed
+// and `path` is as it was. Returns false on failure (the caller names it: write may have said why).
+template <class Write>
+bool write_whole(const std::string& path, Write&& write) {
+    const std::string tmp = temp_path_beside(path);
+    if (write(tmp) && std::rename(tmp.c_str(), path.c_str()) == 0) return true;
+    std::remove(tmp.c_str());
+    return false;
 }
 
 }  // namespace tspace
