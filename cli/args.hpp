@@ -6,6 +6,8 @@
 #include <filesystem>
 #include <string>
 #include <system_error>
+#include <utility>
+#include <vector>
 
 namespace tspace_cli {
 
@@ -31,6 +33,21 @@ inline bool parse_count(const std::string& s, unsigned lo, unsigned hi, unsigned
     return true;
 }
 
+// The value options one command line has given: a second one is refused rather than the last winning
+// silently, since in `--method fast ... --method mikktspace` one of the two is a mistake and which one is not
+// ours to guess.
+class OptionsGiven {
+public:
+    void take(const std::string& flag, const std::string& value) {
+        for (const auto& [f, first] : given_)
+            if (f == flag) throw CliError{2, f + " given twice ('" + first + "', then '" + value + "')"};
+        given_.emplace_back(flag, value);
+    }
+
+private:
+    std::vector<std::pair<std::string, std::string>> given_;  // (flag, its value)
+};
+
 // The output path checks made before any work (parse_args only parses, for the fuzzer): a directory cannot
 // be written over, and unless in_place is allowed, an output naming the input's file (by file identity, so
 // ./a.obj is a.obj) would destroy the mesh or picture the user still needs. Nothing is written either way.
@@ -47,10 +64,12 @@ inline Args parse_args(int argc, const char* const* argv) {
     a.command = argv[1];
     if (a.command != "tangents" && a.command != "inspect")
         throw CliError{2, "unknown command '" + a.command + "'; see tspace --help"};
+    OptionsGiven given;
     for (int i = 2; i < argc; ++i) {
         const std::string arg = argv[i];
         auto value = [&](const char* flag) -> std::string {
             if (i + 1 >= argc) throw CliError{2, std::string(flag) + " needs a value"};
+            given.take(flag, argv[i + 1]);
             return argv[++i];
         };
         if (arg == "-o" || arg == "--output") a.output = value("-o");

@@ -30,7 +30,7 @@ const char* kUsage =
     "  tspace inspect IN.obj [--method M] [--keep-quads] [--threads N]\n"
     "  tspace normalmap convert IN.png OUT.png [--from rgb|rg|oct] [--to rgb|rg|oct] [--flip-green]\n"
     "  tspace normalmap from-height IN.png OUT.png [--strength S] [--wrap] [--sobel]\n"
-    "  tspace normalmap check IN.png\n"
+    "  tspace normalmap check IN.png [--from rgb|rg|oct]\n"
     "tangents writes one line per face corner, 'x y z w', in OBJ face order (default method: quality);\n"
     "an output ending in .glb or .gltf (any case) gets glTF 2.0 instead (welded vertices, glTF's UV and handedness).\n"
     "--keep-quads (mikktspace only) hands quads to MikkTSpace as quads, as bakers do.\n"

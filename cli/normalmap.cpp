@@ -1,7 +1,7 @@
 // tspace normalmap: convert, from-height and check for PNG normal maps (stb from Debian's libstb-dev).
 //   tspace normalmap convert IN.png OUT.png [--from rgb|rg|oct] [--to rgb|rg|oct] [--flip-green]
 //   tspace normalmap from-height IN.png OUT.png [--strength S] [--wrap] [--sobel]
-//   tspace normalmap check IN.png
+//   tspace normalmap check IN.png [--from rgb|rg|oct]
 // Same discipline as the rest of the CLI: one line on stderr, non-zero exit, no partial output file.
 #include "normalmap.hpp"
 
@@ -114,10 +114,12 @@ int convert(const std::vector<std::string>& args) {
     std::string in, out;
     Format from = Format::rgb, to = Format::rgb;
     bool flip = false;
+    tspace_cli::OptionsGiven given;
     for (std::size_t i = 0; i < args.size(); ++i) {
         if (args[i] == "--flip-green") flip = true;
         else if (args[i] == "--from" || args[i] == "--to") {
             if (i + 1 >= args.size()) throw CliError{2, args[i] + " needs a value"};
+            given.take(args[i], args[i + 1]);
             (args[i] == "--from" ? from : to) = parse_format(args[i + 1]);
             ++i;
         } else take_in_out(args[i], in, out);
@@ -153,11 +155,13 @@ int from_height(const std::vector<std::string>& args) {
     float strength = 1.0f;
     tspace::Edge edge = tspace::Edge::clamp;
     tspace::Slope slope = tspace::Slope::central;
+    tspace_cli::OptionsGiven given;
     for (std::size_t i = 0; i < args.size(); ++i) {
         if (args[i] == "--wrap") edge = tspace::Edge::wrap;
         else if (args[i] == "--sobel") slope = tspace::Slope::sobel;
         else if (args[i] == "--strength") {
             if (i + 1 >= args.size()) throw CliError{2, "--strength needs a value"};
+            given.take(args[i], args[i + 1]);
             char* end = nullptr;
             strength = std::strtof(args[i + 1].c_str(), &end);
             if (end == args[i + 1].c_str() || *end || !std::isfinite(strength)) throw CliError{2, "--strength: not a number '" + args[i + 1] + "'"};
@@ -178,21 +182,48 @@ int from_height(const std::vector<std::string>& args) {
     return 0;
 }
 
+// The map read as `from`: RGB as stored (length checked, then normalised), RG with z reconstructed, octahedral
+// unprojected; a map checked as the wrong format reads as nonsense, so the report names the format it assumed.
 int check(const std::vector<std::string>& args) {
-    if (args.size() != 1 || args[0].rfind("--", 0) == 0) throw CliError{2, "normalmap check: needs IN.png"};
-    const std::string& in = args[0];
+    std::string in;
+    Format from = Format::rgb;
+    bool from_given = false;
+    tspace_cli::OptionsGiven given;
+    for (std::size_t i = 0; i < args.size(); ++i) {
+        if (args[i] == "--from") {
+            if (i + 1 >= args.size()) throw CliError{2, "--from needs a value"};
+            given.take(args[i], args[i + 1]);
+            from = parse_format(args[++i]);
+            from_given = true;
+        } else if (args[i].rfind("--", 0) == 0) throw CliError{2, "unknown option '" + args[i] + "'"};
+        else if (in.empty()) in = args[i];
+        else throw CliError{2, "unexpected argument '" + args[i] + "'"};
+    }
+    if (in.empty()) throw CliError{2, "normalmap check: needs IN.png"};
     const Picture p = load_png(in);
-    if (p.channels < 3) throw CliError{1, in + ": check reads RGB normal maps (this one has " + std::to_string(p.channels) + " channels)"};
+    if (from == Format::rgb && p.channels < 3)
+        throw CliError{1, in + ": check reads RGB normal maps (this one has " + std::to_string(p.channels) + " channels; a two-channel map: --from rg or oct)"};
+    if (p.channels < 2) throw CliError{1, in + ": a normal map needs at least 2 channels (this one has " + std::to_string(p.channels) + ")"};
     const std::size_t texels = std::size_t(p.width) * std::size_t(p.height);
     glm::dvec3 mean(0.0);
-    std::size_t off_length = 0, below = 0;
+    std::size_t off_length = 0, below = 0, blue_low = 0;
     std::vector<glm::vec3> n(texels);
     for (int y = 0; y < p.height; ++y)
         for (int x = 0; x < p.width; ++x) {
-            const glm::vec3 raw(2 * p.at(x, y, 0) - 1, 2 * p.at(x, y, 1) - 1, 2 * p.at(x, y, 2) - 1);
-            const float l = glm::length(raw);
-            off_length += std::abs(l - 1.0f) > 0.1f;
-            const glm::vec3 u = l > 0 ? raw / l : glm::vec3(0, 0, 1);
+            glm::vec3 u;
+            if (from == Format::rgb) {
+                const glm::vec3 raw(2 * p.at(x, y, 0) - 1, 2 * p.at(x, y, 1) - 1, 2 * p.at(x, y, 2) - 1);
+                const float l = glm::length(raw);
+                off_length += std::abs(l - 1.0f) > 0.1f;
+                blue_low += p.at(x, y, 2) < 0.5f;
+                u = l > 0 ? raw / l : glm::vec3(0, 0, 1);
+            } else {
+                // RG: x and y outside the unit disc leave no z (reconstruct_z clamps it to 0); every
+                // octahedral code decodes to a unit normal, so there is nothing to count.
+                const float ex = 2 * p.at(x, y, 0) - 1, ey = 2 * p.at(x, y, 1) - 1;
+                if (from == Format::rg) off_length += std::sqrt(ex * ex + ey * ey) > 1.1f;
+                u = read_normal(p, x, y, from);
+            }
             below += u.z < 0.0f;
             mean += glm::dvec3(u);
             n[std::size_t(y) * std::size_t(p.width) + std::size_t(x)] = u;
@@ -219,10 +250,17 @@ int check(const std::vector<std::string>& args) {
     std::printf("file: %s\n", in.c_str());
     std::printf("size: %d x %d, %d channels, %d-bit\n", p.width, p.height, p.channels, p.bits);
     std::printf("texels: %zu\n", texels);
+    std::printf("read as: %s\n", from == Format::rgb ? "rgb (xyz in RGB)" : from == Format::rg ? "rg (xy in RG, z reconstructed)" : "oct (octahedral in RG)");
     std::printf("mean normal: %.4f %.4f %.4f\n", mean.x, mean.y, mean.z);
-    std::printf("decoded length off by more than 10%%: %.2f%% (%zu texels)\n", 100.0 * double(off_length) / double(texels), off_length);
+    if (from == Format::rgb)
+        std::printf("decoded length off by more than 10%%: %.2f%% (%zu texels)\n", 100.0 * double(off_length) / double(texels), off_length);
+    else if (from == Format::rg)
+        std::printf("xy longer than 1.1 (no z): %.2f%% (%zu texels)\n", 100.0 * double(off_length) / double(texels), off_length);
     std::printf("pointing below the surface (z < 0): %.2f%% (%zu texels)\n", 100.0 * double(below) / double(texels), below);
     std::printf("green convention: %s (integrability correlation %+.3f: +1 = OpenGL, -1 = DirectX)\n", guess, r);
+    // A tangent-space RGB map points out of the surface: blue below half everywhere is what a two-channel map
+    // (blue 0) looks like when read as RGB.
+    if (!from_given && blue_low == texels) std::printf("note: blue is below 0.5 in every texel; if this is a two-channel map, check it with --from rg or --from oct\n");
     return 0;
 }
 

@@ -176,6 +176,11 @@ TEST_CASE("cli failures: non-zero exit, one clear line on stderr, no output file
         {"tangents '" + bad + "' -o '" + out + "' --method mikktspace --threads 257", "tspace: --threads '257': a whole number from 1 to 256\n"},
         {"tangents '" + bad + "' -o '" + out + "' --method mikktspace --threads -1", "tspace: --threads '-1': a whole number from 1 to 256\n"},
         {"tangents '" + bad + "' -o '" + out + "' --method mikktspace --threads", "tspace: --threads needs a value\n"},
+        // A value option given twice is refused, not the last one taken.
+        {"tangents '" + bad + "' -o '" + out + "' --method fast --method mikktspace", "tspace: --method given twice ('fast', then 'mikktspace')\n"},
+        {"tangents '" + bad + "' -o '" + out + "' --output '" + (dir / "out.txt2") + "'", "tspace: -o given twice ('" + out + "', then '" + (dir / "out.txt2") + "')\n"},
+        {"tangents '" + bad + "' -o '" + out + "' --weighting area --weighting area", "tspace: --weighting given twice ('area', then 'area')\n"},
+        {"tangents '" + bad + "' -o '" + out + "' --method mikktspace --threads 2 --threads 1", "tspace: --threads given twice ('2', then '1')\n"},
         {"tangents '" TSPACE_SOURCE_DIR "/data/spot.obj' -o '" + (dir / "no/such/dir/out.txt") + "'", ""},
         {"tangents '" TSPACE_SOURCE_DIR "/data/spot.obj' -o '" + (dir / "no/such/dir/out.glb") + "'",
          "tspace: " + (dir / "no/such/dir/out.glb") + ": cannot write (No such file or directory)\n"},

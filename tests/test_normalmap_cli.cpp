@@ -6,6 +6,7 @@
 #include <tspace/encode.hpp>
 
 #include <stb_image.h>
+#include <stb_image_write.h>
 
 #include <filesystem>
 
@@ -32,6 +33,15 @@ Png read_png(const std::string& path) {
 
 const std::string kHelmet = TSPACE_TEST_DATA "/flight_helmet_leather_normal.png";
 
+// The "mean normal: x y z" line of a check report.
+glm::vec3 reported_mean(const std::string& out) {
+    const std::size_t at = out.find("mean normal: ");
+    REQUIRE(at != std::string::npos);
+    glm::vec3 m(0.0f);
+    REQUIRE(std::sscanf(out.c_str() + at, "mean normal: %f %f %f", &m.x, &m.y, &m.z) == 3);
+    return m;
+}
+
 }  // namespace
 
 TEST_CASE("normalmap check: texel count, mean normal, shares, and the green convention with its evidence") {
@@ -45,6 +55,51 @@ TEST_CASE("normalmap check: texel count, mean normal, shares, and the green conv
     REQUIRE(nm(dir, "convert '" + kHelmet + "' '" + (dir / "dx.png") + "' --flip-green").exit_code == 0);
     const Run d = nm(dir, "check '" + (dir / "dx.png") + "'");
     CHECK(d.out.find("green convention: DirectX (-Y)") != std::string::npos);
+}
+
+TEST_CASE("normalmap check --from rg / oct: two-channel maps decoded as they are stored") {
+    test::TempDir dir;
+    // A 2 x 2 RG map: three normals' codes and one (255, 255) whose xy (1, 1) lies outside the unit disc.
+    const std::uint8_t codes[4][3] = {{128, 128, 0}, {200, 90, 0}, {40, 170, 0}, {255, 255, 0}};
+    const std::string small = dir / "rg2x2.png";
+    REQUIRE(stbi_write_png(small.c_str(), 2, 2, 3, codes, 6) != 0);
+    glm::vec3 expected_mean(0.0f);
+    for (const auto& c : codes) expected_mean += tspace::reconstruct_z(2 * (c[0] / 255.0f) - 1, 2 * (c[1] / 255.0f) - 1) / 4.0f;
+    const Run r = nm(dir, "check '" + small + "' --from rg");
+    REQUIRE(r.exit_code == 0);
+    CHECK(r.out.find("read as: rg (xy in RG, z reconstructed)\n") != std::string::npos);
+    CHECK(r.out.find("xy longer than 1.1 (no z): 25.00% (1 texels)\n") != std::string::npos);
+    CHECK(r.out.find("pointing below the surface (z < 0): 0.00% (0 texels)\n") != std::string::npos);
+    CHECK(r.out.find("note:") == std::string::npos);
+    const glm::vec3 mean = reported_mean(r.out);
+    for (int c = 0; c < 3; ++c) CHECK(std::abs(mean[c] - expected_mean[c]) <= 1e-4f);  // printed to 4 decimals
+    // Read as RGB (blue 0: every texel points into the surface) the report says so and suggests --from.
+    const Run as_rgb = nm(dir, "check '" + small + "'");
+    REQUIRE(as_rgb.exit_code == 0);
+    CHECK(as_rgb.out.find("read as: rgb (xyz in RGB)\n") != std::string::npos);
+    CHECK(as_rgb.out.find("pointing below the surface (z < 0): 100.00% (4 texels)\n") != std::string::npos);
+    CHECK(as_rgb.out.find("note: blue is below 0.5 in every texel; if this is a two-channel map, check it with --from rg or --from oct\n") != std::string::npos);
+
+    // The helmet's map stored as RG and as octahedral reads back as the RGB map does: the same mean normal
+    // within two 8-bit quantisations, the same green convention, and no note.
+    const Run ref = nm(dir, "check '" + kHelmet + "'");
+    REQUIRE(ref.exit_code == 0);
+    CHECK(ref.out.find("note:") == std::string::npos);
+    const glm::vec3 ref_mean = reported_mean(ref.out);
+    for (const char* format : {"rg", "oct"}) {
+        CAPTURE(format);
+        const std::string two = dir / (std::string(format) + ".png");
+        REQUIRE(nm(dir, "convert '" + kHelmet + "' '" + two + "' --to " + format).exit_code == 0);
+        const Run c = nm(dir, "check '" + two + "' --from " + format);
+        REQUIRE(c.exit_code == 0);
+        CHECK(glm::length(reported_mean(c.out) - ref_mean) < 0.01f);
+        CHECK(c.out.find("green convention: OpenGL / glTF (+Y)") != std::string::npos);
+        CHECK(c.out.find("note:") == std::string::npos);
+        CHECK(nm(dir, "check '" + two + "'").out.find("note: blue is below 0.5") != std::string::npos);
+    }
+    CHECK(nm(dir, "check '" + small + "' --from bc5").err == "tspace: unknown format 'bc5' (rgb, rg, oct)\n");
+    CHECK(nm(dir, "check '" + small + "' --from").err == "tspace: --from needs a value\n");
+    CHECK(nm(dir, "check '" + small + "' '" + small + "'").err == "tspace: unexpected argument '" + small + "'\n");
 }
 
 TEST_CASE("normalmap convert: --flip-green negates y texel by texel, and twice is the identity") {
@@ -87,8 +142,17 @@ TEST_CASE("normalmap convert --to rg / oct: the stored channels decode back to t
         }
     CHECK(worst_rg < 0.02);   // two 8-bit quantisations (RGB then RG) away
     CHECK(worst_oct < 0.02);
-    // And back: --from rg gives an RGB map again within the same distance.
-    REQUIRE(nm(dir, "convert '" + rg + "' '" + (dir / "back.png") + "' --from rg").exit_code == 0);
+    // And back: --from rg / --from oct give an RGB map again, within three quantisations of the original.
+    for (const std::string& two : {rg, oct}) {
+        CAPTURE(two);
+        REQUIRE(nm(dir, "convert '" + two + "' '" + (dir / "back.png") + "' --from " + (two == rg ? "rg" : "oct")).exit_code == 0);
+        const Png back = read_png(dir / "back.png");
+        double worst_back = 0;
+        for (int y = 0; y < n.h; y += 3)
+            for (int x = 0; x < n.w; x += 3)
+                worst_back = std::max(worst_back, double(glm::length(tspace::decode_rgb8(back.at(x, y)) - tspace::decode_rgb8(n.at(x, y)))));
+        CHECK(worst_back < 0.03);
+    }
 }
 
 TEST_CASE("normalmap from-height: 16-bit ramp right -> -x tilt, 8-bit ramp down -> +y tilt (OpenGL, y up)") {
@@ -130,6 +194,12 @@ TEST_CASE("normalmap failures: one line on stderr, non-zero exit, no output file
         CHECK(dir.entries_starting("out.png") == 0);  // neither the output nor a temporary of it
     }
     CHECK(nm(dir, "check '" + (dir / "missing.png") + "'").err == "tspace: " + (dir / "missing.png") + ": cannot open file\n");
+    // A value option given twice is refused, not the last one taken.
+    CHECK(nm(dir, "convert '" + kHelmet + "' '" + out + "' --to rg --to oct").err == "tspace: --to given twice ('rg', then 'oct')\n");
+    CHECK(nm(dir, "from-height '" TSPACE_TEST_DATA "/height_ramp8.png' '" + out + "' --strength 2 --strength 3").err ==
+          "tspace: --strength given twice ('2', then '3')\n");
+    CHECK(nm(dir, "check '" + kHelmet + "' --from rgb --from oct").err == "tspace: --from given twice ('rgb', then 'oct')\n");
+    CHECK(dir.entries_starting("out.png") == 0);
 }
 
 TEST_CASE("normalmap output paths: named .png, not a directory, and from-height never over its input") {
