@@ -1,5 +1,5 @@
 // tspace: the command-line tool for asset pipelines.
-//   tspace tangents IN.obj -o OUT.txt|OUT.glb|OUT.gltf [--method flat|fast|quality|mikktspace] [--weighting W]
+//   tspace tangents IN.obj -o OUT.txt|OUT.glb|OUT.gltf|- [--method flat|fast|quality|mikktspace] [--weighting W]
 //                   [--keep-quads] [--threads N] [--time]
 //   tspace inspect IN.obj [--method M] [--keep-quads] [--threads N]
 // Failure: a non-zero exit, one line on stderr, and no output file (results go to a temporary file beside
@@ -25,14 +25,15 @@ namespace {
 
 const char* kUsage =
     "usage:\n"
-    "  tspace tangents IN.obj -o OUT.txt|OUT.glb|OUT.gltf [--method flat|fast|quality|mikktspace]\n"
+    "  tspace tangents IN.obj -o OUT.txt|OUT.glb|OUT.gltf|- [--method flat|fast|quality|mikktspace]\n"
     "                  [--weighting none|area|angle|angle_area] [--keep-quads] [--threads N] [--time]\n"
     "  tspace inspect IN.obj [--method M] [--keep-quads] [--threads N]\n"
     "  tspace normalmap convert IN.png OUT.png [--from rgb|rg|oct] [--to rgb|rg|oct] [--flip-green]\n"
     "  tspace normalmap from-height IN.png OUT.png [--strength S] [--wrap] [--sobel]\n"
     "  tspace normalmap check IN.png [--from rgb|rg|oct]\n"
     "tangents writes one line per face corner, 'x y z w', in OBJ face order (default method: quality);\n"
-    "an output ending in .glb or .gltf (any case) gets glTF 2.0 instead (welded vertices, glTF's UV and handedness).\n"
+    "an output ending in .glb or .gltf (any case) gets glTF 2.0 instead (welded vertices, glTF's UV and handedness);\n"
+    "-o - writes the lines to standard output.\n"
     "--keep-quads (mikktspace only) hands quads to MikkTSpace as quads, as bakers do.\n"
     "--threads N (mikktspace only, 1 to 256) runs its parallel path on N threads: the same output.\n"
     "--weighting (fast and quality only) chooses the corner weights (fast: area, quality: angle).\n";
@@ -92,6 +93,15 @@ void write_tangents(const std::string& path, const tspace::ObjMesh& mesh, const 
         if (!g.ok) throw CliError{1, g.error};
         return;
     }
+    auto write_lines = [&](std::FILE* f) {
+        bool written = true;
+        for (const glm::vec4& t : c.corners) written = written && std::fprintf(f, "%.9g %.9g %.9g %.9g\n", t.x, t.y, t.z, t.w) > 0;
+        return written;
+    };
+    if (path == "-") {  // standard output, for pipes; written after the computation, as a file would be
+        if (!write_lines(stdout) || std::fflush(stdout) != 0) throw CliError{1, "standard output: write failed"};
+        return;
+    }
     std::string error = path + ": write failed";
     const bool ok = tspace::write_whole(path, [&](const std::string& tmp) {
         std::FILE* f = std::fopen(tmp.c_str(), "wx");
@@ -99,8 +109,7 @@ void write_tangents(const std::string& path, const tspace::ObjMesh& mesh, const 
             error = path + ": cannot write (" + std::strerror(errno) + ")";
             return false;
         }
-        bool written = true;
-        for (const glm::vec4& t : c.corners) written = written && std::fprintf(f, "%.9g %.9g %.9g %.9g\n", t.x, t.y, t.z, t.w) > 0;
+        const bool written = write_lines(f);
         return (std::fclose(f) == 0) && written;
     });
     if (!ok) throw CliError{1, error};
@@ -114,7 +123,7 @@ void print_inspect(const std::string& path, const tspace::ObjMesh& mesh, const t
     std::printf("vertices: %zu (unique position/normal/uv)\n", mesh.positions.size());
     std::printf("triangles: %zu\n", r.triangle_count);
     if (!mesh.face_sizes.empty()) std::printf("faces: %zu (quads kept)\n", mesh.face_sizes.size());
-    std::printf("normals: %s\n", mesh.generated_normals ? ("generated for " + std::to_string(mesh.generated_normals) + " vertices (the file has none)").c_str() : "from the file");
+    std::printf("normals: %s\n", mesh.generated_normals ? ("generated for " + std::to_string(mesh.generated_normals) + " vertices (their faces have none in the file)").c_str() : "from the file");
     if (mesh.corners_without_uvs) std::printf("corners without UVs: %zu (uv = 0, 0)\n", mesh.corners_without_uvs);
     std::printf("uv-degenerate triangles: %zu\n", r.uv_degenerate);
     std::printf("position-degenerate triangles: %zu\n", r.position_degenerate);

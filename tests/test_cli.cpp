@@ -6,6 +6,11 @@
 #include <tspace/output_file.hpp>
 
 #include <filesystem>
+#include <thread>
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 namespace {
 
@@ -145,7 +150,13 @@ TEST_CASE("cli inspect: the mesh report") {
     REQUIRE(g.exit_code == 0);
     CHECK(g.out.find("uv-degenerate triangles: 1\n") != std::string::npos);
     CHECK(g.out.find("position-degenerate triangles: 1\n") != std::string::npos);
-    CHECK(g.out.find("normals: generated for 7 vertices") != std::string::npos);
+    CHECK(g.out.find("normals: generated for 7 vertices (their faces have none in the file)\n") != std::string::npos);
+    // Normals for one face and none for the other: only the other's vertices are generated.
+    const Run h = cli(dir, "inspect '" + dir.file("some_normals.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nvt 1 1\n"
+                                                                     "vn 0 0 1\nf 1/1/1 2/2/1 3/3/1\nf 2/2 4/4 3/3\n") + "'");
+    REQUIRE(h.exit_code == 0);
+    CHECK(h.out.find("vertices: 6 (unique position/normal/uv)\n") != std::string::npos);
+    CHECK(h.out.find("normals: generated for 3 vertices (their faces have none in the file)\n") != std::string::npos);
 }
 
 TEST_CASE("cli failures: non-zero exit, one clear line on stderr, no output file") {
@@ -206,6 +217,59 @@ TEST_CASE("cli failures: non-zero exit, one clear line on stderr, no output file
     }
     CHECK(slurp(mesh) == kMirroredStrip);  // the refused overwrites left the input as it was
     CHECK(std::filesystem::is_empty(dir / "sub"));
+}
+
+TEST_CASE("cli output to standard output, into a FIFO, and through a symbolic link that stays one") {
+    test::TempDir dir;
+    const std::string mesh = dir.file("mesh.obj", kMirroredStrip), file = dir / "file.txt";
+    REQUIRE(cli(dir, "tangents '" + mesh + "' -o '" + file + "' --method fast").exit_code == 0);
+    const std::string lines = slurp(file);
+    REQUIRE(count_lines(lines) == 12);
+
+    // -o -: the same lines on standard output, nothing else, no file named "-".
+    const Run to_stdout = cli(dir, "tangents '" + mesh + "' -o - --method fast");
+    CHECK(to_stdout.exit_code == 0);
+    CHECK(to_stdout.out == lines);
+    CHECK(to_stdout.err.empty());
+    CHECK_FALSE(std::filesystem::exists(dir / "-"));
+    // The tool's own descriptor 1, a pipe here: renamed over, a pipe or device would become a file. (Not
+    // /dev/stdout, which a regression run as root would replace with a file; /proc refuses the temporary.)
+    CHECK(cli(dir, "tangents '" + mesh + "' -o /dev/fd/1 --method fast | cat").out == lines);
+
+    // A FIFO keeps being one and its reader gets every line. The test holds a writer of its own open while
+    // the tool runs, so the reader meets end-of-file when the test closes it, whatever the tool did.
+    const std::string fifo = dir / "pipe.txt";
+    REQUIRE(::mkfifo(fifo.c_str(), 0600) == 0);
+    std::string received;
+    std::thread reader([&] {
+        const int fd = ::open(fifo.c_str(), O_RDONLY);
+        if (fd < 0) return;
+        char buffer[4096];
+        for (ssize_t n; (n = ::read(fd, buffer, sizeof buffer)) > 0;) received.append(buffer, std::size_t(n));
+        ::close(fd);
+    });
+    const int held = ::open(fifo.c_str(), O_WRONLY);  // (returns once the reader has opened its end)
+    REQUIRE(held >= 0);
+    const Run into_fifo = cli(dir, "tangents '" + mesh + "' -o '" + fifo + "' --method fast");
+    ::close(held);
+    reader.join();
+    CHECK(into_fifo.exit_code == 0);
+    CHECK(received == lines);
+    CHECK(std::filesystem::is_fifo(fifo));
+
+    // A link to a file: the file gets the output (text and glTF alike) and the link stays a link.
+    const std::string real = dir.file("real.txt", "old\n"), link = dir / "link.txt";
+    std::filesystem::create_symlink(real, link);
+    REQUIRE(cli(dir, "tangents '" + mesh + "' -o '" + link + "' --method fast").exit_code == 0);
+    CHECK(std::filesystem::is_symlink(link));
+    CHECK(slurp(real) == lines);
+    const std::string real_glb = dir.file("real.glb", ""), link_glb = dir / "link.glb";
+    std::filesystem::create_symlink(real_glb, link_glb);
+    REQUIRE(cli(dir, "tangents '" + mesh + "' -o '" + link_glb + "' --method fast").exit_code == 0);
+    CHECK(std::filesystem::is_symlink(link_glb));
+    CHECK(slurp(real_glb).rfind("glTF", 0) == 0);  // the binary glTF magic
+    CHECK(dir.entries_starting("real.") == 2);      // no temporary left beside the files
+    CHECK(dir.entries_starting("link.") == 2);
 }
 
 TEST_CASE("cli output goes through a temporary of its own: a user's OUT.tmp is left alone, nothing else stays") {

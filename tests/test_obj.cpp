@@ -93,9 +93,12 @@ TEST_CASE("OBJ: bad input is refused with the file and the line") {
     CHECK(load_error(dir, "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf -4/1 2/1 3/1\n") == "5: face: relative index -4 before the first element");
     CHECK(load_error(dir, "v 0 0 0\nv 1 0 0\nvt 0 0\nf 1/1 2/1\n") == "4: face with 2 corners (at least 3 needed)");
     CHECK(load_error(dir, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n") == "4: face without texture coordinates (tangents need UVs)");
-    CHECK(load_error(dir, "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/x 3/1\n") == "5: face: bad index");
+    CHECK(load_error(dir, "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/x 3/1\n") == "5: face: bad index in corner '2/x'");
     // Found by fuzzing (fuzz/regressions/obj_cli): a corner "2/ 1" that tinyobjloader reads differently.
-    CHECK(load_error(dir, "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/ 1 3/1\n") == "5: face: bad index");
+    CHECK(load_error(dir, "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/ 1 3/1\n") == "5: face: bad index in corner '2/'");
+    // A backslash continuing a face on the next line (some exporters write one) is named as that.
+    CHECK(load_error(dir, "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/1 \\\n3/1\n") ==
+          "5: face: bad index in corner '\\' (a line continuation: write each face on one line)");
     // Found by fuzzing (fuzz/regressions/obj_cli/lone_cr_face.obj): a lone CR ends a line for tinyobjloader,
     // so the face after it must be checked too; CRLF files keep their line numbers.
     CHECK(load_error(dir, "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/1 3/1\rf 1/1 2/1 9/1\n") == "6: face: vertex index 9 out of range (3 vertices)");

@@ -22,6 +22,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <cstring>
 #include <string>
 #include <system_error>
 #include <unordered_map>
@@ -36,7 +37,7 @@ struct ObjMesh {
     std::vector<std::uint8_t> face_sizes;    // only when loaded with triangulate = false: 3 or 4 per face
     std::vector<std::uint32_t> face_lines;   // per triangle (per face without triangulation): its OBJ line
     std::size_t shape_count = 0;
-    std::size_t generated_normals = 0;       // vertices whose normal was generated (the file had none)
+    std::size_t generated_normals = 0;       // vertices whose normal was generated (their faces gave none)
     std::size_t corners_without_uvs = 0;     // only when ObjLoadOptions::require_uvs is false: uv = (0, 0)
 
     std::size_t face_count() const { return face_sizes.empty() ? indices.size() / 3 : face_sizes.size(); }
@@ -131,13 +132,21 @@ inline ObjScan scan_obj(const std::string& path, std::istream& in, bool require_
                 while (*s == ' ' || *s == '\t') ++s;
                 if (*s == '\0' || *s == '\r' || *s == '#') break;
                 long idx[3] = {0, 0, 0};
+                const char* const corner = s;
+                // The corner as written, for the message; a trailing backslash is the line continuation some
+                // exporters write, which tinyobjloader does not join either.
+                auto bad_index = [&] {
+                    const std::string text(corner, std::strcspn(corner, " \t\r"));
+                    fail(line_no, "face: bad index in corner '" + text + "'" +
+                                      (text == "\\" ? " (a line continuation: write each face on one line)" : ""));
+                };
                 for (int k = 0; k < 3; ++k) {
                     if (k > 0) { if (*s != '/') break; ++s; }
                     if (k == 1 && *s == '/') continue;  // v//vn
-                    if (!((*s >= '0' && *s <= '9') || *s == '-' || *s == '+')) { fail(line_no, "face: bad index"); break; }
+                    if (!((*s >= '0' && *s <= '9') || *s == '-' || *s == '+')) { bad_index(); break; }
                     char* end = nullptr;
                     const long x = std::strtol(s, &end, 10);
-                    if (end == s) { fail(line_no, "face: bad index"); break; }
+                    if (end == s) { bad_index(); break; }
                     if (x == 0) { fail(line_no, "face: index 0 (OBJ indices start at 1)"); break; }
                     const long count = long(k == 0 ? r.v_lines.size() : k == 1 ? r.vt_lines.size() : r.vn_lines.size());
                     idx[k] = x < 0 ? count + x + 1 : x;  // negative: relative to what was read so far

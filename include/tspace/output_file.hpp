@@ -1,13 +1,14 @@
 // tspace: output files: the format a name asks for, and files written whole. Every writer (write_gltf, the
 // CLI, the example) goes through write_whole: a temporary file beside the target, renamed into place only
 // when everything succeeded, so a failure leaves no file and a reader never sees half of one (rename within
-// a folder replaces the target in one step, POSIX rename()).
+// a folder replaces the target in one step, POSIX rename()); a pipe or device is given the whole output after.
 #pragma once
 
 #include <atomic>
 #include <cctype>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <random>
 #include <string>
 
@@ -35,13 +36,56 @@ inline std::string temp_path_beside(const std::string& path) {
     return path + suffix;
 }
 
-// Writes `path` whole: write(tmp) creates and fills a temporary beside it (temp_path_beside) and returns
-// whether it succeeded; then the temporary is renamed over `path`. On any failure the temporary is removed
-// and `path` is as it was. Returns false on failure (the caller names it: write may have said why).
+namespace detail {
+// Copies the file `from` into `to`, opened for writing as it is (truncated; a FIFO's reader gets the bytes),
+// whole: false on any read or write error.
+inline bool copy_file_into(const std::string& from, const std::string& to) {
+    std::FILE* in = std::fopen(from.c_str(), "rb");
+    if (!in) return false;
+    std::FILE* out = std::fopen(to.c_str(), "wb");
+    if (!out) {
+        std::fclose(in);
+        return false;
+    }
+    char buffer[1 << 16];
+    bool ok = true;
+    for (std::size_t n; ok && (n = std::fread(buffer, 1, sizeof buffer, in)) > 0;) ok = std::fwrite(buffer, 1, n, out) == n;
+    ok = ok && !std::ferror(in);
+    std::fclose(in);
+    return std::fclose(out) == 0 && ok;
+}
+}  // namespace detail
+
+// Writes `path` whole: write(tmp) creates and fills a temporary (temp_path_beside) and returns whether it
+// succeeded; then the temporary takes the target's place. On any failure the temporary is removed and `path`
+// is as it was. Returns false on failure (the caller names it: write may have said why).
+// Where `path` is a symbolic link to a file, the file it names is replaced and the link kept (a pipeline's
+// linked output stays linked). Where it is no regular file at all (a FIFO, /dev/stdout, a shell's >(...)
+// descriptor), renaming would replace the device or pipe with a file, so the temporary is written in the
+// system's temporary folder and then copied into `path`: its reader still gets all of the output or none.
 template <class Write>
 bool write_whole(const std::string& path, Write&& write) {
-    const std::string tmp = temp_path_beside(path);
-    if (write(tmp) && std::rename(tmp.c_str(), path.c_str()) == 0) return true;
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    const fs::file_status target_status = fs::status(path, ec);  // (follows links)
+    std::string target = path;
+    bool through = fs::exists(target_status) && !fs::is_regular_file(target_status);
+    if (fs::is_regular_file(target_status) && fs::is_symlink(fs::symlink_status(path, ec))) {
+        const fs::path file = fs::canonical(path, ec);
+        // /dev/stdout redirected to a file resolves to it through /proc: that file is the shell's descriptor,
+        // opened already, so it is written through, not replaced.
+        if (!ec) target = file.string();
+        through = !ec && target.rfind("/proc/", 0) == 0;
+    }
+    if (through) {
+        const fs::path folder = fs::temp_directory_path(ec);
+        const std::string tmp = temp_path_beside((folder / fs::path(path).filename()).string());
+        const bool ok = write(tmp) && detail::copy_file_into(tmp, path);
+        std::remove(tmp.c_str());
+        return ok;
+    }
+    const std::string tmp = temp_path_beside(target);
+    if (write(tmp) && std::rename(tmp.c_str(), target.c_str()) == 0) return true;
     std::remove(tmp.c_str());
     return false;
 }
