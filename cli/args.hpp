@@ -86,8 +86,8 @@ inline Args parse_args(int argc, const char* const* argv) {
                 throw CliError{2, "--threads '" + n + "': a whole number from 1 to " + std::to_string(tspace::kMikkMaxThreads)};
         } else if (arg == "--time") a.time = true;
         else if (arg == "--keep-quads") a.keep_quads = true;
-        else if (!arg.empty() && arg[0] == '-') throw CliError{2, "unknown option '" + arg + "'"};
-        else if (a.input.empty()) a.input = arg;
+        else if (arg.size() > 1 && arg[0] == '-') throw CliError{2, "unknown option '" + arg + "'"};
+        else if (a.input.empty()) a.input = arg;  // ("-": the OBJ on standard input)
         else throw CliError{2, "unexpected argument '" + arg + "'"};
     }
     if (a.input.empty()) throw CliError{2, a.command + ": missing input file"};

@@ -1,5 +1,5 @@
 // tspace: the command-line tool for asset pipelines.
-//   tspace tangents IN.obj -o OUT.txt|OUT.glb|OUT.gltf|- [--method flat|fast|quality|mikktspace] [--weighting W]
+//   tspace tangents IN.obj|- -o OUT.txt|OUT.glb|OUT.gltf|- [--method flat|fast|quality|mikktspace] [--weighting W]
 //                   [--keep-quads] [--threads N] [--time]
 //   tspace inspect IN.obj [--method M] [--keep-quads] [--threads N]
 // Failure: a non-zero exit, one line on stderr, and no output file (results go to a temporary file beside
@@ -16,6 +16,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstring>
+#include <iostream>
 #include <string>
 #include <vector>
 
@@ -25,15 +26,15 @@ namespace {
 
 const char* kUsage =
     "usage:\n"
-    "  tspace tangents IN.obj -o OUT.txt|OUT.glb|OUT.gltf|- [--method flat|fast|quality|mikktspace]\n"
+    "  tspace tangents IN.obj|- -o OUT.txt|OUT.glb|OUT.gltf|- [--method flat|fast|quality|mikktspace]\n"
     "                  [--weighting none|area|angle|angle_area] [--keep-quads] [--threads N] [--time]\n"
-    "  tspace inspect IN.obj [--method M] [--keep-quads] [--threads N]\n"
+    "  tspace inspect IN.obj|- [--method M] [--keep-quads] [--threads N]\n"
     "  tspace normalmap convert IN.png OUT.png [--from rgb|rg|oct] [--to rgb|rg|oct] [--flip-green]\n"
     "  tspace normalmap from-height IN.png OUT.png [--strength S] [--wrap] [--sobel]\n"
     "  tspace normalmap check IN.png [--from rgb|rg|oct]\n"
     "tangents writes one line per face corner, 'x y z w', in OBJ face order (default method: quality);\n"
     "an output ending in .glb or .gltf (any case) gets glTF 2.0 instead (welded vertices, glTF's UV and handedness);\n"
-    "-o - writes the lines to standard output.\n"
+    "IN.obj - reads the OBJ from standard input; -o - writes the lines to standard output.\n"
     "--keep-quads (mikktspace only) hands quads to MikkTSpace as quads, as bakers do.\n"
     "--threads N (mikktspace only, 1 to 256) runs its parallel path on N threads: the same output.\n"
     "--weighting (fast and quality only) chooses the corner weights (fast: area, quality: angle).\n";
@@ -158,11 +159,15 @@ int run(int argc, char** argv) {
     tspace::ObjLoadOptions load;
     load.require_uvs = a.command == "tangents";
     load.triangulate = !a.keep_quads;
-    tspace::ObjResult obj = tspace::load_obj(a.input, load);
+    // "-" is standard input, read from the descriptor the shell gave (reopening /dev/stdin would wait for a
+    // FIFO's writer again, who may be gone).
+    const bool from_stdin = a.input == "-";
+    const std::string input_name = from_stdin ? "standard input" : a.input;
+    tspace::ObjResult obj = from_stdin ? tspace::load_obj(std::cin, input_name, load) : tspace::load_obj(a.input, load);
     if (!obj.ok) throw CliError{1, obj.error};
     const Computed c = compute(obj.mesh, a.options, a.time, a.threads);
     if (a.command == "inspect") {
-        print_inspect(a.input, obj.mesh, a.options, a.threads, c);
+        print_inspect(input_name, obj.mesh, a.options, a.threads, c);
         return 0;
     }
     write_tangents(a.output, obj.mesh, c);

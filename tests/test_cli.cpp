@@ -1,6 +1,7 @@
 // The tspace command-line tool, run as a process: output format and order, --time, inspect, and failures
 // that exit non-zero with one line on stderr and leave no output file.
 #include "support.hpp"
+#include "fifo_feeder.hpp"
 #include "run_process.hpp"
 
 #include <tspace/output_file.hpp>
@@ -226,6 +227,21 @@ TEST_CASE("cli output to standard output, into a FIFO, and through a symbolic li
     const std::string lines = slurp(file);
     REQUIRE(count_lines(lines) == 12);
 
+    // tangents - reads the OBJ from standard input, here a FIFO (whose writer is gone by the time a reopened
+    // /dev/stdin would wait for one).
+    {
+        test::FifoFeeder feeder(dir / "mesh_pipe", kMirroredStrip);
+        REQUIRE(feeder.made());
+        const Run from_stdin = cli(dir, "tangents - -o '" + (dir / "from_stdin.txt") + "' --method fast < '" + (dir / "mesh_pipe") + "'");
+        CHECK(from_stdin.exit_code == 0);
+        CHECK(from_stdin.err.empty());
+    }
+    CHECK(slurp(dir / "from_stdin.txt") == lines);
+    CHECK(cli(dir, "tangents - -o - --method fast < '" + mesh + "'").out == lines);  // (a file as standard input)
+    const Run bad_stdin = cli(dir, "inspect - < '" + dir.file("bad.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/1 9/1\n") + "'");
+    CHECK(bad_stdin.exit_code == 1);
+    CHECK(bad_stdin.err == "tspace: standard input:5: face: vertex index 9 out of range (3 vertices)\n");
+    CHECK(cli(dir, "inspect - < '" + mesh + "'").out.rfind("file: standard input\n", 0) == 0);
     // -o -: the same lines on standard output, nothing else, no file named "-".
     const Run to_stdout = cli(dir, "tangents '" + mesh + "' -o - --method fast");
     CHECK(to_stdout.exit_code == 0);
@@ -322,7 +338,7 @@ TEST_CASE("cli --help and --version") {
     test::TempDir dir;
     const Run h = cli(dir, "--help");
     CHECK(h.exit_code == 0);
-    CHECK(h.out.find("tspace tangents IN.obj -o OUT.txt") != std::string::npos);
+    CHECK(h.out.find("tspace tangents IN.obj|- -o OUT.txt") != std::string::npos);
     const Run v = cli(dir, "--version");
     CHECK(v.exit_code == 0);
     CHECK(v.out == "tspace 0.1.0\n");

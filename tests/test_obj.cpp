@@ -1,6 +1,7 @@
 // The OBJ adapter: unique (position, normal, uv) vertices, shapes in file order, generated normals, and bad
 // input refused with the file and line named.
 #include "support.hpp"
+#include "fifo_feeder.hpp"
 #include "temp_dir.hpp"
 
 #include <tspace/obj.hpp>
@@ -135,6 +136,36 @@ TEST_CASE("OBJ: a UTF-8 byte-order mark is skipped: the same mesh, the same line
     CHECK(load_error(dir, bom + "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/1 4/1\n") == "5: face: vertex index 4 out of range (3 vertices)");
     // Only a whole mark at the very start is one: two bytes of it are an unknown statement, as before.
     CHECK(load_error(dir, "\xEF\xBBv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/1 3/1\n") == "5: face: vertex index 3 out of range (2 vertices)");
+}
+
+TEST_CASE("OBJ: a pipe (a FIFO, /dev/stdin) loads as the file does, though it cannot be read twice") {
+    test::TempDir dir;
+    const tspace::ObjResult from_file = tspace::load_obj(dir.file("quad.obj", kQuadObj));
+    REQUIRE(from_file.ok);
+    const std::string fifo = dir / "quad_pipe.obj";
+    tspace::ObjResult from_pipe;
+    {
+        test::FifoFeeder feeder(fifo, std::string("\xEF\xBB\xBF") + kQuadObj);  // with a byte-order mark, as a pipe may carry
+        REQUIRE(feeder.made());
+        from_pipe = tspace::load_obj(fifo);
+    }
+    REQUIRE(from_pipe.ok);  // (it said "no faces": the second reader found the pipe drained)
+    CHECK(from_pipe.mesh.positions == from_file.mesh.positions);
+    CHECK(from_pipe.mesh.normals == from_file.mesh.normals);
+    CHECK(from_pipe.mesh.uvs == from_file.mesh.uvs);
+    CHECK(from_pipe.mesh.indices == from_file.mesh.indices);
+    CHECK(from_pipe.mesh.face_lines == from_file.mesh.face_lines);
+    // Errors name the pipe and the line as they would a file's.
+    {
+        test::FifoFeeder feeder(dir / "bad_pipe.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/1 9/1\n");
+        REQUIRE(feeder.made());
+        CHECK(tspace::load_obj(dir / "bad_pipe.obj").error == (dir / "bad_pipe.obj") + ":5: face: vertex index 9 out of range (3 vertices)");
+    }
+    {
+        test::FifoFeeder feeder(dir / "empty_pipe.obj", "");
+        REQUIRE(feeder.made());
+        CHECK(tspace::load_obj(dir / "empty_pipe.obj").error == (dir / "empty_pipe.obj") + ": no faces");
+    }
 }
 
 TEST_CASE("OBJ: faces without UVs are accepted when UVs are not required, and counted") {

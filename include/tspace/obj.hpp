@@ -20,9 +20,10 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <cstring>
+#include <sstream>
 #include <string>
 #include <system_error>
 #include <unordered_map>
@@ -216,12 +217,19 @@ struct TripleHash {
 
 }  // namespace detail
 
-inline ObjResult load_obj(const std::string& path, const ObjLoadOptions& options = {}) {
+// The OBJ read from a stream (std::cin for a pipe): `path` names it in messages and its folder is where
+// materials are looked up. It is read twice (the scan, then tinyobjloader); a stream that cannot be rewound
+// (a pipe) is read into memory first, else the second reader would find it drained ("no faces").
+inline ObjResult load_obj(std::istream& in, const std::string& path, const ObjLoadOptions& options = {}) {
     ObjResult result;
-    std::error_code fs_error;  // (an ifstream opens a directory and reads nothing: it would say "no faces")
-    if (std::filesystem::is_directory(path, fs_error)) { result.error = path + ": is a directory, not an OBJ file"; return result; }
-    std::ifstream file(path);
-    if (!file) { result.error = path + ": cannot open file"; return result; }
+    std::stringstream buffered;
+    const bool seekable = in.tellg() != std::istream::pos_type(-1);
+    in.clear();
+    if (!seekable) {
+        buffered << in.rdbuf();
+        if (in.bad()) { result.error = path + ": read failed"; return result; }
+    }
+    std::istream& file = seekable ? in : buffered;
     detail::rewind_past_utf8_bom(file);
     detail::ObjScan scan = detail::scan_obj(path, file, options.require_uvs);
     if (!scan.error.empty()) { result.error = scan.error; return result; }
@@ -343,6 +351,15 @@ inline ObjResult load_obj(const std::string& path, const ObjLoadOptions& options
     }
     result.ok = true;
     return result;
+}
+
+// The OBJ file at `path` (a FIFO or a shell's <(...) too).
+inline ObjResult load_obj(const std::string& path, const ObjLoadOptions& options = {}) {
+    std::error_code fs_error;  // (an ifstream opens a directory and reads nothing: it would say "no faces")
+    if (std::filesystem::is_directory(path, fs_error)) return {false, path + ": is a directory, not an OBJ file", {}};
+    std::ifstream file(path);
+    if (!file) return {false, path + ": cannot open file", {}};
+    return load_obj(file, path, options);
 }
 
 }  // namespace tspace
