@@ -1,7 +1,7 @@
 // tspace: the command-line tool for asset pipelines.
 //   tspace tangents IN.obj|- -o OUT.txt|OUT.glb|OUT.gltf|- [--method flat|fast|quality|mikktspace] [--weighting W]
 //                   [--keep-quads] [--threads N] [--time]
-//   tspace inspect IN.obj [--method M] [--keep-quads] [--threads N]
+//   tspace inspect IN.obj|- [--method M] [--keep-quads] [--threads N]
 // Failure: a non-zero exit, one line on stderr, and no output file (results go to a temporary file beside
 // it, tspace::write_whole, renamed into place only when everything succeeded).
 #include "args.hpp"

@@ -6,6 +6,8 @@
 
 #include <tspace/obj.hpp>
 
+#include <sstream>
+
 namespace {
 const char* kQuadObj =
     "# the lab's quad as two triangles sharing an edge\n"
@@ -155,6 +157,14 @@ TEST_CASE("OBJ: a pipe (a FIFO, /dev/stdin) loads as the file does, though it ca
     CHECK(from_pipe.mesh.uvs == from_file.mesh.uvs);
     CHECK(from_pipe.mesh.indices == from_file.mesh.indices);
     CHECK(from_pipe.mesh.face_lines == from_file.mesh.face_lines);
+    // Any std::istream, from where it stands: here past a header of the caller's own.
+    std::istringstream memory(std::string("not OBJ\n") + kQuadObj);
+    memory.seekg(8);
+    const tspace::ObjResult from_memory = tspace::load_obj(memory, "memory.obj");
+    REQUIRE(from_memory.ok);
+    CHECK(from_memory.mesh.indices == from_file.mesh.indices);
+    CHECK(from_memory.mesh.positions == from_file.mesh.positions);
+    CHECK(from_memory.mesh.face_lines == from_file.mesh.face_lines);  // lines counted from there
     // Errors name the pipe and the line as they would a file's.
     {
         test::FifoFeeder feeder(dir / "bad_pipe.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/1 9/1\n");

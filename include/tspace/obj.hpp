@@ -179,13 +179,13 @@ inline ObjScan scan_obj(const std::string& path, std::istream& in, bool require_
 // The stream back at the file's first statement, for each of its two readers (the scan, then tinyobjloader):
 // a UTF-8 byte-order mark (some Windows editors start a file with one) is no OBJ statement, and neither
 // reader would see the first line's "v" behind it, so both start just past it.
-inline void rewind_past_utf8_bom(std::istream& in) {
+inline void rewind_past_utf8_bom(std::istream& in, std::streampos start) {
     in.clear();
-    in.seekg(0);
+    in.seekg(start);
     char mark[3] = {};
     if (in.read(mark, 3) && mark[0] == '\xEF' && mark[1] == '\xBB' && mark[2] == '\xBF') return;
     in.clear();
-    in.seekg(0);
+    in.seekg(start);
 }
 
 // tinyobjloader parses numbers its own way, and not always as strtod does (it reads "0e530", zero, as NaN: 0
@@ -217,20 +217,22 @@ struct TripleHash {
 
 }  // namespace detail
 
-// The OBJ read from a stream (std::cin for a pipe): `path` names it in messages and its folder is where
-// materials are looked up. It is read twice (the scan, then tinyobjloader); a stream that cannot be rewound
+// The OBJ read from a stream (std::cin for a pipe), from where the stream stands to its end: `path` names it
+// in messages and its folder is where materials are looked up. It is read twice (the scan, then tinyobjloader); a stream that cannot be rewound
 // (a pipe) is read into memory first, else the second reader would find it drained ("no faces").
 inline ObjResult load_obj(std::istream& in, const std::string& path, const ObjLoadOptions& options = {}) {
     ObjResult result;
     std::stringstream buffered;
-    const bool seekable = in.tellg() != std::istream::pos_type(-1);
+    const std::streampos start = in.tellg();  // (the OBJ starts where the stream stands)
+    const bool seekable = start != std::streampos(-1);
     in.clear();
     if (!seekable) {
         buffered << in.rdbuf();
         if (in.bad()) { result.error = path + ": read failed"; return result; }
     }
     std::istream& file = seekable ? in : buffered;
-    detail::rewind_past_utf8_bom(file);
+    const std::streampos first = seekable ? start : std::streampos(0);
+    detail::rewind_past_utf8_bom(file, first);
     detail::ObjScan scan = detail::scan_obj(path, file, options.require_uvs);
     if (!scan.error.empty()) { result.error = scan.error; return result; }
     if (!options.triangulate)
@@ -248,7 +250,7 @@ inline ObjResult load_obj(std::istream& in, const std::string& path, const ObjLo
     const std::string dir = path.find('/') == std::string::npos ? std::string() : path.substr(0, path.rfind('/') + 1);
     // The same file again (past any byte-order mark), materials from its folder: what tinyobjloader's path
     // overload does, with the stream in our hands.
-    detail::rewind_past_utf8_bom(file);
+    detail::rewind_past_utf8_bom(file, first);
     tinyobj::MaterialFileReader material_reader(dir);
     if (!tinyobj::LoadObj(&attrib, &shapes, &materials, &warn, &err, &file, &material_reader, options.triangulate)) {
         std::string first = err.substr(0, err.find('\n'));
