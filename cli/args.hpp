@@ -33,15 +33,24 @@ inline bool parse_count(const std::string& s, unsigned lo, unsigned hi, unsigned
     return true;
 }
 
-// The value options one command line has given: a second one is refused rather than the last winning
-// silently, since in `--method fast ... --method mikktspace` one of the two is a mistake and which one is not
-// ours to guess.
+// The value options of one command line, each taken once: a second one is refused rather than the last
+// winning silently, since in `--method fast ... --method mikktspace` one of the two is a mistake and which one
+// is not ours to guess.
 class OptionsGiven {
 public:
-    void take(const std::string& flag, const std::string& value) {
+    // The value after the option at args[i] (named `flag` in messages and when given twice); i moves onto it.
+    std::string value(const std::vector<std::string>& args, std::size_t& i, const std::string& flag) {
+        if (i + 1 >= args.size()) throw CliError{2, flag + " needs a value"};
+        const std::string& v = args[i + 1];
         for (const auto& [f, first] : given_)
-            if (f == flag) throw CliError{2, f + " given twice ('" + first + "', then '" + value + "')"};
-        given_.emplace_back(flag, value);
+            if (f == flag) throw CliError{2, f + " given twice ('" + first + "', then '" + v + "')"};
+        given_.emplace_back(flag, v);
+        return args[++i];
+    }
+    bool has(const std::string& flag) const {
+        for (const auto& g : given_)
+            if (g.first == flag) return true;
+        return false;
     }
 
 private:
@@ -64,14 +73,11 @@ inline Args parse_args(int argc, const char* const* argv) {
     a.command = argv[1];
     if (a.command != "tangents" && a.command != "inspect")
         throw CliError{2, "unknown command '" + a.command + "'; see tspace --help"};
+    const std::vector<std::string> args(argv + 2, argv + argc);
     OptionsGiven given;
-    for (int i = 2; i < argc; ++i) {
-        const std::string arg = argv[i];
-        auto value = [&](const char* flag) -> std::string {
-            if (i + 1 >= argc) throw CliError{2, std::string(flag) + " needs a value"};
-            given.take(flag, argv[i + 1]);
-            return argv[++i];
-        };
+    for (std::size_t i = 0; i < args.size(); ++i) {
+        const std::string& arg = args[i];
+        auto value = [&](const char* flag) { return given.value(args, i, flag); };
         if (arg == "-o" || arg == "--output") a.output = value("-o");
         else if (arg == "--method") {
             const std::string m = value("--method");

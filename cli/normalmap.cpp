@@ -17,6 +17,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <initializer_list>
 #include <memory>
 #include <string>
 #include <vector>
@@ -102,12 +103,16 @@ void check_png_output(const std::string& in, const std::string& out, bool in_pla
     tspace_cli::check_output_path(in, out, in_place);
 }
 
-// What an argument that is no known option means to convert and from-height: IN, then OUT, else an error.
-void take_in_out(const std::string& arg, std::string& in, std::string& out) {
+// What an argument that is no known option means: the first of the command's paths still empty (IN, then OUT
+// for convert and from-height; IN for check), else an error.
+void take_path(const std::string& arg, std::initializer_list<std::string*> paths) {
     if (arg.rfind("--", 0) == 0) throw CliError{2, "unknown option '" + arg + "'"};
-    if (in.empty()) in = arg;
-    else if (out.empty()) out = arg;
-    else throw CliError{2, "unexpected argument '" + arg + "'"};
+    for (std::string* p : paths)
+        if (p->empty()) {
+            *p = arg;
+            return;
+        }
+    throw CliError{2, "unexpected argument '" + arg + "'"};
 }
 
 int convert(const std::vector<std::string>& args) {
@@ -118,11 +123,9 @@ int convert(const std::vector<std::string>& args) {
     for (std::size_t i = 0; i < args.size(); ++i) {
         if (args[i] == "--flip-green") flip = true;
         else if (args[i] == "--from" || args[i] == "--to") {
-            if (i + 1 >= args.size()) throw CliError{2, args[i] + " needs a value"};
-            given.take(args[i], args[i + 1]);
-            (args[i] == "--from" ? from : to) = parse_format(args[i + 1]);
-            ++i;
-        } else take_in_out(args[i], in, out);
+            const std::string flag = args[i];
+            (flag == "--from" ? from : to) = parse_format(given.value(args, i, flag));
+        } else take_path(args[i], {&in, &out});
     }
     if (in.empty() || out.empty()) throw CliError{2, "normalmap convert: needs IN.png OUT.png"};
     check_png_output(in, out, true);
@@ -160,13 +163,11 @@ int from_height(const std::vector<std::string>& args) {
         if (args[i] == "--wrap") edge = tspace::Edge::wrap;
         else if (args[i] == "--sobel") slope = tspace::Slope::sobel;
         else if (args[i] == "--strength") {
-            if (i + 1 >= args.size()) throw CliError{2, "--strength needs a value"};
-            given.take(args[i], args[i + 1]);
+            const std::string v = given.value(args, i, "--strength");
             char* end = nullptr;
-            strength = std::strtof(args[i + 1].c_str(), &end);
-            if (end == args[i + 1].c_str() || *end || !std::isfinite(strength)) throw CliError{2, "--strength: not a number '" + args[i + 1] + "'"};
-            ++i;
-        } else take_in_out(args[i], in, out);
+            strength = std::strtof(v.c_str(), &end);
+            if (end == v.c_str() || *end || !std::isfinite(strength)) throw CliError{2, "--strength: not a number '" + v + "'"};
+        } else take_path(args[i], {&in, &out});
     }
     if (in.empty() || out.empty()) throw CliError{2, "normalmap from-height: needs IN.png OUT.png"};
     check_png_output(in, out, false);
@@ -187,17 +188,10 @@ int from_height(const std::vector<std::string>& args) {
 int check(const std::vector<std::string>& args) {
     std::string in;
     Format from = Format::rgb;
-    bool from_given = false;
     tspace_cli::OptionsGiven given;
     for (std::size_t i = 0; i < args.size(); ++i) {
-        if (args[i] == "--from") {
-            if (i + 1 >= args.size()) throw CliError{2, "--from needs a value"};
-            given.take(args[i], args[i + 1]);
-            from = parse_format(args[++i]);
-            from_given = true;
-        } else if (args[i].rfind("--", 0) == 0) throw CliError{2, "unknown option '" + args[i] + "'"};
-        else if (in.empty()) in = args[i];
-        else throw CliError{2, "unexpected argument '" + args[i] + "'"};
+        if (args[i] == "--from") from = parse_format(given.value(args, i, "--from"));
+        else take_path(args[i], {&in});
     }
     if (in.empty()) throw CliError{2, "normalmap check: needs IN.png"};
     const Picture p = load_png(in);
@@ -260,7 +254,7 @@ int check(const std::vector<std::string>& args) {
     std::printf("green convention: %s (integrability correlation %+.3f: +1 = OpenGL, -1 = DirectX)\n", guess, r);
     // A tangent-space RGB map points out of the surface: blue below half everywhere is what a two-channel map
     // (blue 0) looks like when read as RGB.
-    if (!from_given && blue_low == texels) std::printf("note: blue is below 0.5 in every texel; if this is a two-channel map, check it with --from rg or --from oct\n");
+    if (!given.has("--from") && blue_low == texels) std::printf("note: blue is below 0.5 in every texel; if this is a two-channel map, check it with --from rg or --from oct\n");
     return 0;
 }
 

@@ -69,7 +69,8 @@ bool write_whole(const std::string& path, Write&& write) {
     std::error_code ec;
     const fs::file_status target_status = fs::status(path, ec);  // (follows links)
     std::string target = path;
-    bool through = fs::exists(target_status) && !fs::is_regular_file(target_status);
+    // (A folder in the way is no stream: its rename fails, as it should.)
+    bool through = fs::exists(target_status) && !fs::is_regular_file(target_status) && !fs::is_directory(target_status);
     if (fs::is_regular_file(target_status) && fs::is_symlink(fs::symlink_status(path, ec))) {
         const fs::path file = fs::canonical(path, ec);
         // /dev/stdout redirected to a file resolves to it through /proc: that file is the shell's descriptor,
