@@ -35,7 +35,8 @@ const char* kUsage =
     "tangents writes one line per face corner, 'x y z w', in OBJ face order (default method: quality);\n"
     "an output ending in .glb or .gltf (any case) gets glTF 2.0 instead (welded vertices, glTF's UV and handedness);\n"
     "IN.obj - reads the OBJ from standard input; -o - writes the lines to standard output.\n"
-    "--keep-quads (mikktspace only) hands quads to MikkTSpace as quads, as bakers do.\n"
+    "--keep-quads (mikktspace only) hands quads to MikkTSpace as quads, as bakers do; a face of 5 or more\n"
+    "corners goes as the triangles the default load makes of it (a line per triangle corner).\n"
     "--threads N (mikktspace only, 1 to 256) runs its parallel path on N threads: the same output.\n"
     "--weighting (fast and quality only) chooses the corner weights (fast: area, quality: angle).\n";
 
@@ -123,7 +124,11 @@ void print_inspect(const std::string& path, const tspace::ObjMesh& mesh, const t
     std::printf("shapes: %zu\n", mesh.shape_count);
     std::printf("vertices: %zu (unique position/normal/uv)\n", mesh.positions.size());
     std::printf("triangles: %zu\n", r.triangle_count);
-    if (!mesh.face_sizes.empty()) std::printf("faces: %zu (quads kept)\n", mesh.face_sizes.size());
+    if (!mesh.face_sizes.empty()) {
+        std::printf("faces: %zu (quads kept", mesh.face_sizes.size());
+        if (mesh.triangulated_polygons) std::printf("; faces of 5 or more corners split into triangles: %zu", mesh.triangulated_polygons);
+        std::printf(")\n");
+    }
     std::printf("normals: %s\n", mesh.generated_normals ? ("generated for " + std::to_string(mesh.generated_normals) + " vertices (their faces have none in the file)").c_str() : "from the file");
     if (mesh.corners_without_uvs) std::printf("corners without UVs: %zu (uv = 0, 0)\n", mesh.corners_without_uvs);
     std::printf("uv-degenerate triangles: %zu\n", r.uv_degenerate);

@@ -62,6 +62,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         std::fwrite(data, 1, size, f);
         std::fclose(f);
     }
+    // Per require_uvs: the triangulating load's triangles (0: refused, as it is where a quad uses a vertex
+    // defined after its group, which the untriangulated load keeps).
+    std::size_t triangles_loaded[2] = {0, 0};
     for (int mode = 0; mode < 4; ++mode) {
         tspace::ObjLoadOptions o;
         o.triangulate = mode < 2;
@@ -72,6 +75,15 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
             continue;
         }
         const tspace::ObjMesh& m = r.mesh;
+        if (o.triangulate) {
+            triangles_loaded[mode % 2] = m.triangle_count();
+        } else {
+            // Quads kept, polygons as the triangulating load's triangles: as many triangles once quads split.
+            std::size_t corners = 0, triangles = 0;
+            for (std::uint8_t k : m.face_sizes) { check(k == 3 || k == 4); corners += k; triangles += k - 2u; }
+            check(corners == m.indices.size() && m.face_lines.size() == m.face_sizes.size());
+            check(triangles == triangles_loaded[mode % 2] || triangles_loaded[mode % 2] == 0);
+        }
         for (std::uint32_t i : m.indices) check(i < m.positions.size());
         for (std::size_t v = 0; v < m.positions.size(); ++v)
             for (int k = 0; k < 3; ++k) check(std::isfinite(m.positions[v][k]) && std::isfinite(m.normals[v][k]));

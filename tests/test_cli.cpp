@@ -118,6 +118,36 @@ TEST_CASE("cli --threads: mikktspace's parallel path gives the reference's bits,
     CHECK(cli(dir, "inspect '" + spot + "' --method fast").out.find("threads") == std::string::npos);
 }
 
+TEST_CASE("cli --keep-quads: a face of 5 or more corners goes as the triangles the default load makes of it") {
+    test::TempDir dir;
+    // A pentagon with a triangle on its edge 1-2 (UVs turned and scaled from the positions, the triangle's
+    // mirrored), then a quad on its edge 3-4.
+    const std::string corners =
+        "v 0 0 0\nv 1 0 0\nv 1.5 1 0.2\nv 0.5 1.6 0\nv -0.5 1 0.1\nv 0.5 -1 0\nv 1.5 2.6 0\nv 0.5 2.6 0\n"
+        "vt 0 0\nvt 0.8 0.3\nvt 0.9 1.2\nvt 0.1 1.5\nvt -0.7 0.6\nvt 0.3 0.6\nvt 0.9 2.2\nvt 0.1 2.5\nvn 0 0 1\n"
+        "f 1/1/1 2/2/1 3/3/1 4/4/1 5/5/1\nf 2/2/1 1/1/1 6/6/1\n";
+    const std::string polygon = dir.file("polygon.obj", corners), mixed = dir.file("mixed.obj", corners + "f 4/4/1 3/3/1 7/7/1 8/8/1\n");
+    // No quad in the file: the same triangles in the same order as without --keep-quads, so the same bytes.
+    const std::string kept = dir / "kept.txt", split = dir / "split.txt";
+    REQUIRE(cli(dir, "tangents '" + polygon + "' --method mikktspace --keep-quads -o '" + kept + "'").exit_code == 0);
+    REQUIRE(cli(dir, "tangents '" + polygon + "' --method mikktspace -o '" + split + "'").exit_code == 0);
+    CHECK(count_lines(slurp(kept)) == 12);
+    CHECK(slurp(kept) == slurp(split));
+    const Run r = cli(dir, "inspect '" + mixed + "' --method mikktspace --keep-quads");
+    REQUIRE(r.exit_code == 0);
+    CHECK(r.out.find("\ntriangles: 6\n") != std::string::npos);  // the quad's two halves counted
+    CHECK(r.out.find("\nfaces: 5 (quads kept; faces of 5 or more corners split into triangles: 1)\n") != std::string::npos);
+    // With the quad: a line per triangle corner, then the quad's four; in glTF, welded, no validator error.
+    REQUIRE(cli(dir, "tangents '" + mixed + "' --method mikktspace --keep-quads -o '" + kept + "'").exit_code == 0);
+    const std::vector<glm::vec4> frames = test::read_corner_tangents(kept);
+    REQUIRE(frames.size() == 9 + 3 + 4);
+    for (const glm::vec4& f : frames) CHECK(std::abs(glm::length(glm::vec3(f)) - 1.0f) <= 1e-6f);
+    CHECK(frames[9].w == -frames[0].w);  // the mirrored triangle
+    REQUIRE(cli(dir, "tangents '" + mixed + "' --method mikktspace --keep-quads -o '" + (dir / "mixed.glb") + "'").exit_code == 0);
+    const std::string v = "node '" TSPACE_SOURCE_DIR "/tools/oracle/validate_gltf.mjs' '" + (dir / "mixed.glb") + "' >/dev/null";
+    CHECK(std::system(v.c_str()) == 0);
+}
+
 TEST_CASE("cli tangents --time: one 'time: <ms> ms' line on stderr") {
     test::TempDir dir;
     const Run r = cli(dir, "tangents '" TSPACE_SOURCE_DIR "/data/spot.obj' -o '" + (dir / "t.txt") + "' --time --method fast");

@@ -6,6 +6,7 @@
 
 #include <tspace/obj.hpp>
 
+#include <algorithm>
 #include <sstream>
 
 namespace {
@@ -64,6 +65,86 @@ TEST_CASE("OBJ: quads and polygons are triangulated (k corners -> k - 2 triangle
     REQUIRE(r.ok);
     CHECK(r.mesh.triangle_count() == 2);
     CHECK(r.mesh.face_lines == std::vector<std::uint32_t>{10, 10});
+}
+
+TEST_CASE("OBJ without triangulation: triangles and quads kept, a polygon of 5+ corners as the default load's triangles") {
+    test::TempDir dir;
+    // A triangle and a quad, then (group b) a convex pentagon, a convex hexagon and a quad, all in z = 0.
+    const std::string path = dir.file("mixed.obj",
+        "v 0 0 0\nv 1 0 0\nv 1.5 1 0\nv 0.5 1.6 0\nv -0.5 1 0\n"               // 1-5: the pentagon
+        "v 3 0 0\nv 4 0 0\nv 4.5 1 0\nv 4 2 0\nv 3 2 0\nv 2.5 1 0\n"           // 6-11: the hexagon
+        "v 6 0 0\nv 7 0 0\nv 7 1 0\nv 6 1 0\n"                                    // 12-15: quads, triangle
+        "vt 0 0\nvn 0 0 1\n"
+        "g a\nf 12/1/1 13/1/1 14/1/1\nf 12/1/1 13/1/1 14/1/1 15/1/1\n"
+        "g b\nf 1/1/1 2/1/1 3/1/1 4/1/1 5/1/1\nf 6/1/1 7/1/1 8/1/1 9/1/1 10/1/1 11/1/1\nf 15/1/1 14/1/1 13/1/1 12/1/1\n");
+    tspace::ObjLoadOptions keep;
+    keep.triangulate = false;
+    keep.require_uvs = false;
+    const tspace::ObjResult kept = tspace::load_obj(path, keep);
+    REQUIRE(kept.ok);
+    const tspace::ObjMesh& m = kept.mesh;
+    CHECK(m.face_sizes == std::vector<std::uint8_t>{3, 4, 3, 3, 3, 3, 3, 3, 3, 4});
+    CHECK(m.face_lines == std::vector<std::uint32_t>{19, 20, 22, 22, 22, 23, 23, 23, 23, 24});
+    CHECK(m.triangulated_polygons == 2);
+    CHECK(m.indices.size() == 3 + 4 + 3 * 3 + 4 * 3 + 4);
+    auto position = [&](const tspace::ObjMesh& mesh, std::size_t corner) { return mesh.positions[mesh.indices[corner]]; };
+    // Triangles and quads keep the file's corners in the file's order.
+    const std::vector<glm::vec3> quad = {{6, 0, 0}, {7, 0, 0}, {7, 1, 0}, {6, 1, 0}};
+    for (std::size_t k = 0; k < 4; ++k) {
+        CHECK(position(m, 3 + k) == quad[k]);
+        CHECK(position(m, 28 + k) == quad[3 - k]);
+    }
+    // Each polygon's triangles are the ones the triangulating load gives it (its triangles 3-5 and 6-9, after
+    // the triangle and the quad's two), corner for corner.
+    tspace::ObjLoadOptions split_options;
+    split_options.require_uvs = false;
+    const tspace::ObjResult split = tspace::load_obj(path, split_options);
+    REQUIRE(split.ok);
+    REQUIRE(split.mesh.triangle_count() == 1 + 2 + 3 + 4 + 2);
+    for (std::size_t c = 0; c < 21; ++c) CHECK(position(m, 7 + c) == position(split.mesh, 9 + c));
+    // And they tile the polygon: the corners are its own, each triangle turns as the polygon does (counter-
+    // clockwise), and their areas sum to its area (shoelace: pentagon 2.1, hexagon 3).
+    auto area = [&](std::size_t c0) {
+        const glm::vec3 a = position(m, c0), b = position(m, c0 + 1), c = position(m, c0 + 2);
+        return 0.5 * (double(b.x - a.x) * double(c.y - a.y) - double(b.y - a.y) * double(c.x - a.x));
+    };
+    const std::vector<glm::vec3> pentagon_corners = {{0, 0, 0}, {1, 0, 0}, {1.5f, 1, 0}, {0.5f, 1.6f, 0}, {-0.5f, 1, 0}};
+    double pentagon = 0.0, hexagon = 0.0;
+    for (std::size_t t = 0; t < 3; ++t) {
+        CHECK(area(7 + 3 * t) > 0.0);
+        pentagon += area(7 + 3 * t);
+        for (std::size_t k = 0; k < 3; ++k) {
+            const glm::vec3 p = position(m, 7 + 3 * t + k);
+            CHECK(std::find(pentagon_corners.begin(), pentagon_corners.end(), p) != pentagon_corners.end());
+        }
+    }
+    for (std::size_t t = 0; t < 4; ++t) {
+        CHECK(area(16 + 3 * t) > 0.0);
+        hexagon += area(16 + 3 * t);
+    }
+    CHECK(pentagon == doctest::Approx(2.1).epsilon(1e-6));
+    CHECK(hexagon == doctest::Approx(3.0).epsilon(1e-6));
+
+    // tinyobjloader triangulates a group's faces where the group ends (here the 'o' at line 5), with the
+    // positions read so far: it drops a quad using a later one (and reads a polygon's as 0). Such a face is
+    // refused, at its line, wherever it would be triangulated; a kept quad needs no positions to be kept.
+    const std::string late = dir.file("late.obj", "v 0 0 0\nv 1 0 0\nvt 0 0\nf 1/1 2/1 3/1 4/1\no b\nv 1 1 0\nv 0 1 0\nv 0.5 2 0\nf 1/1 2/1 3/1\n");
+    const std::string late_message = late + ":4: face of 4 corners uses vertex 4, defined after the 'o' at line 5 ends its group, where "
+                                            "tinyobjloader triangulates it (define vertices before the faces that use them)";
+    CHECK(tspace::load_obj(late).error == late_message);
+    const tspace::ObjResult late_kept = tspace::load_obj(late, keep);
+    REQUIRE(late_kept.ok);
+    CHECK(late_kept.mesh.face_sizes == std::vector<std::uint8_t>{4, 3});
+    const std::string late_pentagon = dir.file("late5.obj", "v 0 0 0\nv 1 0 0\nvt 0 0\nf 1/1 2/1 3/1 4/1 5/1\nusemtl x\nv 1 1 0\nv 0 1 0\nv 0.5 2 0\n");
+    CHECK(tspace::load_obj(late_pentagon, keep).error == late_pentagon + ":4: face of 5 corners uses vertex 5, defined after the 'usemtl' at "
+                                                                          "line 5 ends its group, where tinyobjloader triangulates it (define "
+                                                                          "vertices before the faces that use them)");
+
+    // A polygon tinyobjloader cannot split is refused here too, at its line.
+    const std::string bad = dir.file("bad.obj", "v 1 1 202\nv 1 2 530\nv 2 0 0\nv 1 1 2\nv 5 0 0\nf 1 2 3\nf 1 2 3 4 5\n");
+    const tspace::ObjResult refused = tspace::load_obj(bad, keep);
+    CHECK_FALSE(refused.ok);
+    CHECK(refused.error.rfind(bad + ":7: tinyobjloader triangulated 1 of 4 triangles", 0) == 0);
 }
 
 TEST_CASE("OBJ: missing normals are generated (area-weighted, per position) and counted") {

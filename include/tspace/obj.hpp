@@ -38,6 +38,7 @@ struct ObjMesh {
     std::vector<std::uint8_t> face_sizes;    // only when loaded with triangulate = false: 3 or 4 per face
     std::vector<std::uint32_t> face_lines;   // per triangle (per face without triangulation): its OBJ line
     std::size_t shape_count = 0;
+    std::size_t triangulated_polygons = 0;   // without triangulation: faces of 5 or more corners, split anyway
     std::size_t generated_normals = 0;       // vertices whose normal was generated (their faces gave none)
     std::size_t corners_without_uvs = 0;     // only when ObjLoadOptions::require_uvs is false: uv = (0, 0)
 
@@ -50,7 +51,10 @@ struct ObjMesh {
 
 struct ObjLoadOptions {
     bool require_uvs = true;   // refuse faces without texture coordinates (tangents need them)
-    bool triangulate = true;   // false: keep triangles and quads as faces (MikkTSpace splits quads itself)
+    // false: keep triangles and quads as faces (MikkTSpace splits quads itself). A face of 5 or more corners
+    // still becomes the triangles the triangulating load gives it, in its place (as Blender hands MikkTSpace
+    // quads and the triangles of its n-gons).
+    bool triangulate = true;
 };
 
 struct ObjResult {
@@ -66,6 +70,10 @@ struct ObjScan {
     std::vector<std::uint32_t> face_lines;    // per face
     std::vector<std::uint32_t> face_corners;  // per face
     std::vector<std::uint32_t> v_lines, vt_lines, vn_lines;  // per position, texture coordinate, normal: its line
+    // tinyobjloader triangulates a face when its group ends (at the next g, o or usemtl, or the end of the
+    // file), reading its positions as they stand then: a quad using a position defined later is dropped, a
+    // polygon's is read as 0. The first such face of 4 or more corners, and of 5 or more: its message.
+    std::string late_quad_or_polygon, late_polygon;
 };
 
 inline bool parse_obj_numbers(const char* s, int want, int need, std::string& bad) {
@@ -112,11 +120,27 @@ inline ObjScan scan_obj(const std::string& path, std::istream& in, bool require_
         start = cr == std::string::npos ? std::string::npos : cr + 1;
         return true;
     };
+    struct PendingFace { std::uint32_t line, corners; long highest_position; };
+    std::vector<PendingFace> pending;  // faces of 4 or more corners in the group not yet ended
+    auto end_group = [&](std::uint32_t ln, const char* statement) {
+        for (const PendingFace& f : pending) {
+            if (f.highest_position <= long(r.v_lines.size())) continue;
+            const std::string what = path + ":" + std::to_string(f.line) + ": face of " + std::to_string(f.corners) +
+                                     " corners uses vertex " + std::to_string(f.highest_position) + ", defined after " + statement +
+                                     (ln ? " at line " + std::to_string(ln) : std::string()) +
+                                     " ends its group, where tinyobjloader triangulates it (define vertices before the faces that use them)";
+            if (r.late_quad_or_polygon.empty()) r.late_quad_or_polygon = what;
+            if (f.corners > 4 && r.late_polygon.empty()) r.late_polygon = what;
+        }
+        pending.clear();
+    };
     while (r.error.empty() && next_line()) {
         ++line_no;
         const char* s = line.c_str();
         while (*s == ' ' || *s == '\t') ++s;
         std::string bad;
+        if ((s[0] == 'g' || s[0] == 'o') && (s[1] == ' ' || s[1] == '\t')) end_group(line_no, s[0] == 'g' ? "the 'g'" : "the 'o'");
+        if (std::strncmp(s, "usemtl", 6) == 0) end_group(line_no, "the 'usemtl'");
         if (s[0] == 'v' && (s[1] == ' ' || s[1] == '\t')) {
             if (!parse_obj_numbers(s + 2, 3, 3, bad)) fail(line_no, "vertex position: " + bad);
             r.v_lines.push_back(line_no);
@@ -129,6 +153,7 @@ inline ObjScan scan_obj(const std::string& path, std::istream& in, bool require_
         } else if (s[0] == 'f' && (s[1] == ' ' || s[1] == '\t')) {
             ++s;
             std::uint32_t corners = 0;
+            long highest_position = 0;
             while (true) {
                 while (*s == ' ' || *s == '\t') ++s;
                 if (*s == '\0' || *s == '\r' || *s == '#') break;
@@ -158,14 +183,17 @@ inline ObjScan scan_obj(const std::string& path, std::istream& in, bool require_
                 if (*s && *s != ' ' && *s != '\t' && *s != '\r') { fail(line_no, "face: bad corner"); break; }
                 if (idx[1] == 0 && require_uvs) { fail(line_no, "face without texture coordinates (tangents need UVs)"); break; }
                 refs.push_back({idx[0], idx[1], idx[2], line_no});
+                highest_position = std::max(highest_position, idx[0]);
                 ++corners;
             }
+            if (corners > 3) pending.push_back({line_no, corners, highest_position});
             if (r.error.empty() && corners < 3) fail(line_no, "face with " + std::to_string(corners) + " corners (at least 3 needed)");
             r.face_lines.push_back(line_no);
             r.face_corners.push_back(corners);
         }
     }
     if (!r.error.empty()) return r;
+    end_group(0, "the end of the file");
     const long nv = long(r.v_lines.size()), nt = long(r.vt_lines.size()), nn = long(r.vn_lines.size());
     for (const FaceRef& f : refs) {
         if (f.v > nv) { fail(f.line, "face: vertex index " + std::to_string(f.v) + " out of range (" + std::to_string(nv) + " vertices)"); break; }
@@ -235,13 +263,12 @@ inline ObjResult load_obj(std::istream& in, const std::string& path, const ObjLo
     detail::rewind_past_utf8_bom(file, first);
     detail::ObjScan scan = detail::scan_obj(path, file, options.require_uvs);
     if (!scan.error.empty()) { result.error = scan.error; return result; }
-    if (!options.triangulate)
-        for (std::size_t f = 0; f < scan.face_corners.size(); ++f)
-            if (scan.face_corners[f] > 4) {
-                result.error = path + ":" + std::to_string(scan.face_lines[f]) + ": face with " +
-                               std::to_string(scan.face_corners[f]) + " corners (without triangulation only triangles and quads are kept)";
-                return result;
-            }
+    // (Where the scan finds an index out of range it says so first: those positions are never defined.)
+    const std::string& late = options.triangulate ? scan.late_quad_or_polygon : scan.late_polygon;
+    if (!late.empty()) { result.error = late; return result; }
+    const auto first_polygon = std::find_if(scan.face_corners.begin(), scan.face_corners.end(), [](std::uint32_t k) { return k > 4; });
+    const bool has_polygons = first_polygon != scan.face_corners.end();
+    const std::string polygon_line = has_polygons ? ":" + std::to_string(scan.face_lines[std::size_t(first_polygon - scan.face_corners.begin())]) : std::string();
 
     tinyobj::attrib_t attrib;
     std::vector<tinyobj::shape_t> shapes;
@@ -261,72 +288,98 @@ inline ObjResult load_obj(std::istream& in, const std::string& path, const ObjLo
         result.error = std::move(bad);
         return result;
     }
+    // Without triangulation, the polygons of 5 or more corners are taken from a second, triangulating load of
+    // the same file (only where there are any): an n-gon gets the triangles the default load gives it.
+    std::vector<tinyobj::shape_t> triangulated;
+    if (!options.triangulate && has_polygons) {
+        tinyobj::attrib_t attrib_again;
+        std::vector<tinyobj::material_t> materials_again;
+        std::string warn_again, err_again;
+        detail::rewind_past_utf8_bom(file, first);
+        if (!tinyobj::LoadObj(&attrib_again, &triangulated, &materials_again, &warn_again, &err_again, &file, &material_reader, true)) {
+            result.error = path + ": tinyobjloader could not triangulate the file's polygons";
+            return result;
+        }
+    }
 
     ObjMesh& m = result.mesh;
     m.shape_count = shapes.size();
     std::unordered_map<std::array<int, 3>, std::uint32_t, detail::TripleHash> unique;
     std::vector<int> position_of;  // per output vertex: the OBJ position index (for generated normals)
     std::vector<bool> needs_normal;  // per output vertex: the file gave no normal
-    for (const tinyobj::shape_t& shape : shapes) {
-        for (const tinyobj::index_t& idx : shape.mesh.indices) {
-            const std::array<int, 3> key = {idx.vertex_index, idx.normal_index, idx.texcoord_index};
-            auto [it, inserted] = unique.emplace(key, std::uint32_t(m.positions.size()));
-            if (inserted) {
-                const float* p = &attrib.vertices[3 * std::size_t(idx.vertex_index)];
-                m.positions.emplace_back(p[0], p[1], p[2]);
-                if (idx.normal_index >= 0) {
-                    const float* n = &attrib.normals[3 * std::size_t(idx.normal_index)];
-                    m.normals.emplace_back(n[0], n[1], n[2]);
-                } else {
-                    m.normals.emplace_back(0.0f);
-                }
-                needs_normal.push_back(idx.normal_index < 0);
-                if (idx.texcoord_index >= 0) {
-                    const float* t = &attrib.texcoords[2 * std::size_t(idx.texcoord_index)];
-                    m.uvs.emplace_back(t[0], t[1]);
-                } else {
-                    m.uvs.emplace_back(0.0f);
-                    ++m.corners_without_uvs;
-                }
-                position_of.push_back(idx.vertex_index);
-            } else if (idx.texcoord_index < 0) {
+    auto add_corner = [&](const tinyobj::index_t& idx) {
+        const std::array<int, 3> key = {idx.vertex_index, idx.normal_index, idx.texcoord_index};
+        auto [it, inserted] = unique.emplace(key, std::uint32_t(m.positions.size()));
+        if (inserted) {
+            const float* p = &attrib.vertices[3 * std::size_t(idx.vertex_index)];
+            m.positions.emplace_back(p[0], p[1], p[2]);
+            if (idx.normal_index >= 0) {
+                const float* n = &attrib.normals[3 * std::size_t(idx.normal_index)];
+                m.normals.emplace_back(n[0], n[1], n[2]);
+            } else {
+                m.normals.emplace_back(0.0f);
+            }
+            needs_normal.push_back(idx.normal_index < 0);
+            if (idx.texcoord_index >= 0) {
+                const float* t = &attrib.texcoords[2 * std::size_t(idx.texcoord_index)];
+                m.uvs.emplace_back(t[0], t[1]);
+            } else {
+                m.uvs.emplace_back(0.0f);
                 ++m.corners_without_uvs;
             }
-            m.indices.push_back(it->second);
+            position_of.push_back(idx.vertex_index);
+        } else if (idx.texcoord_index < 0) {
+            ++m.corners_without_uvs;
         }
-        if (!options.triangulate)
-            for (unsigned char n : shape.mesh.num_face_vertices) {
-                if (n < 3 || n > 4) {
-                    result.error = path + ": tinyobjloader read a face with " + std::to_string(int(n)) + " corners";
-                    result.mesh = ObjMesh{};
-                    return result;
-                }
-                m.face_sizes.push_back(std::uint8_t(n));
-            }
-    }
+        m.indices.push_back(it->second);
+    };
+    // tinyobjloader drops polygons it cannot triangulate (non-planar ones with more than four corners)
+    // without an error; a face of k corners must have become k - 2 triangles.
+    std::size_t expected_triangles = 0;
+    for (std::uint32_t k : scan.face_corners) expected_triangles += k - 2;
+    auto refuse = [&](std::string what) {
+        result.error = path + std::move(what);
+        result.mesh = ObjMesh{};
+        return result;
+    };
+    auto untriangulated = [&](std::size_t got) {
+        return refuse(polygon_line + ": tinyobjloader triangulated " + std::to_string(got) + " of " + std::to_string(expected_triangles) +
+                      " triangles (a polygon it cannot split; triangulate it in your modeller)");
+    };
     if (options.triangulate) {
-        // Triangle -> OBJ line: a face of k corners became k - 2 triangles, in file order. tinyobjloader drops
-        // polygons it cannot triangulate (non-planar ones with more than four corners) without an error.
-        std::size_t expected = 0;
-        for (std::uint32_t k : scan.face_corners) expected += k - 2;
-        if (expected != m.triangle_count()) {
-            std::size_t first_polygon = 0;
-            while (first_polygon < scan.face_corners.size() && scan.face_corners[first_polygon] <= 4) ++first_polygon;
-            result.error = path + (first_polygon < scan.face_lines.size() ? ":" + std::to_string(scan.face_lines[first_polygon]) : std::string()) +
-                           ": tinyobjloader triangulated " + std::to_string(m.triangle_count()) + " of " + std::to_string(expected) +
-                           " triangles (a polygon it cannot split; triangulate it in your modeller)";
-            result.mesh = ObjMesh{};
-            return result;
-        }
+        for (const tinyobj::shape_t& shape : shapes)
+            for (const tinyobj::index_t& idx : shape.mesh.indices) add_corner(idx);
+        if (expected_triangles != m.triangle_count()) return untriangulated(m.triangle_count());
+        // Triangle -> OBJ line: a face of k corners became k - 2 triangles, in file order.
         for (std::size_t f = 0; f < scan.face_lines.size(); ++f)
             for (std::uint32_t k = 2; k < scan.face_corners[f]; ++k) m.face_lines.push_back(scan.face_lines[f]);
     } else {
-        if (m.face_sizes.size() != scan.face_lines.size()) {
-            result.error = path + ": tinyobjloader read " + std::to_string(m.face_sizes.size()) + " of " + std::to_string(scan.face_lines.size()) + " faces";
-            result.mesh = ObjMesh{};
-            return result;
+        // Face by face in file order (shapes concatenated): triangles and quads from the untriangulated load,
+        // each polygon's k - 2 triangles from the triangulated one, whose cursor passes every face's.
+        std::vector<tinyobj::index_t> kept, split;
+        for (const tinyobj::shape_t& shape : shapes) kept.insert(kept.end(), shape.mesh.indices.begin(), shape.mesh.indices.end());
+        for (const tinyobj::shape_t& shape : triangulated) split.insert(split.end(), shape.mesh.indices.begin(), shape.mesh.indices.end());
+        std::size_t corners = 0;
+        for (std::uint32_t k : scan.face_corners) corners += k;
+        if (kept.size() != corners)
+            return refuse(": tinyobjloader read " + std::to_string(kept.size()) + " of " + std::to_string(corners) + " face corners");
+        if (has_polygons && split.size() != 3 * expected_triangles) return untriangulated(split.size() / 3);
+        std::size_t at_kept = 0, at_split = 0;
+        for (std::size_t f = 0; f < scan.face_corners.size(); ++f) {
+            const std::uint32_t k = scan.face_corners[f];
+            if (k <= 4) {
+                for (std::uint32_t c = 0; c < k; ++c) add_corner(kept[at_kept + c]);
+                m.face_sizes.push_back(std::uint8_t(k));
+                m.face_lines.push_back(scan.face_lines[f]);
+            } else {
+                for (std::uint32_t c = 0; c < 3 * (k - 2); ++c) add_corner(split[at_split + c]);
+                m.face_sizes.insert(m.face_sizes.end(), k - 2, std::uint8_t(3));
+                m.face_lines.insert(m.face_lines.end(), k - 2, scan.face_lines[f]);
+                ++m.triangulated_polygons;
+            }
+            at_kept += k;
+            at_split += 3 * (k - 2);
         }
-        m.face_lines = scan.face_lines;
     }
 
     if (std::find(needs_normal.begin(), needs_normal.end(), true) != needs_normal.end()) {
