@@ -127,7 +127,8 @@ TEST_CASE("OBJ without triangulation: triangles and quads kept, a polygon of 5+ 
 
     // tinyobjloader triangulates a group's faces where the group ends (here the 'o' at line 5), with the
     // positions read so far: it drops a quad using a later one (and reads a polygon's as 0). Such a face is
-    // refused, at its line, wherever it would be triangulated; a kept quad needs no positions to be kept.
+    // refused, at its line, wherever the file is triangulated; a kept quad needs no positions to be kept, unless
+    // the file also has a polygon (its triangles come from the triangulating load, which must hold every face).
     const std::string late = dir.file("late.obj", "v 0 0 0\nv 1 0 0\nvt 0 0\nf 1/1 2/1 3/1 4/1\no b\nv 1 1 0\nv 0 1 0\nv 0.5 2 0\nf 1/1 2/1 3/1\n");
     const std::string late_message = late + ":4: face of 4 corners uses vertex 4, defined after the 'o' at line 5 ends its group, where "
                                             "tinyobjloader triangulates it (define vertices before the faces that use them)";
@@ -135,6 +136,9 @@ TEST_CASE("OBJ without triangulation: triangles and quads kept, a polygon of 5+ 
     const tspace::ObjResult late_kept = tspace::load_obj(late, keep);
     REQUIRE(late_kept.ok);
     CHECK(late_kept.mesh.face_sizes == std::vector<std::uint8_t>{4, 3});
+    const std::string late_and_polygon = dir.file("late_and_5.obj", "v 0 0 0\nv 1 0 0\nvt 0 0\nf 1/1 2/1 3/1 4/1\no b\nv 1 1 0\nv 0 1 0\n"
+                                                                   "v 0.5 2 0\nf 1/1 2/1 3/1 4/1 5/1\n");
+    CHECK(tspace::load_obj(late_and_polygon, keep).error == late_and_polygon + late_message.substr(late.size()));
     const std::string late_pentagon = dir.file("late5.obj", "v 0 0 0\nv 1 0 0\nvt 0 0\nf 1/1 2/1 3/1 4/1 5/1\nusemtl x\nv 1 1 0\nv 0 1 0\nv 0.5 2 0\n");
     CHECK(tspace::load_obj(late_pentagon, keep).error == late_pentagon + ":4: face of 5 corners uses vertex 5, defined after the 'usemtl' at "
                                                                           "line 5 ends its group, where tinyobjloader triangulates it (define "

@@ -72,8 +72,8 @@ struct ObjScan {
     std::vector<std::uint32_t> v_lines, vt_lines, vn_lines;  // per position, texture coordinate, normal: its line
     // tinyobjloader triangulates a face when its group ends (at the next g, o or usemtl, or the end of the
     // file), reading its positions as they stand then: a quad using a position defined later is dropped, a
-    // polygon's is read as 0. The first such face of 4 or more corners, and of 5 or more: its message.
-    std::string late_quad_or_polygon, late_polygon;
+    // polygon's is read as 0. The message for the first such face of 4 or more corners.
+    std::string late_face;
 };
 
 inline bool parse_obj_numbers(const char* s, int want, int need, std::string& bad) {
@@ -129,8 +129,7 @@ inline ObjScan scan_obj(const std::string& path, std::istream& in, bool require_
                                      " corners uses vertex " + std::to_string(f.highest_position) + ", defined after " + statement +
                                      (ln ? " at line " + std::to_string(ln) : std::string()) +
                                      " ends its group, where tinyobjloader triangulates it (define vertices before the faces that use them)";
-            if (r.late_quad_or_polygon.empty()) r.late_quad_or_polygon = what;
-            if (f.corners > 4 && r.late_polygon.empty()) r.late_polygon = what;
+            if (r.late_face.empty()) r.late_face = what;
         }
         pending.clear();
     };
@@ -263,12 +262,12 @@ inline ObjResult load_obj(std::istream& in, const std::string& path, const ObjLo
     detail::rewind_past_utf8_bom(file, first);
     detail::ObjScan scan = detail::scan_obj(path, file, options.require_uvs);
     if (!scan.error.empty()) { result.error = scan.error; return result; }
-    // (Where the scan finds an index out of range it says so first: those positions are never defined.)
-    const std::string& late = options.triangulate ? scan.late_quad_or_polygon : scan.late_polygon;
-    if (!late.empty()) { result.error = late; return result; }
     const auto first_polygon = std::find_if(scan.face_corners.begin(), scan.face_corners.end(), [](std::uint32_t k) { return k > 4; });
     const bool has_polygons = first_polygon != scan.face_corners.end();
     const std::string polygon_line = has_polygons ? ":" + std::to_string(scan.face_lines[std::size_t(first_polygon - scan.face_corners.begin())]) : std::string();
+    // Whenever tinyobjloader triangulates the file (without triangulation: for its polygons, and the face-by-face
+    // merge below needs every quad's two triangles there too). An index out of range was named by the scan.
+    if ((options.triangulate || has_polygons) && !scan.late_face.empty()) { result.error = scan.late_face; return result; }
 
     tinyobj::attrib_t attrib;
     std::vector<tinyobj::shape_t> shapes;
