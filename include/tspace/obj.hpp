@@ -120,17 +120,16 @@ inline ObjScan scan_obj(const std::string& path, std::istream& in, bool require_
         start = cr == std::string::npos ? std::string::npos : cr + 1;
         return true;
     };
+    // Faces of 4 or more corners in the group not yet ended that use a vertex not read yet (only those can be
+    // late; at the end of the file one still missing is out of range, which the index check below reports).
     struct PendingFace { std::uint32_t line, corners; long highest_position; };
-    std::vector<PendingFace> pending;  // faces of 4 or more corners in the group not yet ended
+    std::vector<PendingFace> pending;
     auto end_group = [&](std::uint32_t ln, const char* statement) {
-        for (const PendingFace& f : pending) {
-            if (f.highest_position <= long(r.v_lines.size())) continue;
-            const std::string what = path + ":" + std::to_string(f.line) + ": face of " + std::to_string(f.corners) +
-                                     " corners uses vertex " + std::to_string(f.highest_position) + ", defined after " + statement +
-                                     (ln ? " at line " + std::to_string(ln) : std::string()) +
-                                     " ends its group, where tinyobjloader triangulates it (define vertices before the faces that use them)";
-            if (r.late_face.empty()) r.late_face = what;
-        }
+        for (const PendingFace& f : pending)
+            if (r.late_face.empty() && f.highest_position > long(r.v_lines.size()))
+                r.late_face = path + ":" + std::to_string(f.line) + ": face of " + std::to_string(f.corners) + " corners uses vertex " +
+                              std::to_string(f.highest_position) + ", defined after " + statement + " at line " + std::to_string(ln) +
+                              " ends its group, where tinyobjloader triangulates it (define vertices before the faces that use them)";
         pending.clear();
     };
     while (r.error.empty() && next_line()) {
@@ -185,14 +184,13 @@ inline ObjScan scan_obj(const std::string& path, std::istream& in, bool require_
                 highest_position = std::max(highest_position, idx[0]);
                 ++corners;
             }
-            if (corners > 3) pending.push_back({line_no, corners, highest_position});
+            if (corners > 3 && highest_position > long(r.v_lines.size())) pending.push_back({line_no, corners, highest_position});
             if (r.error.empty() && corners < 3) fail(line_no, "face with " + std::to_string(corners) + " corners (at least 3 needed)");
             r.face_lines.push_back(line_no);
             r.face_corners.push_back(corners);
         }
     }
     if (!r.error.empty()) return r;
-    end_group(0, "the end of the file");
     const long nv = long(r.v_lines.size()), nt = long(r.vt_lines.size()), nn = long(r.vn_lines.size());
     for (const FaceRef& f : refs) {
         if (f.v > nv) { fail(f.line, "face: vertex index " + std::to_string(f.v) + " out of range (" + std::to_string(nv) + " vertices)"); break; }
@@ -242,6 +240,21 @@ struct TripleHash {
     }
 };
 
+// The corners of tinyobjloader's shapes in order, as if their index lists were one (shapes in file order).
+struct ShapeCorners {
+    const std::vector<tinyobj::shape_t>& shapes;
+    std::size_t shape = 0, corner = 0;
+    std::size_t size() const {
+        std::size_t n = 0;
+        for (const tinyobj::shape_t& s : shapes) n += s.mesh.indices.size();
+        return n;
+    }
+    const tinyobj::index_t& next() {  // (no more than size() times)
+        while (corner == shapes[shape].mesh.indices.size()) { ++shape; corner = 0; }
+        return shapes[shape].mesh.indices[corner++];
+    }
+};
+
 }  // namespace detail
 
 // The OBJ read from a stream (std::cin for a pipe), from where the stream stands to its end: `path` names it
@@ -264,42 +277,35 @@ inline ObjResult load_obj(std::istream& in, const std::string& path, const ObjLo
     if (!scan.error.empty()) { result.error = scan.error; return result; }
     const auto first_polygon = std::find_if(scan.face_corners.begin(), scan.face_corners.end(), [](std::uint32_t k) { return k > 4; });
     const bool has_polygons = first_polygon != scan.face_corners.end();
-    const std::string polygon_line = has_polygons ? ":" + std::to_string(scan.face_lines[std::size_t(first_polygon - scan.face_corners.begin())]) : std::string();
     // Whenever tinyobjloader triangulates the file (without triangulation: for its polygons, and the face-by-face
     // merge below needs every quad's two triangles there too). An index out of range was named by the scan.
     if ((options.triangulate || has_polygons) && !scan.late_face.empty()) { result.error = scan.late_face; return result; }
 
-    tinyobj::attrib_t attrib;
-    std::vector<tinyobj::shape_t> shapes;
-    std::vector<tinyobj::material_t> materials;
-    std::string warn, err;
     const std::string dir = path.find('/') == std::string::npos ? std::string() : path.substr(0, path.rfind('/') + 1);
+    tinyobj::MaterialFileReader material_reader(dir);
     // The same file again (past any byte-order mark), materials from its folder: what tinyobjloader's path
     // overload does, with the stream in our hands.
-    detail::rewind_past_utf8_bom(file, first);
-    tinyobj::MaterialFileReader material_reader(dir);
-    if (!tinyobj::LoadObj(&attrib, &shapes, &materials, &warn, &err, &file, &material_reader, options.triangulate)) {
-        std::string first = err.substr(0, err.find('\n'));
-        result.error = path + ": " + (first.empty() ? "tinyobjloader could not parse the file" : first);
-        return result;
-    }
+    auto parse = [&](tinyobj::attrib_t& attrib, std::vector<tinyobj::shape_t>& shapes, bool triangulate) {
+        std::vector<tinyobj::material_t> materials;
+        std::string warn, err;
+        detail::rewind_past_utf8_bom(file, first);
+        if (tinyobj::LoadObj(&attrib, &shapes, &materials, &warn, &err, &file, &material_reader, triangulate)) return true;
+        const std::string first_line = err.substr(0, err.find('\n'));
+        result.error = path + ": " + (first_line.empty() ? "tinyobjloader could not parse the file" : first_line);
+        return false;
+    };
+    tinyobj::attrib_t attrib;
+    std::vector<tinyobj::shape_t> shapes;
+    if (!parse(attrib, shapes, options.triangulate)) return result;
     if (std::string bad = detail::first_non_finite(path, attrib, scan); !bad.empty()) {
         result.error = std::move(bad);
         return result;
     }
     // Without triangulation, the polygons of 5 or more corners are taken from a second, triangulating load of
     // the same file (only where there are any): an n-gon gets the triangles the default load gives it.
+    tinyobj::attrib_t attrib_again;
     std::vector<tinyobj::shape_t> triangulated;
-    if (!options.triangulate && has_polygons) {
-        tinyobj::attrib_t attrib_again;
-        std::vector<tinyobj::material_t> materials_again;
-        std::string warn_again, err_again;
-        detail::rewind_past_utf8_bom(file, first);
-        if (!tinyobj::LoadObj(&attrib_again, &triangulated, &materials_again, &warn_again, &err_again, &file, &material_reader, true)) {
-            result.error = path + ": tinyobjloader could not triangulate the file's polygons";
-            return result;
-        }
-    }
+    if (!options.triangulate && has_polygons && !parse(attrib_again, triangulated, true)) return result;
 
     ObjMesh& m = result.mesh;
     m.shape_count = shapes.size();
@@ -342,7 +348,8 @@ inline ObjResult load_obj(std::istream& in, const std::string& path, const ObjLo
         return result;
     };
     auto untriangulated = [&](std::size_t got) {
-        return refuse(polygon_line + ": tinyobjloader triangulated " + std::to_string(got) + " of " + std::to_string(expected_triangles) +
+        const std::string line = has_polygons ? ":" + std::to_string(scan.face_lines[std::size_t(first_polygon - scan.face_corners.begin())]) : "";
+        return refuse(line + ": tinyobjloader triangulated " + std::to_string(got) + " of " + std::to_string(expected_triangles) +
                       " triangles (a polygon it cannot split; triangulate it in your modeller)");
     };
     if (options.triangulate) {
@@ -355,29 +362,29 @@ inline ObjResult load_obj(std::istream& in, const std::string& path, const ObjLo
     } else {
         // Face by face in file order (shapes concatenated): triangles and quads from the untriangulated load,
         // each polygon's k - 2 triangles from the triangulated one, whose cursor passes every face's.
-        std::vector<tinyobj::index_t> kept, split;
-        for (const tinyobj::shape_t& shape : shapes) kept.insert(kept.end(), shape.mesh.indices.begin(), shape.mesh.indices.end());
-        for (const tinyobj::shape_t& shape : triangulated) split.insert(split.end(), shape.mesh.indices.begin(), shape.mesh.indices.end());
+        detail::ShapeCorners kept{shapes}, split{triangulated};
         std::size_t corners = 0;
         for (std::uint32_t k : scan.face_corners) corners += k;
         if (kept.size() != corners)
             return refuse(": tinyobjloader read " + std::to_string(kept.size()) + " of " + std::to_string(corners) + " face corners");
         if (has_polygons && split.size() != 3 * expected_triangles) return untriangulated(split.size() / 3);
-        std::size_t at_kept = 0, at_split = 0;
         for (std::size_t f = 0; f < scan.face_corners.size(); ++f) {
             const std::uint32_t k = scan.face_corners[f];
             if (k <= 4) {
-                for (std::uint32_t c = 0; c < k; ++c) add_corner(kept[at_kept + c]);
+                for (std::uint32_t c = 0; c < k; ++c) add_corner(kept.next());
                 m.face_sizes.push_back(std::uint8_t(k));
                 m.face_lines.push_back(scan.face_lines[f]);
             } else {
-                for (std::uint32_t c = 0; c < 3 * (k - 2); ++c) add_corner(split[at_split + c]);
+                for (std::uint32_t c = 0; c < k; ++c) kept.next();
                 m.face_sizes.insert(m.face_sizes.end(), k - 2, std::uint8_t(3));
                 m.face_lines.insert(m.face_lines.end(), k - 2, scan.face_lines[f]);
                 ++m.triangulated_polygons;
             }
-            at_kept += k;
-            at_split += 3 * (k - 2);
+            if (has_polygons)  // (the triangulated load holds every face: k - 2 triangles each)
+                for (std::uint32_t c = 0; c < 3 * (k - 2); ++c) {
+                    const tinyobj::index_t& idx = split.next();
+                    if (k > 4) add_corner(idx);
+                }
         }
     }
 
