@@ -2,11 +2,15 @@
 // input refused with the file and line named.
 #include "support.hpp"
 #include "fifo_feeder.hpp"
+#include "run_process.hpp"
 #include "temp_dir.hpp"
 
 #include <tspace/obj.hpp>
 
 #include <algorithm>
+#include <clocale>
+#include <cstdlib>
+#include <random>
 #include <sstream>
 
 namespace {
@@ -162,6 +166,95 @@ TEST_CASE("OBJ: missing normals are generated (area-weighted, per position) and 
     // Ridge vertices average the two faces' normals (-1,0,1)/sqrt2 and (1,0,1)/sqrt2 -> (0,0,1).
     CHECK(glm::length(r.mesh.normals[1] - glm::vec3(0, 0, 1)) < 1e-6f);
     CHECK(glm::length(r.mesh.normals[0] - glm::normalize(glm::vec3(-1, 0, 1))) < 1e-6f);
+}
+
+// What the scan's strtod said of a number (in the C locale, the program's own until it calls setlocale): the
+// reference check_obj_number replaced, for every token it should read the same.
+namespace {
+tspace::detail::ObjNumber strtod_says(const std::string& token) {
+    char* end = nullptr;
+    const double x = std::strtod(token.c_str(), &end);
+    if (token.empty() || end != token.c_str() + token.size()) return tspace::detail::ObjNumber::not_a_number;
+    return std::isfinite(x) && std::fabs(x) <= 3.4028234663852886e38 ? tspace::detail::ObjNumber::ok : tspace::detail::ObjNumber::non_finite;
+}
+tspace::detail::ObjNumber check(const std::string& token) { return tspace::detail::check_obj_number(token.data(), token.data() + token.size()); }
+}  // namespace
+
+TEST_CASE("OBJ numbers: read as strtod reads decimals, without a locale; hexadecimal refused") {
+    using tspace::detail::ObjNumber;
+    REQUIRE(std::strtod("1.5", nullptr) == 1.5);  // (the C locale: this test compares against it)
+    // Every token of up to 8 characters from digits, signs, point and exponent letters (seeded): 200,000 of them,
+    // each taken as strtod took it, finite, non-finite (beyond float's range) or not a number.
+    std::mt19937 rng(27);
+    const std::string alphabet = "0123456789+-.eE00119";  // (digits twice as likely)
+    std::size_t numbers = 0;
+    for (int i = 0; i < 200000; ++i) {
+        std::string token(1 + rng() % 8, ' ');
+        for (char& c : token) c = alphabet[rng() % alphabet.size()];
+        const ObjNumber expected = strtod_says(token);
+        numbers += expected != ObjNumber::not_a_number;
+        if (check(token) != expected) FAIL_CHECK("token '" << token << "'");
+    }
+    CHECK(numbers > 20000);  // (the alphabet makes numbers often enough to test both sides)
+    for (const char* token : {"1", "-1", "+1", "1.", ".5", "-.5", "+.5", "1e5", "1E-5", "1e+5", "007", "1e-400", "-1e-400", "4.9e-324",
+                              "1e-99999999999999999999", "340282346638528859811704183484516925440", "3.4028234663852886e38",
+                              "0e999", "1e", "e5", ".", "-", "+", "+-1", "--1", "1..2", "1.2.3", "1e5.5", "1,5", "inf", "-inf", "+inf",
+                              "INF", "Infinity", "nan", "-nan", "NaN", "nan(7)", "1e999", "-1e999", "1e39", "3.4028235e38",
+                              "1e99999999999999999999", "123456789012345678901234567890123456789012"})
+        CHECK_MESSAGE(check(token) == strtod_says(token), "token '" << token << "'");
+    // Where the two part: strtod reads C99's hexadecimal floats, which tinyobjloader reads as the 0 before the x.
+    CHECK(strtod_says("0x10") == ObjNumber::ok);
+    CHECK(check("0x10") == ObjNumber::not_a_number);
+    CHECK(check("0x1p3") == ObjNumber::not_a_number);
+    test::TempDir dir;
+    CHECK(load_error(dir, "v 0 0 0\nv 0x10 0 0\n") == "2: vertex position: not a number '0x10'");
+    CHECK(load_error(dir, "v 0 0 0\nvt 1,5 0\n") == "2: texture coordinate: not a number '1,5'");
+}
+
+// Face indices as strtol read them: a sign, digits, LONG_MAX or LONG_MIN beyond long's range.
+TEST_CASE("OBJ: face indices with a sign and beyond long's range, and indices that point forward") {
+    test::TempDir dir;
+    const tspace::ObjResult plus = tspace::load_obj(dir.file("plus.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf +1/+1 +2/1 -1/-1\n"));
+    REQUIRE(plus.ok);
+    CHECK(plus.mesh.positions == std::vector<glm::vec3>{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}});
+    CHECK(load_error(dir, "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/1 99999999999999999999/1\n") ==
+          "5: face: vertex index 9223372036854775807 out of range (3 vertices)");
+    CHECK(load_error(dir, "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/1 -99999999999999999999/1\n") ==
+          "5: face: relative index -9223372036854775808 before the first element");
+    CHECK(load_error(dir, "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/1 +-3/1\n") == "5: face: bad index in corner '+-3/1'");
+    // A face may use vertices defined after it; only the file's end says whether an index is out of range, and
+    // the first such corner in the file is named, whatever came in range later.
+    const tspace::ObjResult forward = tspace::load_obj(dir.file("forward.obj", "vt 0 0\nvt 1 0\nf 1/1 2/2 3/1\nv 0 0 0\nv 1 0 0\nv 0 1 0\n"));
+    REQUIRE(forward.ok);
+    CHECK(forward.mesh.positions == std::vector<glm::vec3>{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}});
+    CHECK(forward.mesh.face_lines == std::vector<std::uint32_t>{3});
+    CHECK(load_error(dir, "vt 0 0\nf 1/1 2/1 3/2\nf 1/1 2/1 4/1\nvt 1 1\nv 0 0 0\nv 1 0 0\nv 0 1 0\n") ==
+          "3: face: vertex index 4 out of range (3 vertices)");
+    CHECK(load_error(dir, "vt 0 0\nf 1/1 2/1 3/3\nf 1/1 2/1 4/1\nv 0 0 0\nv 1 0 0\nv 0 1 0\n") ==
+          "2: face: texture coordinate index 3 out of range (1 defined)");
+}
+
+// A program that has called setlocale (a Qt application does, with the user's locale) must read the same
+// file: under a locale whose decimal point is a comma, strtod reads "1.5" as 1 and stops at the point, so the
+// scan refused every file with a decimal in it as "not a number '1.5'". de_DE is compiled here with localedef
+// (from Debian's locales package, which tools/setup.sh installs) into the test's own folder, named by LOCPATH.
+TEST_CASE("OBJ: a file reads the same under a locale whose decimal point is a comma") {
+    test::TempDir dir;
+    const test::Run made = test::run_process(dir, "localedef", "-i de_DE -f UTF-8 '" + (dir / "de_DE.UTF-8") + "'");
+    REQUIRE_MESSAGE(made.exit_code == 0, made.err);
+    const char* const old_path = std::getenv("LOCPATH");
+    const std::string saved_path = old_path ? old_path : "";
+    ::setenv("LOCPATH", dir.path.c_str(), 1);
+    REQUIRE(std::setlocale(LC_ALL, "de_DE.UTF-8") != nullptr);
+    const double strtod_reads = std::strtod("1.5", nullptr);
+    const tspace::ObjResult r = tspace::load_obj(dir.file("decimals.obj", "v 0 0 0\nv 1.5 0 0\nv 0 1.25 0\nvt 0 0\nvt 0.5 0\nvt 0 0.75\n"
+                                                                           "vn 0 0 1\nf 1/1/1 2/2/1 3/3/1\n"));
+    std::setlocale(LC_ALL, "C");
+    if (old_path) ::setenv("LOCPATH", saved_path.c_str(), 1); else ::unsetenv("LOCPATH");
+    CHECK(strtod_reads == 1.0);  // (the locale was in force: strtod stopped at the point)
+    REQUIRE_MESSAGE(r.ok, r.error);
+    CHECK(r.mesh.positions == std::vector<glm::vec3>{{0, 0, 0}, {1.5f, 0, 0}, {0, 1.25f, 0}});
+    CHECK(r.mesh.uvs == std::vector<glm::vec2>{{0, 0}, {0.5f, 0}, {0, 0.75f}});
 }
 
 TEST_CASE("OBJ: bad input is refused with the file and the line") {

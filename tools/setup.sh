@@ -5,7 +5,7 @@ set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 packages=(cmake ninja-build g++ clang libclang-rt-14-dev
           libglm-dev doctest-dev libtinyobjloader-dev libtinygltf-dev libstb-dev pkg-config libbenchmark-dev
-          libassimp-dev gnuplot-nox python3
+          libassimp-dev gnuplot-nox python3 locales
           libepoxy-dev libegl-dev libegl-mesa0 libgl1-mesa-dri libglfw3-dev xvfb xauth)
 missing=()
 for p in "${packages[@]}"; do dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p"); done

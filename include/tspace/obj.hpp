@@ -17,6 +17,8 @@
 
 #include <algorithm>
 #include <array>
+#include <charconv>
+#include <climits>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
@@ -76,6 +78,46 @@ struct ObjScan {
     std::string late_face;
 };
 
+// One number of a v, vt or vn statement, [b, e): a decimal as OBJ writes one (optional sign, digits with an
+// optional point, optional exponent), finite and within float's range. Read with std::from_chars, which no
+// locale changes: strtod takes its decimal point from the program's locale (a program that has called
+// setlocale(LC_ALL, "") in a German one would read "1.5" as "1" and refuse every file), and tinyobjloader reads
+// numbers without one. strtod's hexadecimal floats are refused too: tinyobjloader reads "0x10" as 0.
+enum class ObjNumber { ok, not_a_number, non_finite };
+inline ObjNumber check_obj_number(const char* b, const char* e) {
+    const char* digits = b;
+    if (digits < e && *digits == '+') {  // (from_chars takes '-' only; "+-1" stays not a number)
+        ++digits;
+        if (digits == e || *digits == '-') return ObjNumber::not_a_number;
+    }
+    double x = 0.0;
+    const std::from_chars_result r = std::from_chars(digits, e, x, std::chars_format::general);
+    if (r.ptr != e || (r.ec != std::errc() && r.ec != std::errc::result_out_of_range)) return ObjNumber::not_a_number;
+    if (r.ec == std::errc::result_out_of_range) {
+        // Beyond double's range (x left unset): an overflow is non-finite, an underflow is (nearly) 0. Which is it:
+        // the decimal exponent of the first non-zero digit (it is far from 0 either way, above 300 or below -300).
+        const char* c = digits + (*digits == '-');
+        long magnitude = 0;
+        bool seen = false, point = false;
+        for (; c < e && *c != 'e' && *c != 'E'; ++c) {
+            if (*c == '.') { point = true; continue; }
+            if (*c != '0') seen = true;
+            if (!point && seen) ++magnitude;
+            if (point && !seen) --magnitude;
+        }
+        long exponent = 0;
+        if (c < e) {
+            ++c;
+            const bool negative = *c == '-';
+            c += *c == '-' || *c == '+';
+            for (; c < e && exponent < 100000; ++c) exponent = 10 * exponent + (*c - '0');
+            if (negative) exponent = -exponent;
+        }
+        return magnitude + exponent > 0 ? ObjNumber::non_finite : ObjNumber::ok;
+    }
+    return std::isfinite(x) && std::fabs(x) <= 3.4028234663852886e38 ? ObjNumber::ok : ObjNumber::non_finite;
+}
+
 inline bool parse_obj_numbers(const char* s, int want, int need, std::string& bad) {
     for (int k = 0; k < want; ++k) {
         while (*s == ' ' || *s == '\t') ++s;
@@ -83,15 +125,11 @@ inline bool parse_obj_numbers(const char* s, int want, int need, std::string& ba
             if (k < need) { bad = "missing coordinate"; return false; }
             return true;
         }
-        char* end = nullptr;
-        const double x = std::strtod(s, &end);
         const char* tok = s;
         while (*s && *s != ' ' && *s != '\t' && *s != '\r') ++s;
-        if (end != s) { bad = "not a number '" + std::string(tok, s) + "'"; return false; }
-        if (!std::isfinite(x) || std::fabs(x) > 3.4028234663852886e38) {
-            bad = "non-finite number '" + std::string(tok, s) + "'";
-            return false;
-        }
+        const ObjNumber n = check_obj_number(tok, s);
+        if (n == ObjNumber::not_a_number) { bad = "not a number '" + std::string(tok, s) + "'"; return false; }
+        if (n == ObjNumber::non_finite) { bad = "non-finite number '" + std::string(tok, s) + "'"; return false; }
     }
     return true;
 }
@@ -100,8 +138,10 @@ inline ObjScan scan_obj(const std::string& path, std::istream& in, bool require_
     ObjScan r;
     std::string line;
     std::uint32_t line_no = 0;
+    // Corners with an index past the elements read so far, checked once the whole file is read (OBJ indices may
+    // point forward); every other index is in range already, so a file that defines before it uses keeps none.
     struct FaceRef { long v, t, n; std::uint32_t line; };
-    std::vector<FaceRef> refs;  // checked once the whole file is read (OBJ indices may point forward)
+    std::vector<FaceRef> refs;
     auto fail = [&](std::uint32_t ln, const std::string& what) {
         if (r.error.empty()) r.error = path + ":" + std::to_string(ln) + ": " + what;
     };
@@ -116,7 +156,7 @@ inline ObjScan scan_obj(const std::string& path, std::istream& in, bool require_
             start = 0;
         }
         const std::size_t cr = raw.find('\r', start);
-        line = raw.substr(start, cr == std::string::npos ? std::string::npos : cr - start);
+        line.assign(raw, start, cr == std::string::npos ? std::string::npos : cr - start);  // (reuses line's buffer)
         start = cr == std::string::npos ? std::string::npos : cr + 1;
         return true;
     };
@@ -168,9 +208,14 @@ inline ObjScan scan_obj(const std::string& path, std::istream& in, bool require_
                     if (k > 0) { if (*s != '/') break; ++s; }
                     if (k == 1 && *s == '/') continue;  // v//vn
                     if (!((*s >= '0' && *s <= '9') || *s == '-' || *s == '+')) { bad_index(); break; }
-                    char* end = nullptr;
-                    const long x = std::strtol(s, &end, 10);
-                    if (end == s) { bad_index(); break; }
+                    // strtol's reading (an optional sign, digits, LONG_MAX or LONG_MIN where they overflow) with
+                    // from_chars, which takes no '+'.
+                    const char* const digits = s + (*s == '+');
+                    long x = 0;
+                    const std::from_chars_result read = std::from_chars(digits, line.c_str() + line.size(), x, 10);
+                    if (read.ptr == digits || (*s == '+' && *digits == '-')) { bad_index(); break; }
+                    if (read.ec == std::errc::result_out_of_range) x = *digits == '-' ? LONG_MIN : LONG_MAX;
+                    const char* const end = read.ptr;
                     if (x == 0) { fail(line_no, "face: index 0 (OBJ indices start at 1)"); break; }
                     const long count = long(k == 0 ? r.v_lines.size() : k == 1 ? r.vt_lines.size() : r.vn_lines.size());
                     idx[k] = x < 0 ? count + x + 1 : x;  // negative: relative to what was read so far
@@ -180,7 +225,8 @@ inline ObjScan scan_obj(const std::string& path, std::istream& in, bool require_
                 if (!r.error.empty()) break;
                 if (*s && *s != ' ' && *s != '\t' && *s != '\r') { fail(line_no, "face: bad corner"); break; }
                 if (idx[1] == 0 && require_uvs) { fail(line_no, "face without texture coordinates (tangents need UVs)"); break; }
-                refs.push_back({idx[0], idx[1], idx[2], line_no});
+                if (idx[0] > long(r.v_lines.size()) || idx[1] > long(r.vt_lines.size()) || idx[2] > long(r.vn_lines.size()))
+                    refs.push_back({idx[0], idx[1], idx[2], line_no});
                 highest_position = std::max(highest_position, idx[0]);
                 ++corners;
             }
