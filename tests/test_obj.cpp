@@ -257,6 +257,43 @@ TEST_CASE("OBJ: a file reads the same under a locale whose decimal point is a co
     CHECK(r.mesh.uvs == std::vector<glm::vec2>{{0, 0}, {0.5f, 0}, {0, 0.75f}});
 }
 
+// The unique-triple table grows from 1024 slots as it fills: a 40 x 40 grid of quads (1681 triples, each used by
+// up to six corners) takes it through two doublings.
+TEST_CASE("OBJ: a grid's 1681 unique vertices in first-use order, each corner on its own") {
+    std::string text;
+    for (int j = 0; j <= 40; ++j)
+        for (int i = 0; i <= 40; ++i) text += "v " + std::to_string(i) + " " + std::to_string(j) + " " + std::to_string(i * j) + "\n";
+    for (int j = 0; j <= 40; ++j)
+        for (int i = 0; i <= 40; ++i) text += "vt " + std::to_string(i) + " " + std::to_string(j) + "\n";
+    text += "vn 0 0 1\n";
+    std::vector<int> corner_position;  // per triangle corner: the OBJ position (0-based)
+    for (int j = 0; j < 40; ++j)
+        for (int i = 0; i < 40; ++i) {
+            const int a = j * 41 + i, b = a + 1, c = a + 42, d = a + 41;
+            for (int v : {a, b, c, a, c, d}) corner_position.push_back(v);
+            const auto corner = [](int v) { return std::to_string(v + 1) + "/" + std::to_string(v + 1) + "/1"; };
+            text += "f " + corner(a) + " " + corner(b) + " " + corner(c) + "\nf " + corner(a) + " " + corner(c) + " " + corner(d) + "\n";
+        }
+    test::TempDir dir;
+    const tspace::ObjResult r = tspace::load_obj(dir.file("grid.obj", text));
+    REQUIRE(r.ok);
+    CHECK(r.mesh.positions.size() == 1681);
+    REQUIRE(r.mesh.indices.size() == corner_position.size());
+    std::uint32_t next = 0;  // first-use order: each new vertex is the next rank
+    bool all_match = true, first_use = true;
+    for (std::size_t c = 0; c < corner_position.size(); ++c) {
+        const int v = corner_position[c];
+        const std::uint32_t got = r.mesh.indices[c];
+        all_match = all_match && r.mesh.positions[got] == glm::vec3(v % 41, v / 41, (v % 41) * (v / 41)) &&
+                    r.mesh.uvs[got] == glm::vec2(v % 41, v / 41);
+        first_use = first_use && got <= next;
+        next += got == next;
+    }
+    CHECK(all_match);
+    CHECK(first_use);
+    CHECK(next == 1681);
+}
+
 TEST_CASE("OBJ: bad input is refused with the file and the line") {
     test::TempDir dir;
     CHECK(tspace::load_obj(dir / "does_not_exist.obj").error == (dir / "does_not_exist.obj") + ": cannot open file");

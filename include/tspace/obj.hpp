@@ -28,7 +28,6 @@
 #include <sstream>
 #include <string>
 #include <system_error>
-#include <unordered_map>
 #include <vector>
 
 namespace tspace {
@@ -277,13 +276,44 @@ inline std::string first_non_finite(const std::string& path, const tinyobj::attr
     return {};
 }
 
-struct TripleHash {
-    std::size_t operator()(const std::array<int, 3>& k) const {
-        std::uint64_t h = std::uint64_t(std::uint32_t(k[0])) * 0x9E3779B97F4A7C15ull;
-        h ^= std::uint64_t(std::uint32_t(k[1])) + 0x7F4A7C159E3779B9ull + (h << 6) + (h >> 2);
-        h ^= std::uint64_t(std::uint32_t(k[2])) + 0x94D049BB133111EBull + (h << 6) + (h >> 2);
-        return std::size_t(h);
+// The unique (position, normal, uv) index triples of a file in first-use order, each named by its rank: an
+// open-addressing table of ranks (linear probing, at most half full), the triples themselves kept once, in
+// rank order. (std::unordered_map, a node allocated per vertex, took a third of loading a large file.)
+class TripleRanks {
+public:
+    using Triple = std::array<int, 3>;
+    // key's rank, and whether it is new (its rank then the count before).
+    std::pair<std::uint32_t, bool> insert(const Triple& key) {
+        if (2 * (triples_.size() + 1) > slots_.size()) grow();
+        for (std::size_t i = home(key);; i = (i + 1) & (slots_.size() - 1)) {
+            const std::uint32_t rank = slots_[i];
+            if (rank == kEmpty) {
+                slots_[i] = std::uint32_t(triples_.size());
+                triples_.push_back(key);
+                return {slots_[i], true};
+            }
+            if (triples_[rank] == key) return {rank, false};
+        }
     }
+
+private:
+    static constexpr std::uint32_t kEmpty = 0xFFFFFFFFu;
+    std::size_t home(const Triple& k) const {
+        std::uint64_t h = std::uint64_t(std::uint32_t(k[0])) * 0x9E3779B97F4A7C15ull;
+        h = (h ^ std::uint32_t(k[1])) * 0xBF58476D1CE4E5B9ull;
+        h = (h ^ std::uint32_t(k[2])) * 0x94D049BB133111EBull;
+        return std::size_t(h >> 32) & (slots_.size() - 1);  // (the product's high half mixes every key bit)
+    }
+    void grow() {
+        slots_.assign(std::max<std::size_t>(1024, 2 * slots_.size()), kEmpty);
+        for (std::uint32_t rank = 0; rank < triples_.size(); ++rank) {
+            std::size_t i = home(triples_[rank]);
+            while (slots_[i] != kEmpty) i = (i + 1) & (slots_.size() - 1);
+            slots_[i] = rank;
+        }
+    }
+    std::vector<std::uint32_t> slots_;
+    std::vector<Triple> triples_;
 };
 
 // The corners of tinyobjloader's shapes in order, as if their index lists were one (shapes in file order).
@@ -355,12 +385,12 @@ inline ObjResult load_obj(std::istream& in, const std::string& path, const ObjLo
 
     ObjMesh& m = result.mesh;
     m.shape_count = shapes.size();
-    std::unordered_map<std::array<int, 3>, std::uint32_t, detail::TripleHash> unique;
+    detail::TripleRanks unique;
     std::vector<int> position_of;  // per output vertex: the OBJ position index (for generated normals)
     std::vector<bool> needs_normal;  // per output vertex: the file gave no normal
     auto add_corner = [&](const tinyobj::index_t& idx) {
         const std::array<int, 3> key = {idx.vertex_index, idx.normal_index, idx.texcoord_index};
-        auto [it, inserted] = unique.emplace(key, std::uint32_t(m.positions.size()));
+        const auto [rank, inserted] = unique.insert(key);
         if (inserted) {
             const float* p = &attrib.vertices[3 * std::size_t(idx.vertex_index)];
             m.positions.emplace_back(p[0], p[1], p[2]);
@@ -382,7 +412,7 @@ inline ObjResult load_obj(std::istream& in, const std::string& path, const ObjLo
         } else if (idx.texcoord_index < 0) {
             ++m.corners_without_uvs;
         }
-        m.indices.push_back(it->second);
+        m.indices.push_back(rank);
     };
     // tinyobjloader drops polygons it cannot triangulate (non-planar ones with more than four corners)
     // without an error; a face of k corners must have become k - 2 triangles.
