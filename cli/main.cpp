@@ -95,9 +95,22 @@ void write_tangents(const std::string& path, const tspace::ObjMesh& mesh, const 
         if (!g.ok) throw CliError{1, g.error};
         return;
     }
+    // In 64 KB writes (fprintf per line took a third of a large mesh's run).
     auto write_lines = [&](std::FILE* f) {
+        std::vector<char> buffer(1 << 16);
+        char* const limit = buffer.data() + buffer.size() - tspace::kTangentLineChars;
+        char* p = buffer.data();
         bool written = true;
-        for (const glm::vec4& t : c.corners) written = written && std::fprintf(f, "%.9g %.9g %.9g %.9g\n", t.x, t.y, t.z, t.w) > 0;
+        const auto flush = [&] {
+            const std::size_t n = std::size_t(p - buffer.data());
+            written = written && std::fwrite(buffer.data(), 1, n, f) == n;
+            p = buffer.data();
+        };
+        for (const glm::vec4& t : c.corners) {
+            p = tspace::append_tangent_line(p, t.x, t.y, t.z, t.w);
+            if (p > limit) flush();
+        }
+        flush();
         return written;
     };
     if (path == "-") {  // standard output, for pipes; written after the computation, as a file would be

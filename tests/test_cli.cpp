@@ -6,7 +6,12 @@
 
 #include <tspace/output_file.hpp>
 
+#include <cfloat>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
 #include <filesystem>
+#include <random>
 #include <thread>
 
 #include <fcntl.h>
@@ -36,6 +41,42 @@ const char* kUnequalFan =
     "f 1/1/1 2/2/1 3/3/1\nf 1/1/1 4/3/1 5/4/1\n";
 
 }  // namespace
+
+// The lines' numbers (append_tangent_line, std::to_chars) against printf's "%.9g", which wrote them before:
+// every float class, the exponent form's thresholds, and 300,000 seeded random finite floats.
+TEST_CASE("cli text lines: every number written as printf's %.9g writes it") {
+    const auto printf_line = [](float x, float y, float z, float w) {
+        char buffer[128];
+        const int n = std::snprintf(buffer, sizeof buffer, "%.9g %.9g %.9g %.9g\n", x, y, z, w);
+        return std::string(buffer, std::size_t(n));
+    };
+    const auto our_line = [](float x, float y, float z, float w) {
+        char buffer[tspace::kTangentLineChars];
+        return std::string(buffer, tspace::append_tangent_line(buffer, x, y, z, w));
+    };
+    const float special[] = {0.0f, -0.0f, 1.0f, -1.0f, 0.5f, 0.1f, 1.0f / 3.0f, 0.0001f, 0.00001f, 0.000099999997f, 123456789.0f,
+                             999999999.0f, 1e9f, 1e10f, FLT_MIN, -FLT_MIN, FLT_MAX, -FLT_MAX, FLT_EPSILON, FLT_TRUE_MIN, -FLT_TRUE_MIN,
+                             std::nextafter(FLT_MIN, 0.0f), 0.70710677f, -0.99999994f, 16777216.0f, 16777215.0f};
+    for (float a : special)
+        for (float b : {1.0f, -1.0f}) CHECK(our_line(a, -a, a * 0.5f, b) == printf_line(a, -a, a * 0.5f, b));
+    std::mt19937 rng(9);
+    std::size_t differ = 0;
+    const auto random_float = [&] {
+        float f;
+        do {
+            const std::uint32_t bits = std::uint32_t(rng());
+            std::memcpy(&f, &bits, 4);
+        } while (!std::isfinite(f));
+        return f;
+    };
+    for (int i = 0; i < 100000; ++i) {
+        const float x = random_float(), y = random_float(), z = random_float();
+        differ += our_line(x, y, z, 1.0f) != printf_line(x, y, z, 1.0f);
+    }
+    CHECK(differ == 0);
+    // The longest number fits the line's bound (four of them and their separators).
+    CHECK(our_line(-1.17549421e-38f, -1.23456789e-38f, -3.40282347e+38f, -1.0f).size() <= tspace::kTangentLineChars);
+}
 
 TEST_CASE("cli tangents: one 'x y z w' line per corner in OBJ face order, signs as MikkTSpace") {
     test::TempDir dir;
