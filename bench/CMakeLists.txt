@@ -7,6 +7,11 @@ add_executable(tspace_bench_encode bench_encode.cpp)
 target_link_libraries(tspace_bench_encode PRIVATE tspace::tspace benchmark::benchmark)
 tspace_warnings(tspace_bench_encode)
 
+# Loading an OBJ and writing the CLI's text lines (tspace/obj.hpp: tinyobjloader).
+add_executable(tspace_bench_obj bench_obj.cpp)
+target_link_libraries(tspace_bench_obj PRIVATE tspace::obj benchmark::benchmark)
+tspace_warnings(tspace_bench_obj)
+
 # The accuracy-vs-time benchmark (tools/accuracy_vs_time.sh): tspace methods, Assimp when installed.
 find_package(assimp QUIET)
 add_executable(tspace_accuracy_vs_time accuracy_vs_time.cpp)

@@ -21,7 +21,7 @@ run_suite() {  # name, cmake args...
 run_suite gcc -DCMAKE_CXX_COMPILER=g++ -DCMAKE_BUILD_TYPE=Release "-DCMAKE_CXX_FLAGS_RELEASE=-O2 -DNDEBUG" -DTSPACE_BUILD_BENCH=ON
 run_suite clang -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=Release
 phase "clang++ -fsyntax-only: the benchmarks (the suites build them with g++ only)"
-for bench in bench_tangents bench_encode accuracy_vs_time; do
+for bench in bench_tangents bench_encode bench_obj accuracy_vs_time; do
   clang++ -std=c++17 -fsyntax-only -Wall -Wextra -Wpedantic -Werror -I"$root/include" -I"$root/tests" \
     -DTSPACE_SOURCE_DIR="\"$root\"" "$root/bench/$bench.cpp"
 done
@@ -82,5 +82,6 @@ done
 phase "benchmarks (short runs so they cannot rot; no assertion on speed)"
 "$root/build-gcc/bench/tspace_bench" --benchmark_min_time=0.05 --benchmark_filter='memcpy|fast_area|flat'
 "$root/build-gcc/bench/tspace_bench_encode" --benchmark_min_time=0.01 --benchmark_filter='unorm8|oct16'
+"$root/build-gcc/bench/tspace_bench_obj" --benchmark_min_time=0.01
 bash "$root/tools/accuracy_vs_time.sh" --quick
 phase "every test passed"
