@@ -180,7 +180,7 @@ tspace::detail::ObjNumber strtod_says(const std::string& token) {
 tspace::detail::ObjNumber check(const std::string& token) { return tspace::detail::check_obj_number(token.data(), token.data() + token.size()); }
 }  // namespace
 
-TEST_CASE("OBJ numbers: read as strtod reads decimals, without a locale; hexadecimal refused") {
+TEST_CASE("OBJ numbers: read as strtod reads decimals, without a locale, and hexadecimal floats refused") {
     using tspace::detail::ObjNumber;
     REQUIRE(std::strtod("1.5", nullptr) == 1.5);  // (the C locale: this test compares against it)
     // Every token of up to 8 characters from digits, signs, point and exponent letters (seeded): 200,000 of them,
