@@ -103,29 +103,28 @@ std::vector<glm::vec4> corner_frames() {
     return frames;
 }
 
-void BM_text_lines_to_chars(benchmark::State& state) {
+// The lines of every corner frame, each written by `line` (at p; returns the end) into one buffer.
+template <class Line>
+void text_lines(benchmark::State& state, Line line) {
     const std::vector<glm::vec4> frames = corner_frames();
     std::vector<char> out(frames.size() * tspace::kTangentLineChars + 1);
     const auto start = std::chrono::steady_clock::now();
     for (auto _ : state) {
         char* p = out.data();
-        for (const glm::vec4& t : frames) p = tspace::append_tangent_line(p, t.x, t.y, t.z, t.w);
+        for (const glm::vec4& t : frames) p = line(p, t);
         benchmark::DoNotOptimize(p);
     }
     set_ns_per_tri(state, start);
 }
 
+void BM_text_lines_to_chars(benchmark::State& state) {
+    text_lines(state, [](char* p, const glm::vec4& t) { return tspace::append_tangent_line(p, t.x, t.y, t.z, t.w); });
+}
+
 void BM_text_lines_snprintf(benchmark::State& state) {
-    const std::vector<glm::vec4> frames = corner_frames();
-    std::vector<char> out(frames.size() * tspace::kTangentLineChars + 1);
-    const auto start = std::chrono::steady_clock::now();
-    for (auto _ : state) {
-        char* p = out.data();
-        for (const glm::vec4& t : frames)
-            p += std::snprintf(p, tspace::kTangentLineChars + 1, "%.9g %.9g %.9g %.9g\n", t.x, t.y, t.z, t.w);
-        benchmark::DoNotOptimize(p);
-    }
-    set_ns_per_tri(state, start);
+    text_lines(state, [](char* p, const glm::vec4& t) {
+        return p + std::snprintf(p, tspace::kTangentLineChars + 1, "%.9g %.9g %.9g %.9g\n", t.x, t.y, t.z, t.w);
+    });
 }
 
 }  // namespace
