@@ -5,6 +5,7 @@
 #pragma once
 
 #include <atomic>
+#include <cassert>
 #include <cctype>
 #include <charconv>
 #include <cstdio>
@@ -24,7 +25,9 @@ constexpr std::size_t kTangentLineChars = 4 * 16;  // "-1.23456789e-38" and a se
 inline char* append_tangent_line(char* p, float x, float y, float z, float w) {
     const float v[4] = {x, y, z, w};
     for (int k = 0; k < 4; ++k) {
-        p = std::to_chars(p, p + 15, v[k], std::chars_format::general, 9).ptr;
+        const std::to_chars_result r = std::to_chars(p, p + 15, v[k], std::chars_format::general, 9);
+        assert(r.ec == std::errc());  // (any float fits: at most 15 characters)
+        p = r.ptr;
         *p++ = k == 3 ? '\n' : ' ';
     }
     return p;
