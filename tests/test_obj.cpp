@@ -183,7 +183,7 @@ tspace::detail::ObjNumber check(const std::string& token) { return tspace::detai
 TEST_CASE("OBJ numbers: read as strtod reads decimals, without a locale, and hexadecimal floats refused") {
     using tspace::detail::ObjNumber;
     REQUIRE(std::strtod("1.5", nullptr) == 1.5);  // (the C locale: this test compares against it)
-    // Every token of up to 8 characters from digits, signs, point and exponent letters (seeded): 200,000 of them,
+    // Random tokens of up to 8 characters from digits, signs, point and exponent letters (seeded): 200,000 of them,
     // each taken as strtod took it, finite, non-finite (beyond float's range) or not a number.
     std::mt19937 rng(27);
     const std::string alphabet = "0123456789+-.eE00119";  // (digits twice as likely)

@@ -36,10 +36,7 @@ struct WeldedVertices {
 };
 
 // Unique (position, normal, uv, tangent) values over the corners: the indexed vertex buffer an engine
-// wants from per-corner frames (split exactly where frames differ). Ranks in first-use order through an
-// open-addressing table (linear probing, at most half full) whose slots hold a rank and its key's hash; a
-// rank's key is read again from its first corner where the hashes match. (std::unordered_map, a node per
-// vertex, took a sixth of writing a large mesh's .glb.)
+// wants from per-corner frames (split exactly where frames differ), ranked in first-use order.
 inline WeldedVertices weld_corners(const MeshInput& mesh, const glm::vec4* corner_tangents) {
     WeldedVertices w;
     const std::size_t nc = mesh.corner_count();
@@ -48,7 +45,13 @@ inline WeldedVertices weld_corners(const MeshInput& mesh, const glm::vec4* corne
         float f[12];
         bool operator==(const Key& o) const { return std::memcmp(f, o.f, sizeof f) == 0; }
     };
-    const auto key_of = [&](std::size_t c) {
+    const auto hash = [](const Key& k) {
+        std::uint64_t h = 0x243F6A8885A308D3ull;
+        for (float x : k.f) h = detail::mix64(h ^ detail::float_bits(x));
+        return h;
+    };
+    detail::FirstUseRanks<Key, decltype(hash)> seen(hash);
+    for (std::size_t c = 0; c < nc; ++c) {
         const std::uint32_t v = mesh.corner_vertex(c);
         const glm::vec3 p = mesh.positions[v], n = mesh.normals[v];
         const glm::vec2 t = mesh.uvs[v];
@@ -56,38 +59,9 @@ inline WeldedVertices weld_corners(const MeshInput& mesh, const glm::vec4* corne
         Key k{{p.x, p.y, p.z, n.x, n.y, n.z, t.x, t.y, g.x, g.y, g.z, g.w}};
         for (float& x : k.f)
             if (x == 0.0f) x = 0.0f;  // +0 and -0 weld
-        return k;
-    };
-    const auto hash_of = [](const Key& k) {
-        std::uint64_t h = 0x243F6A8885A308D3ull;
-        for (float x : k.f) h = detail::mix64(h ^ detail::float_bits(x));
-        return std::uint32_t(h >> 32);
-    };
-    struct Slot { std::uint32_t hash, rank; };
-    constexpr std::uint32_t kEmpty = 0xFFFFFFFFu;
-    std::vector<Slot> table(1024, Slot{0, kEmpty});
-    std::size_t mask = table.size() - 1;
-    for (std::size_t c = 0; c < nc; ++c) {
-        if (2 * (w.remap.size() + 1) > table.size()) {  // doubled, the ranks placed again by their hashes
-            std::vector<Slot> old(2 * table.size(), Slot{0, kEmpty});
-            old.swap(table);
-            mask = table.size() - 1;
-            for (const Slot& e : old) {
-                if (e.rank == kEmpty) continue;
-                std::size_t i = e.hash & mask;
-                while (table[i].rank != kEmpty) i = (i + 1) & mask;
-                table[i] = e;
-            }
-        }
-        const Key k = key_of(c);
-        const std::uint32_t h = hash_of(k);
-        std::size_t i = h & mask;
-        while (table[i].rank != kEmpty && !(table[i].hash == h && key_of(w.remap[table[i].rank]) == k)) i = (i + 1) & mask;
-        if (table[i].rank == kEmpty) {
-            table[i] = {h, std::uint32_t(w.remap.size())};
-            w.remap.push_back(std::uint32_t(c));
-        }
-        w.indices[c] = table[i].rank;
+        const auto [rank, inserted] = seen.insert(k);
+        if (inserted) w.remap.push_back(std::uint32_t(c));
+        w.indices[c] = rank;
     }
     return w;
 }

@@ -10,6 +10,7 @@
 #pragma once
 
 #include <tspace/mesh.hpp>
+#include <tspace/seams.hpp>
 
 #include <tiny_obj_loader.h>
 
@@ -177,7 +178,7 @@ inline ObjScan scan_obj(const std::string& path, std::istream& in, bool require_
         while (*s == ' ' || *s == '\t') ++s;
         std::string bad;
         if ((s[0] == 'g' || s[0] == 'o') && (s[1] == ' ' || s[1] == '\t')) end_group(line_no, s[0] == 'g' ? "the 'g'" : "the 'o'");
-        if (std::strncmp(s, "usemtl", 6) == 0) end_group(line_no, "the 'usemtl'");
+        if (s[0] == 'u' && std::strncmp(s, "usemtl", 6) == 0) end_group(line_no, "the 'usemtl'");
         if (s[0] == 'v' && (s[1] == ' ' || s[1] == '\t')) {
             if (!parse_obj_numbers(s + 2, 3, 3, bad)) fail(line_no, "vertex position: " + bad);
             r.v_lines.push_back(line_no);
@@ -276,46 +277,6 @@ inline std::string first_non_finite(const std::string& path, const tinyobj::attr
     return {};
 }
 
-// The unique (position, normal, uv) index triples of a file in first-use order, each named by its rank: an
-// open-addressing table of ranks (linear probing, at most half full), the triples themselves kept once, in
-// rank order. (std::unordered_map, a node allocated per vertex, took a third of loading a large file.)
-class TripleRanks {
-public:
-    using Triple = std::array<int, 3>;
-    // key's rank, and whether it is new (its rank then the count before).
-    std::pair<std::uint32_t, bool> insert(const Triple& key) {
-        if (2 * (triples_.size() + 1) > slots_.size()) grow();
-        for (std::size_t i = home(key);; i = (i + 1) & (slots_.size() - 1)) {
-            const std::uint32_t rank = slots_[i];
-            if (rank == kEmpty) {
-                slots_[i] = std::uint32_t(triples_.size());
-                triples_.push_back(key);
-                return {slots_[i], true};
-            }
-            if (triples_[rank] == key) return {rank, false};
-        }
-    }
-
-private:
-    static constexpr std::uint32_t kEmpty = 0xFFFFFFFFu;
-    std::size_t home(const Triple& k) const {
-        std::uint64_t h = std::uint64_t(std::uint32_t(k[0])) * 0x9E3779B97F4A7C15ull;
-        h = (h ^ std::uint32_t(k[1])) * 0xBF58476D1CE4E5B9ull;
-        h = (h ^ std::uint32_t(k[2])) * 0x94D049BB133111EBull;
-        return std::size_t(h >> 32) & (slots_.size() - 1);  // (the product's high half mixes every key bit)
-    }
-    void grow() {
-        slots_.assign(std::max<std::size_t>(1024, 2 * slots_.size()), kEmpty);
-        for (std::uint32_t rank = 0; rank < triples_.size(); ++rank) {
-            std::size_t i = home(triples_[rank]);
-            while (slots_[i] != kEmpty) i = (i + 1) & (slots_.size() - 1);
-            slots_[i] = rank;
-        }
-    }
-    std::vector<std::uint32_t> slots_;
-    std::vector<Triple> triples_;
-};
-
 // The corners of tinyobjloader's shapes in order, as if their index lists were one (shapes in file order).
 struct ShapeCorners {
     const std::vector<tinyobj::shape_t>& shapes;
@@ -385,7 +346,11 @@ inline ObjResult load_obj(std::istream& in, const std::string& path, const ObjLo
 
     ObjMesh& m = result.mesh;
     m.shape_count = shapes.size();
-    detail::TripleRanks unique;
+    // The unique (position, normal, uv) index triples, ranked in first-use order: the output vertices.
+    const auto triple_hash = [](const std::array<int, 3>& k) {
+        return detail::mix64((std::uint64_t(std::uint32_t(k[0])) << 32 | std::uint32_t(k[1])) ^ detail::mix64(std::uint32_t(k[2])));
+    };
+    detail::FirstUseRanks<std::array<int, 3>, decltype(triple_hash)> unique(triple_hash);
     std::vector<int> position_of;  // per output vertex: the OBJ position index (for generated normals)
     std::vector<bool> needs_normal;  // per output vertex: the file gave no normal
     auto add_corner = [&](const tinyobj::index_t& idx) {

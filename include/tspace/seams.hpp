@@ -16,6 +16,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
+#include <utility>
 #include <vector>
 
 TSPACE_EXACT_FP_BEGIN
@@ -46,6 +48,47 @@ inline std::size_t table_size_for(std::size_t n) {
     while (s < 2 * n) s <<= 1;
     return s;
 }
+
+// Ranks of keys in first-use order, the keys given one at a time (the OBJ adapter's unique index triples, glTF's
+// unique vertices): an open-addressing table (linear probing, at most half full, doubled as it fills) whose slots
+// hold a rank and the high half of its key's hash, the keys themselves kept once, in rank order. hash(key): 64
+// well-mixed bits. (std::unordered_map, a node allocated per key, took a third of loading a large OBJ.)
+template <class Key, class Hash>
+class FirstUseRanks {
+public:
+    explicit FirstUseRanks(Hash hash) : hash_(hash) {}
+    // key's rank, and whether it is new (its rank then the count of keys before it).
+    std::pair<std::uint32_t, bool> insert(const Key& key) {
+        if (2 * (keys_.size() + 1) > slots_.size()) grow();
+        const std::uint64_t h = hash_(key);
+        const std::uint32_t tag = std::uint32_t(h >> 32);
+        for (std::size_t i = std::size_t(h) & (slots_.size() - 1);; i = (i + 1) & (slots_.size() - 1)) {
+            Slot& slot = slots_[i];
+            if (slot.rank == kEmpty) {
+                slot = {tag, std::uint32_t(keys_.size())};
+                keys_.push_back(key);
+                return {slot.rank, true};
+            }
+            if (slot.tag == tag && keys_[slot.rank] == key) return {slot.rank, false};
+        }
+    }
+
+private:
+    struct Slot { std::uint32_t tag, rank; };
+    static constexpr std::uint32_t kEmpty = 0xFFFFFFFFu;
+    void grow() {  // the ranks placed again by their keys' hashes
+        slots_.assign(std::max<std::size_t>(1024, 2 * slots_.size()), Slot{0, kEmpty});
+        for (std::uint32_t rank = 0; rank < keys_.size(); ++rank) {
+            const std::uint64_t h = hash_(keys_[rank]);
+            std::size_t i = std::size_t(h) & (slots_.size() - 1);
+            while (slots_[i].rank != kEmpty) i = (i + 1) & (slots_.size() - 1);
+            slots_[i] = {std::uint32_t(h >> 32), rank};
+        }
+    }
+    Hash hash_;
+    std::vector<Slot> slots_;
+    std::vector<Key> keys_;
+};
 
 struct UnionFind {
     std::vector<std::uint32_t> parent;
