@@ -13,7 +13,9 @@
 #include <tspace/tspace.hpp>
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <iostream>
@@ -95,15 +97,14 @@ void write_tangents(const std::string& path, const tspace::ObjMesh& mesh, const 
         if (!g.ok) throw CliError{1, g.error};
         return;
     }
-    // In 64 KB writes (fprintf per line took a third of a large mesh's run).
-    auto write_lines = [&](std::FILE* f) {
+    // In 64 KB writes (fprintf per line took a third of a large mesh's run); true when every one was written.
+    auto write_lines = [&](auto&& write_bytes) {
         std::vector<char> buffer(1 << 16);
         char* const limit = buffer.data() + buffer.size() - tspace::kTangentLineChars;
         char* p = buffer.data();
         bool written = true;
         const auto flush = [&] {
-            const std::size_t n = std::size_t(p - buffer.data());
-            written = written && std::fwrite(buffer.data(), 1, n, f) == n;
+            written = written && write_bytes(buffer.data(), std::size_t(p - buffer.data()));
             p = buffer.data();
         };
         for (const glm::vec4& t : c.corners) {
@@ -114,19 +115,24 @@ void write_tangents(const std::string& path, const tspace::ObjMesh& mesh, const 
         return written;
     };
     if (path == "-") {  // standard output, for pipes; written after the computation, as a file would be
-        if (!write_lines(stdout) || std::fflush(stdout) != 0) throw CliError{1, "standard output: write failed"};
+        const auto to_stdout = [](const char* b, std::size_t n) { return std::fwrite(b, 1, n, stdout) == n; };
+        if (!write_lines(to_stdout) || std::fflush(stdout) != 0)
+            throw CliError{1, std::string("standard output: write failed (") + (errno ? std::strerror(errno) : "I/O error") + ")"};
         return;
     }
-    std::string error = path + ": write failed";
+    std::string error, why;
     const bool ok = tspace::write_whole(path, [&](const std::string& tmp) {
-        std::FILE* f = std::fopen(tmp.c_str(), "wx");
-        if (!f) {
-            error = path + ": cannot write (" + std::strerror(errno) + ")";
+        tspace::CheckedFile f(tmp, "wx");
+        if (!f.is_open()) {
+            error = path + ": cannot write (" + f.error() + ")";
             return false;
         }
-        const bool written = write_lines(f);
-        return (std::fclose(f) == 0) && written;
-    });
+        write_lines([&f](const char* b, std::size_t n) { return f.write(b, n); });
+        if (f.close()) return true;
+        error = path + ": write failed (" + f.error() + ")";
+        return false;
+    }, &why);
+    if (!ok && error.empty()) error = path + ": cannot write (" + why + ")";  // the rename or the copy into a stream
     if (!ok) throw CliError{1, error};
 }
 
@@ -196,6 +202,9 @@ int run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+    // Under a file-size limit (ulimit -f) a write past it would end the process by SIGXFSZ, leaving its
+    // temporary behind; ignored, the write fails with EFBIG and the run ends as any failed write does.
+    std::signal(SIGXFSZ, SIG_IGN);
     try {
         return run(argc, argv);
     } catch (const CliError& e) {

@@ -58,10 +58,19 @@ Picture load_png(const std::string& path) {
     return p;
 }
 
-// RGB8 PNG written to a temporary beside path and renamed: nothing half-written survives a failure.
+// RGB8 PNG written to a temporary beside path and renamed: nothing half-written survives a failure. stb
+// encodes into a CheckedFile (its own file writer checks no write: a full disk left a short PNG and exit 0).
 void save_png(const std::string& path, int width, int height, const std::vector<std::uint8_t>& rgb) {
-    if (!tspace::write_whole(path, [&](const std::string& tmp) { return stbi_write_png(tmp.c_str(), width, height, 3, rgb.data(), width * 3) != 0; }))
-        throw CliError{1, path + ": cannot write PNG"};
+    std::string error, why;
+    const bool ok = tspace::write_whole(path, [&](const std::string& tmp) {
+        tspace::CheckedFile file(tmp, "wbx");
+        const auto into = [](void* f, void* data, int n) { static_cast<tspace::CheckedFile*>(f)->write(data, std::size_t(n)); };
+        const bool encoded = file.is_open() && stbi_write_png_to_func(into, &file, width, height, 3, rgb.data(), width * 3) != 0;
+        if (file.close() && encoded) return true;
+        error = path + ": cannot write PNG (" + (file.error().empty() ? std::string("encoding failed") : file.error()) + ")";
+        return false;
+    }, &why);
+    if (!ok) throw CliError{1, error.empty() ? path + ": cannot write PNG (" + why + ")" : error};
 }
 
 enum class Format { rgb, rg, oct };

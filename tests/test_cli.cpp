@@ -6,6 +6,7 @@
 
 #include <tspace/output_file.hpp>
 
+#include <cerrno>
 #include <cfloat>
 #include <cmath>
 #include <cstdio>
@@ -13,6 +14,7 @@
 #include <filesystem>
 #include <random>
 #include <thread>
+#include <vector>
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -264,7 +266,8 @@ TEST_CASE("cli failures: non-zero exit, one clear line on stderr, no output file
         {"tangents '" + bad + "' -o '" + out + "' --output '" + (dir / "out.txt2") + "'", "tspace: -o given twice ('" + out + "', then '" + (dir / "out.txt2") + "')\n"},
         {"tangents '" + bad + "' -o '" + out + "' --weighting area --weighting area", "tspace: --weighting given twice ('area', then 'area')\n"},
         {"tangents '" + bad + "' -o '" + out + "' --method mikktspace --threads 2 --threads 1", "tspace: --threads given twice ('2', then '1')\n"},
-        {"tangents '" TSPACE_SOURCE_DIR "/data/spot.obj' -o '" + (dir / "no/such/dir/out.txt") + "'", ""},
+        {"tangents '" TSPACE_SOURCE_DIR "/data/spot.obj' -o '" + (dir / "no/such/dir/out.txt") + "'",
+         "tspace: " + (dir / "no/such/dir/out.txt") + ": cannot write (No such file or directory)\n"},
         {"tangents '" TSPACE_SOURCE_DIR "/data/spot.obj' -o '" + (dir / "no/such/dir/out.glb") + "'",
          "tspace: " + (dir / "no/such/dir/out.glb") + ": cannot write (No such file or directory)\n"},
         // The output must not be the input (by file identity) nor a directory; the input not a directory.
@@ -289,6 +292,66 @@ TEST_CASE("cli failures: non-zero exit, one clear line on stderr, no output file
     }
     CHECK(slurp(mesh) == kMirroredStrip);  // the refused overwrites left the input as it was
     CHECK(std::filesystem::is_empty(dir / "sub"));
+}
+
+// A write that finds no room: /dev/full fails every write with ENOSPC; a file-size limit (ulimit -f) fails
+// those past it with EFBIG. Until session 28 the glTF and PNG writers (tinygltf's and stb's own file
+// writers) checked none of their writes, so a .glb or .png cut short was renamed into place and the run
+// exited 0; under ulimit -f the process died by SIGXFSZ instead, its temporary left beside the target.
+TEST_CASE("CheckedFile: a write or close that finds no room fails with its reason, later writes are not tried") {
+    test::TempDir dir;
+    const char byte = 'x';
+    tspace::CheckedFile buffered("/dev/full", "wb");
+    REQUIRE(buffered.is_open());
+    CHECK(buffered.write(&byte, 1));  // into stdio's buffer: no error yet
+    CHECK_FALSE(buffered.close());    // the buffer written out at the close finds no room
+    CHECK(buffered.error() == std::strerror(ENOSPC));
+    tspace::CheckedFile at_once("/dev/full", "wb");
+    const std::vector<char> block(1 << 20);  // larger than stdio's buffer: written through, fails at once
+    CHECK_FALSE(at_once.write(block.data(), block.size()));
+    CHECK_FALSE(at_once.write(&byte, 1));
+    CHECK(at_once.error() == std::strerror(ENOSPC));
+    CHECK_FALSE(at_once.close());
+    tspace::CheckedFile missing(dir / "no/such/file.bin", "wb");
+    CHECK_FALSE(missing.is_open());
+    CHECK(missing.error() == std::strerror(ENOENT));
+    CHECK_FALSE(missing.write(&byte, 1));
+    CHECK_FALSE(missing.close());
+    tspace::CheckedFile good(dir / "good.bin", "wbx");
+    CHECK(good.write("abc", 3));
+    CHECK(good.write(block.data(), 0));
+    CHECK(good.close());
+    CHECK(good.error().empty());
+    CHECK(slurp(dir / "good.bin") == "abc");
+    tspace::CheckedFile exclusive(dir / "good.bin", "wbx");  // "x": never over an existing file
+    CHECK_FALSE(exclusive.is_open());
+    CHECK(exclusive.error() == std::strerror(EEXIST));
+    CHECK(slurp(dir / "good.bin") == "abc");
+}
+
+TEST_CASE("cli: a write that finds no room fails with the reason and leaves no file, text and glTF alike") {
+    test::TempDir dir;
+    const std::string spot = TSPACE_SOURCE_DIR "/data/spot.obj";
+    for (const char* name : {"out.txt", "out.glb", "out.gltf"}) {
+        CAPTURE(name);
+        const std::string out = dir / name;
+        // 8 blocks: 4 KB in dash, 8 KB in bash; spot's outputs are 226 KB and more.
+        const Run r = test::run_process(dir, "/bin/sh", "-c \"ulimit -f 8; exec '" TSPACE_CLI "' tangents '" + spot + "' -o '" + out + "'\"");
+        CHECK(r.exit_code == 1);
+        CHECK(r.err == "tspace: " + out + ": write failed (" + std::strerror(EFBIG) + ")\n");
+        CHECK(dir.entries_starting("out") == 0);  // neither the file nor its temporary
+        // The same run without the limit writes it.
+        CHECK(cli(dir, "tangents '" + spot + "' -o '" + out + "'").exit_code == 0);
+        CHECK(std::filesystem::file_size(out) > 100000);
+        std::filesystem::remove(out);
+    }
+    // A device that takes no byte (written through, not replaced), and standard output on one.
+    Run r = cli(dir, "tangents '" + spot + "' -o /dev/full");
+    CHECK(r.exit_code == 1);
+    CHECK(r.err == std::string("tspace: /dev/full: cannot write (") + std::strerror(ENOSPC) + ")\n");
+    r = test::run_process(dir, "/bin/sh", "-c \"exec '" TSPACE_CLI "' tangents '" + spot + "' -o - >/dev/full\"");
+    CHECK(r.exit_code == 1);
+    CHECK(r.err == std::string("tspace: standard output: write failed (") + std::strerror(ENOSPC) + ")\n");
 }
 
 TEST_CASE("cli output to standard output, into a FIFO, and through a symbolic link that stays one") {

@@ -11,7 +11,9 @@
 
 #include <stb_image.h>
 
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 
 using example::Features;
@@ -227,6 +229,13 @@ TEST_CASE("normal_map_plane: bad arguments, scenes and meshes fail with what and
         CHECK(dir.entries_starting("out.png") == 0);  // neither the output nor a temporary of it
     }
     CHECK_FALSE(std::filesystem::exists(dir / "out.jpg"));
+    // A write that finds no room (a file-size limit, SIGXFSZ ignored so that the write fails with EFBIG): the
+    // reason, and no file (stb's file writer checks no write: a PNG cut short was kept, until session 28).
+    const test::Run limited = test::run_process(
+        dir, "/bin/sh", "-c \"trap '' XFSZ; ulimit -f 1; exec '" NORMAL_MAP_PLANE "' --headless --renderer cpu --screenshot '" + out + "'\"");
+    CHECK(limited.exit_code == 1);
+    CHECK(limited.err == "normal_map_plane: " + out + ": cannot write the PNG (" + std::strerror(EFBIG) + ")\n");
+    CHECK(dir.entries_starting("out.png") == 0);
     // --help is no error: the usage on stdout, exit 0, and nothing drawn.
     const test::Run help = test::run_process(dir, NORMAL_MAP_PLANE, "--help");
     CHECK(help.exit_code == 0);

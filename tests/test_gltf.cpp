@@ -10,11 +10,36 @@
 #include <tspace/obj.hpp>
 
 #include <algorithm>
+#include <cerrno>
+#include <csignal>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <limits>
 
+#include <sys/resource.h>
+
 namespace {
+
+// The process's file-size limit (RLIMIT_FSIZE, as ulimit -f sets it) lowered for a scope, with SIGXFSZ
+// ignored so that a write past it fails with EFBIG instead of ending the test; both restored after.
+class FileSizeLimit {
+public:
+    explicit FileSizeLimit(rlim_t bytes) : handler_(std::signal(SIGXFSZ, SIG_IGN)) {
+        REQUIRE(getrlimit(RLIMIT_FSIZE, &saved_) == 0);
+        rlimit lower = saved_;
+        lower.rlim_cur = bytes;
+        REQUIRE(setrlimit(RLIMIT_FSIZE, &lower) == 0);
+    }
+    ~FileSizeLimit() {
+        setrlimit(RLIMIT_FSIZE, &saved_);
+        std::signal(SIGXFSZ, handler_);
+    }
+
+private:
+    void (*handler_)(int);
+    rlimit saved_{};
+};
 
 void check_round_trip(const std::string& gltf_path, const std::string& txt_path, const tspace::ObjMesh& mesh) {
     CAPTURE(gltf_path);
@@ -136,8 +161,35 @@ TEST_CASE("glTF: a failed write leaves no file") {
     std::filesystem::create_directories(dir / "taken.glb/inside");
     const tspace::GltfWriteResult r = tspace::write_gltf(dir / "taken.glb", test::lab_quad().view(), std::vector<glm::vec4>(6, glm::vec4(1, 0, 0, 1)).data());
     CHECK_FALSE(r.ok);
-    CHECK(r.error == (dir / "taken.glb") + ": cannot write");
+    CHECK(r.error == (dir / "taken.glb") + ": cannot write (" + std::strerror(EISDIR) + ")");
     CHECK(dir.entries_starting("taken.glb") == 1);  // the folder alone
+}
+
+// tinygltf's own file writer checks no write: until session 28 a .glb cut short by a full disk or a file-size
+// limit was renamed into place, and write_gltf returned ok.
+TEST_CASE("glTF: a write that finds no room is refused with the reason, and leaves no file") {
+    test::TempDir dir;
+    const test::Mesh torus = test::torus(24, 12);  // 325 vertices: a 23 KB .glb
+    const std::vector<glm::vec4> frames(torus.indices.size(), glm::vec4(1, 0, 0, 1));
+    for (const char* name : {"out.glb", "out.gltf"}) {
+        CAPTURE(name);
+        const std::string path = dir / name;
+        tspace::GltfWriteResult r;
+        {
+            const FileSizeLimit limit(4096);
+            r = tspace::write_gltf(path, torus.view(), frames.data());
+        }
+        CHECK_FALSE(r.ok);
+        CHECK(r.error == path + ": write failed (" + std::strerror(EFBIG) + ")");
+        CHECK(dir.entries_starting("out") == 0);
+        // Without the limit the same call writes the whole file, which reads back.
+        REQUIRE(tspace::write_gltf(path, torus.view(), frames.data()).ok);
+        CHECK(std::filesystem::file_size(path) > 4096);
+        test::GltfPrimitive g;
+        CHECK(test::load_gltf(path, g));
+        CHECK(g.indices.size() == torus.indices.size());
+        std::filesystem::remove(path);
+    }
 }
 
 TEST_CASE("glTF: a mesh glTF cannot hold is refused with what and where, before any file is written") {

@@ -8,6 +8,8 @@
 #include <stb_image.h>
 #include <stb_image_write.h>
 
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
 
 namespace {
@@ -194,6 +196,16 @@ TEST_CASE("normalmap failures: one line on stderr, non-zero exit, no output file
         CHECK(dir.entries_starting("out.png") == 0);  // neither the output nor a temporary of it
     }
     CHECK(nm(dir, "check '" + (dir / "missing.png") + "'").err == "tspace: " + (dir / "missing.png") + ": cannot open file\n");
+    // A write that finds no room (a file-size limit: EFBIG past it): the reason, and no file. stb's own file
+    // writer checks no write: until session 28 the PNG cut short was renamed into place and the run exited 0.
+    const Run limited =
+        test::run_process(dir, "/bin/sh", "-c \"ulimit -f 8; exec '" TSPACE_CLI "' normalmap convert '" + kHelmet + "' '" + out + "'\"");
+    CHECK(limited.exit_code == 1);
+    CHECK(limited.err == "tspace: " + out + ": cannot write PNG (" + std::strerror(EFBIG) + ")\n");
+    CHECK(dir.entries_starting("out.png") == 0);
+    CHECK(nm(dir, "convert '" + kHelmet + "' '" + out + "'").exit_code == 0);  // without the limit: written
+    CHECK(std::filesystem::file_size(out) > 8192);
+    std::filesystem::remove(out);
     // A value option given twice is refused, not the last one taken.
     CHECK(nm(dir, "convert '" + kHelmet + "' '" + out + "' --to rg --to oct").err == "tspace: --to given twice ('rg', then 'oct')\n");
     CHECK(nm(dir, "from-height '" TSPACE_TEST_DATA "/height_ramp8.png' '" + out + "' --strength 2 --strength 3").err ==

@@ -25,6 +25,8 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <ostream>
+#include <streambuf>
 #include <string>
 #include <vector>
 
@@ -111,6 +113,26 @@ inline std::string gltf_input_error(const MeshInput& mesh, const glm::vec4* corn
     }
     return "";
 }
+
+namespace detail {
+// A std::streambuf writing straight into a CheckedFile (which buffers, through stdio), for tinygltf's stream
+// writer; a failed write fails the stream.
+class CheckedFileBuf : public std::streambuf {
+public:
+    explicit CheckedFileBuf(CheckedFile& file) : file_(file) {}
+
+protected:
+    int_type overflow(int_type c) override {
+        if (traits_type::eq_int_type(c, traits_type::eof())) return traits_type::not_eof(c);
+        const char ch = traits_type::to_char_type(c);
+        return file_.write(&ch, 1) ? c : traits_type::eof();
+    }
+    std::streamsize xsputn(const char* s, std::streamsize n) override { return file_.write(s, std::size_t(n)) ? n : 0; }
+
+private:
+    CheckedFile& file_;
+};
+}  // namespace detail
 
 // Writes path (.glb in any case: binary; anything else: .gltf JSON with the buffer embedded). Written to a
 // temporary beside it first (write_whole) and renamed, so a failure leaves no file behind; a mesh glTF
@@ -218,22 +240,30 @@ inline GltfWriteResult write_gltf(const std::string& path, const MeshInput& mesh
     model.defaultScene = 0;
 
     const bool binary = has_extension(path, ".glb");  // in any case: OUT.GLB too
+    std::string why;
     res.ok = write_whole(path, [&](const std::string& tmp) {
-        // tinygltf says only that it failed; creating the file first names the reason (no such directory, ...).
-        std::FILE* probe = std::fopen(tmp.c_str(), "wbx");
-        if (!probe) {
-            res.error = path + ": cannot write (" + std::strerror(errno) + ")";
+        CheckedFile file(tmp, "wbx");
+        if (!file.is_open()) {
+            res.error = path + ": cannot write (" + file.error() + ")";
             return false;
         }
-        std::fclose(probe);
+        // Through a stream on the checked file: tinygltf's own file writer checks no write, so a full disk
+        // left a short .glb and a success.
+        detail::CheckedFileBuf buf(file);
+        std::ostream stream(&buf);
         tinygltf::TinyGLTF writer;
-        if (!writer.WriteGltfSceneToFile(&model, tmp, false, true, !binary, binary)) {
+        const bool serialized = writer.WriteGltfSceneToStream(&model, stream, !binary, binary);
+        if (!file.close() || !stream) {
+            res.error = path + ": write failed (" + (file.error().empty() ? std::string("stream error") : file.error()) + ")";
+            return false;
+        }
+        if (!serialized) {
             res.error = path + ": writing glTF failed";
             return false;
         }
         return true;
-    });
-    if (!res.ok && res.error.empty()) res.error = path + ": cannot write";  // the rename failed
+    }, &why);
+    if (!res.ok && res.error.empty()) res.error = path + ": cannot write (" + why + ")";  // the rename or copy failed
     return res;
 }
 

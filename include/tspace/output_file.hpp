@@ -7,6 +7,7 @@
 #include <atomic>
 #include <cassert>
 #include <cctype>
+#include <cerrno>
 #include <charconv>
 #include <cstdio>
 #include <cstring>
@@ -55,35 +56,69 @@ inline std::string temp_path_beside(const std::string& path) {
     return path + suffix;
 }
 
+// A file written through stdio with every write and the close checked, keeping the first failure's reason
+// (strerror's text: "No space left on device", "File too large"). A full disk or a file-size limit shows only
+// there: stdio buffers, and a write that finds no room fails in a later fwrite or in fclose. (tinygltf and stb
+// check none of theirs, so they write through one of these: a short file passed for a written one.)
+class CheckedFile {
+public:
+    CheckedFile(const std::string& path, const char* mode) : file_(std::fopen(path.c_str(), mode)) {
+        if (!file_) fail();
+    }
+    CheckedFile(const CheckedFile&) = delete;
+    CheckedFile& operator=(const CheckedFile&) = delete;
+    ~CheckedFile() {
+        if (file_) std::fclose(file_);
+    }
+    bool is_open() const { return file_ != nullptr; }
+    // false once any write has failed (later ones are not tried)
+    bool write(const void* data, std::size_t n) {
+        if (file_ && error_.empty() && n && std::fwrite(data, 1, n, file_) != n) fail();
+        return file_ && error_.empty();
+    }
+    // Closes the file: true when it opened and every write and the close succeeded.
+    bool close() {
+        if (!file_) return false;
+        const int closed = std::fclose(file_);
+        file_ = nullptr;
+        if (closed != 0 && error_.empty()) fail();
+        return error_.empty();
+    }
+    const std::string& error() const { return error_; }  // empty, or why the open, a write or the close failed
+
+private:
+    void fail() { error_ = std::strerror(errno ? errno : EIO); }
+    std::FILE* file_;
+    std::string error_;
+};
+
 namespace detail {
 // Copies the file `from` into `to`, opened for writing as it is (truncated; a FIFO's reader gets the bytes),
-// whole: false on any read or write error.
-inline bool copy_file_into(const std::string& from, const std::string& to) {
+// whole: "" when it did, else why not.
+inline std::string copy_file_into(const std::string& from, const std::string& to) {
     std::FILE* in = std::fopen(from.c_str(), "rb");
-    if (!in) return false;
-    std::FILE* out = std::fopen(to.c_str(), "wb");
-    if (!out) {
-        std::fclose(in);
-        return false;
-    }
+    if (!in) return std::strerror(errno);
+    CheckedFile out(to, "wb");
     char buffer[1 << 16];
-    bool ok = true;
-    for (std::size_t n; ok && (n = std::fread(buffer, 1, sizeof buffer, in)) > 0;) ok = std::fwrite(buffer, 1, n, out) == n;
-    ok = ok && !std::ferror(in);
+    for (std::size_t n; out.is_open() && (n = std::fread(buffer, 1, sizeof buffer, in)) > 0;)
+        if (!out.write(buffer, n)) break;
+    const bool read_ok = !std::ferror(in);
     std::fclose(in);
-    return std::fclose(out) == 0 && ok;
+    if (!out.close()) return out.error();
+    return read_ok ? std::string() : std::string("reading the temporary failed");
 }
 }  // namespace detail
 
 // Writes `path` whole: write(tmp) creates and fills a temporary (temp_path_beside) and returns whether it
 // succeeded; then the temporary takes the target's place. On any failure the temporary is removed and `path`
-// is as it was. Returns false on failure (the caller names it: write may have said why).
+// is as it was. Returns false on failure: write may have said why; a failure after it (the rename, or the copy
+// below) is described in *why where given.
 // Where `path` is a symbolic link to a file, the file it names is replaced and the link kept (a pipeline's
 // linked output stays linked). Where it is no regular file at all (a FIFO, /dev/stdout, a shell's >(...)
 // descriptor), renaming would replace the device or pipe with a file, so the temporary is written in the
 // system's temporary folder and then copied into `path`: its reader still gets all of the output or none.
 template <class Write>
-bool write_whole(const std::string& path, Write&& write) {
+bool write_whole(const std::string& path, Write&& write, std::string* why = nullptr) {
     namespace fs = std::filesystem;
     std::error_code ec;
     const fs::file_status target_status = fs::status(path, ec);  // (follows links)
@@ -100,12 +135,22 @@ bool write_whole(const std::string& path, Write&& write) {
     if (through) {
         const fs::path folder = fs::temp_directory_path(ec);
         const std::string tmp = temp_path_beside((folder / fs::path(path).filename()).string());
-        const bool ok = write(tmp) && detail::copy_file_into(tmp, path);
+        bool ok = write(tmp);
+        if (ok) {
+            const std::string copy_error = detail::copy_file_into(tmp, path);
+            ok = copy_error.empty();
+            if (!ok && why) *why = copy_error;
+        }
         std::remove(tmp.c_str());
         return ok;
     }
     const std::string tmp = temp_path_beside(target);
-    if (write(tmp) && std::rename(tmp.c_str(), target.c_str()) == 0) return true;
+    if (!write(tmp)) {
+        std::remove(tmp.c_str());
+        return false;
+    }
+    if (std::rename(tmp.c_str(), target.c_str()) == 0) return true;
+    if (why) *why = std::strerror(errno);
     std::remove(tmp.c_str());
     return false;
 }
