@@ -12,6 +12,7 @@
 #include <cstdlib>
 #include <random>
 #include <sstream>
+#include <streambuf>
 
 namespace {
 const char* kQuadObj =
@@ -353,6 +354,76 @@ TEST_CASE("OBJ: a UTF-8 byte-order mark is skipped: the same mesh, the same line
     CHECK(load_error(dir, bom + "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/1 4/1\n") == "5: face: vertex index 4 out of range (3 vertices)");
     // Only a whole mark at the very start is one: two bytes of it are an unknown statement, as before.
     CHECK(load_error(dir, "\xEF\xBBv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/1 3/1\n") == "5: face: vertex index 3 out of range (2 vertices)");
+}
+
+namespace {
+// A file rewritten in place while it is read (an exporter saving over it as a watcher starts tspace on it),
+// as a stream: read to its end, it holds `before`; a reader that then seeks back reads `after`, as a second
+// read of the rewritten file would.
+class RewrittenBetweenReads : public std::streambuf {
+public:
+    RewrittenBetweenReads(std::string before, std::string after) : text_{std::move(before), std::move(after)} { show(0); }
+    int reads_to_end() const { return reads_to_end_; }
+
+protected:
+    int_type underflow() override {
+        if (gptr() < egptr()) return traits_type::to_int_type(*gptr());
+        if (!at_end_) ++reads_to_end_;
+        at_end_ = true;
+        return traits_type::eof();
+    }
+    pos_type seekoff(off_type off, std::ios_base::seekdir dir, std::ios_base::openmode) override {
+        const off_type at = dir == std::ios_base::beg ? off : dir == std::ios_base::cur ? gptr() - eback() + off : egptr() - eback() + off;
+        if (at_end_) current_ = 1;  // the file was rewritten before this reader came back
+        if (at < 0 || at > off_type(text_[current_].size())) return pos_type(off_type(-1));
+        at_end_ = false;
+        show(at);
+        return pos_type(at);
+    }
+    pos_type seekpos(pos_type pos, std::ios_base::openmode which) override { return seekoff(off_type(pos), std::ios_base::beg, which); }
+
+private:
+    void show(off_type at) {
+        char* const p = text_[current_].data();
+        setg(p, p + at, p + text_[current_].size());
+    }
+    std::string text_[2];
+    int current_ = 0, reads_to_end_ = 0;
+    bool at_end_ = false;
+};
+}  // namespace
+
+// Until session 28 the scan read the file, then tinyobjloader read it again: a file rewritten in between reached
+// tinyobjloader unchecked (other numbers than the scan had checked; indices past its arrays, which the mesh
+// then read: ASan's heap-buffer-overflow). Now its bytes are read once, and both read those.
+TEST_CASE("OBJ: the scan and tinyobjloader read one copy of the bytes, even of a file rewritten between two reads") {
+    const std::string before = "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nf 1/1 2/2 3/3\n";
+    {  // the stream does what it says: read twice, it gives `before`, then `after`
+        RewrittenBetweenReads buf(before, "v 5 5 5\n");
+        std::istream in(&buf);
+        std::stringstream first, second;
+        first << in.rdbuf();
+        in.clear();
+        in.seekg(0);
+        second << in.rdbuf();
+        CHECK(first.str() == before);
+        CHECK(second.str() == "v 5 5 5\n");
+        CHECK(buf.reads_to_end() == 2);
+    }
+    const std::string moved = "v 0 0 0\nv 2 0 0\nv 0 2 0\nvt 0 0\nvt 1 0\nvt 0 1\nf 1/1 2/2 3/3\n";  // other numbers
+    const std::string stray = "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nf 1/1 2/2 9/3\n";  // past its 3 vertices
+    const std::string nan = "v 0 0 0\nv nan 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nf 1/1 2/2 3/3\n";
+    for (const std::string& after : {moved, stray, nan}) {
+        CAPTURE(after);
+        RewrittenBetweenReads buf(before, after);
+        std::istream in(&buf);
+        const tspace::ObjResult r = tspace::load_obj(in, "rewritten.obj");
+        REQUIRE(r.ok);
+        CHECK(r.mesh.positions == std::vector<glm::vec3>{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}});
+        CHECK(r.mesh.uvs == std::vector<glm::vec2>{{0, 0}, {1, 0}, {0, 1}});
+        CHECK(r.mesh.indices == std::vector<std::uint32_t>{0, 1, 2});
+        CHECK(buf.reads_to_end() == 1);
+    }
 }
 
 TEST_CASE("OBJ: a pipe (a FIFO, /dev/stdin) loads as the file does, though it cannot be read twice") {

@@ -16,6 +16,10 @@
 
 #include <glm/geometric.hpp>
 
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
+
 #include <algorithm>
 #include <array>
 #include <charconv>
@@ -26,7 +30,9 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
+#include <istream>
+#include <memory>
+#include <streambuf>
 #include <string>
 #include <system_error>
 #include <vector>
@@ -247,6 +253,75 @@ inline ObjScan scan_obj(const std::string& path, std::istream& in, bool require_
     return r;
 }
 
+// The rest of a stream, from where it stands, in memory. Into storage that is not first zeroed (a
+// std::string or std::vector would write every byte once more before the read), sized once where the stream
+// can say how much is left; false on a read error.
+struct StreamBytes {
+    std::unique_ptr<char[]> data;
+    std::size_t size = 0;
+};
+// Asks for 2 MB pages (Linux, transparent huge pages in "madvise" mode) in the whole 4 KB pages of a large
+// buffer about to be filled: with 4 KB pages, the faults of a fresh 100 MB buffer added 0.3 s to a 1.9 s
+// `tspace inspect` of a 1M-triangle OBJ here, with 2 MB pages nothing measurable. Only advice: without it
+// (other systems, THP off) the buffer is the same, only slower to fill.
+inline void advise_huge_pages(char* p, std::size_t n) {
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+    constexpr std::uintptr_t kPage = 4096;
+    const std::uintptr_t first = (std::uintptr_t(p) + kPage - 1) & ~(kPage - 1), last = (std::uintptr_t(p) + n) & ~(kPage - 1);
+    if (n >= (std::size_t(1) << 22) && last > first) madvise(reinterpret_cast<void*>(first), last - first, MADV_HUGEPAGE);
+#else
+    (void)p;
+    (void)n;
+#endif
+}
+inline bool read_rest(std::istream& in, StreamBytes& bytes) {
+    in.clear();
+    const std::streampos here = in.tellg();
+    std::size_t capacity = std::size_t(1) << 16;
+    if (here != std::streampos(-1) && in.seekg(0, std::ios_base::end)) {
+        const std::streampos end = in.tellg();
+        if (end != std::streampos(-1) && end > here) capacity = std::size_t(end - here) + 1;  // (+1: the read that finds the end)
+    }
+    in.clear();
+    if (here != std::streampos(-1)) in.seekg(here);
+    bytes.data.reset(new char[capacity]);
+    advise_huge_pages(bytes.data.get(), capacity);
+    bytes.size = 0;
+    for (;;) {
+        if (bytes.size == capacity) {  // grown as the stream goes on (a pipe, or a file still being written)
+            std::unique_ptr<char[]> larger(new char[2 * capacity]);
+            advise_huge_pages(larger.get(), 2 * capacity);
+            std::memcpy(larger.get(), bytes.data.get(), bytes.size);
+            bytes.data = std::move(larger);
+            capacity *= 2;
+        }
+        in.read(bytes.data.get() + bytes.size, std::streamsize(capacity - bytes.size));
+        bytes.size += std::size_t(in.gcount());
+        if (!in) break;
+    }
+    return !in.bad();
+}
+
+// A read-only std::streambuf over bytes in memory that can be rewound (seekg), for the two readers of one
+// OBJ's bytes.
+class MemoryStreamBuf : public std::streambuf {
+public:
+    MemoryStreamBuf(const char* data, std::size_t size) {
+        char* const p = const_cast<char*>(data);  // (a get area only: nothing is written through it)
+        setg(p, p, p + size);
+    }
+
+protected:
+    pos_type seekoff(off_type off, std::ios_base::seekdir dir, std::ios_base::openmode which) override {
+        const off_type size = egptr() - eback();
+        const off_type base = dir == std::ios_base::beg ? 0 : dir == std::ios_base::cur ? gptr() - eback() : size;
+        if (!(which & std::ios_base::in) || base + off < 0 || base + off > size) return pos_type(off_type(-1));
+        setg(eback(), eback() + base + off, egptr());
+        return pos_type(base + off);
+    }
+    pos_type seekpos(pos_type pos, std::ios_base::openmode which) override { return seekoff(off_type(pos), std::ios_base::beg, which); }
+};
+
 // The stream back at the file's first statement, for each of its two readers (the scan, then tinyobjloader):
 // a UTF-8 byte-order mark (some Windows editors start a file with one) is no OBJ statement, and neither
 // reader would see the first line's "v" behind it, so both start just past it.
@@ -295,20 +370,17 @@ struct ShapeCorners {
 }  // namespace detail
 
 // The OBJ read from a stream (std::cin for a pipe), from where the stream stands to its end: `path` names it
-// in messages and its folder is where materials are looked up. It is read twice (the scan, then tinyobjloader); a stream that cannot be rewound
-// (a pipe) is read into memory first, else the second reader would find it drained ("no faces").
+// in messages and its folder is where materials are looked up. Its bytes are read into memory once, and both
+// readers (the scan, then tinyobjloader) read those: read from the file twice, a file rewritten between the two
+// reads (an exporter saving in place while a watcher runs tspace) reached tinyobjloader unchecked, and indices
+// the scan had never seen read past tinyobjloader's arrays. (A pipe could not be read twice either.)
 inline ObjResult load_obj(std::istream& in, const std::string& path, const ObjLoadOptions& options = {}) {
     ObjResult result;
-    std::stringstream buffered;
-    const std::streampos start = in.tellg();  // (the OBJ starts where the stream stands)
-    const bool seekable = start != std::streampos(-1);
-    in.clear();
-    if (!seekable) {
-        buffered << in.rdbuf();
-        if (in.bad()) { result.error = path + ": read failed"; return result; }
-    }
-    std::istream& file = seekable ? in : buffered;
-    const std::streampos first = seekable ? start : std::streampos(0);
+    detail::StreamBytes bytes;
+    if (!detail::read_rest(in, bytes)) { result.error = path + ": read failed"; return result; }
+    detail::MemoryStreamBuf memory(bytes.data.get(), bytes.size);
+    std::istream file(&memory);
+    const std::streampos first = 0;
     detail::rewind_past_utf8_bom(file, first);
     detail::ObjScan scan = detail::scan_obj(path, file, options.require_uvs);
     if (!scan.error.empty()) { result.error = scan.error; return result; }
@@ -343,6 +415,7 @@ inline ObjResult load_obj(std::istream& in, const std::string& path, const ObjLo
     tinyobj::attrib_t attrib_again;
     std::vector<tinyobj::shape_t> triangulated;
     if (!options.triangulate && has_polygons && !parse(attrib_again, triangulated, true)) return result;
+    bytes.data.reset();  // read for the last time: freed before the mesh is built
 
     ObjMesh& m = result.mesh;
     m.shape_count = shapes.size();
