@@ -61,9 +61,10 @@ if(TSPACE_BUILD_CLI)
   endif()
   find_package(PkgConfig REQUIRED)
   pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)  # Debian's libstb-dev: PNG for tspace normalmap
+  find_package(ZLIB REQUIRED)  # zlib1g-dev: 16-bit PNGs, which stb cannot write
   add_executable(tspace_cli cli/main.cpp cli/normalmap.cpp)
   set_target_properties(tspace_cli PROPERTIES OUTPUT_NAME tspace)
-  target_link_libraries(tspace_cli PRIVATE tspace::obj tspace::gltf PkgConfig::STB)
+  target_link_libraries(tspace_cli PRIVATE tspace::obj tspace::gltf PkgConfig::STB ZLIB::ZLIB)
   tspace_warnings(tspace_cli)
 endif()
 

@@ -12,14 +12,18 @@
 
 #include <stb_image.h>
 #include <stb_image_write.h>
+#include <zlib.h>
 
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <initializer_list>
 #include <memory>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 namespace {
@@ -58,14 +62,69 @@ Picture load_png(const std::string& path) {
     return p;
 }
 
-// RGB8 PNG written to a temporary beside path and renamed: nothing half-written survives a failure. stb
-// encodes into a CheckedFile (its own file writer checks no write: a full disk left a short PNG and exit 0).
-void save_png(const std::string& path, int width, int height, const std::vector<std::uint8_t>& rgb) {
+// An RGB PNG with 16-bit samples, as bytes (stb writes 8-bit PNGs only): samples big-endian, every row
+// Paeth-filtered (PNG specification, section 9.4: normal maps are smooth, so the prediction compresses them
+// well), one zlib stream in one IDAT chunk, each chunk's CRC by zlib's crc32. Empty if zlib fails.
+std::vector<unsigned char> encode_png_rgb16(int width, int height, const std::vector<std::uint16_t>& rgb) {
+    const std::size_t row_bytes = std::size_t(width) * 6;
+    std::vector<unsigned char> filtered(std::size_t(height) * (row_bytes + 1)), previous(row_bytes, 0), row(row_bytes);
+    for (std::size_t y = 0; y < std::size_t(height); ++y) {
+        for (std::size_t i = 0; i < row_bytes / 2; ++i) {
+            const std::uint16_t v = rgb[y * (row_bytes / 2) + i];
+            row[2 * i] = static_cast<unsigned char>(v >> 8);
+            row[2 * i + 1] = static_cast<unsigned char>(v & 0xff);
+        }
+        unsigned char* out = &filtered[y * (row_bytes + 1)];
+        out[0] = 4;  // Paeth: each byte less the neighbour (left, up or up-left, 6 bytes = one pixel apart) nearest a + b - c
+        for (std::size_t i = 0; i < row_bytes; ++i) {
+            const int a = i >= 6 ? row[i - 6] : 0, b = previous[i], c = i >= 6 ? previous[i - 6] : 0;
+            const int pa = std::abs(b - c), pb = std::abs(a - c), pc = std::abs(a + b - 2 * c);
+            const int predicted = pa <= pb && pa <= pc ? a : pb <= pc ? b : c;
+            out[1 + i] = static_cast<unsigned char>(row[i] - predicted);
+        }
+        std::swap(previous, row);
+    }
+    uLongf packed_size = compressBound(uLong(filtered.size()));
+    std::vector<unsigned char> packed(packed_size);
+    if (compress2(packed.data(), &packed_size, filtered.data(), uLong(filtered.size()), Z_DEFAULT_COMPRESSION) != Z_OK) return {};
+    packed.resize(packed_size);
+    std::vector<unsigned char> png = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+    const auto put32 = [&png](std::uint32_t v) {
+        for (int shift = 24; shift >= 0; shift -= 8) png.push_back(static_cast<unsigned char>(v >> shift));
+    };
+    const auto chunk = [&](const char (&type)[5], const std::vector<unsigned char>& data) {
+        put32(std::uint32_t(data.size()));
+        const std::size_t start = png.size();
+        png.insert(png.end(), type, type + 4);
+        png.insert(png.end(), data.begin(), data.end());
+        put32(std::uint32_t(crc32(0, png.data() + start, uInt(png.size() - start))));
+    };
+    std::vector<unsigned char> header;
+    for (const std::uint32_t v : {std::uint32_t(width), std::uint32_t(height)})
+        for (int shift = 24; shift >= 0; shift -= 8) header.push_back(static_cast<unsigned char>(v >> shift));
+    header.insert(header.end(), {16, 2, 0, 0, 0});  // 16 bits per sample, colour type 2 (RGB), deflate, adaptive filters, no interlace
+    chunk("IHDR", header);
+    chunk("IDAT", packed);
+    chunk("IEND", {});
+    return png;
+}
+
+// An RGB PNG of 8- or 16-bit samples (rgb8 or rgb16 filled, width x height x 3), written to a temporary beside
+// path and renamed: nothing half-written survives a failure. The bytes go through a CheckedFile (stb's own file
+// writer checks no write: a full disk left a short PNG and exit 0).
+void save_png(const std::string& path, int width, int height, const std::vector<std::uint8_t>& rgb8,
+              const std::vector<std::uint16_t>& rgb16 = {}) {
     std::string error, why;
     const bool ok = tspace::write_whole(path, [&](const std::string& tmp) {
         tspace::CheckedFile file(tmp, "wbx");
-        const auto into = [](void* f, void* data, int n) { static_cast<tspace::CheckedFile*>(f)->write(data, std::size_t(n)); };
-        const bool encoded = file.is_open() && stbi_write_png_to_func(into, &file, width, height, 3, rgb.data(), width * 3) != 0;
+        bool encoded = false;
+        if (file.is_open() && rgb16.empty()) {
+            const auto into = [](void* f, void* data, int n) { static_cast<tspace::CheckedFile*>(f)->write(data, std::size_t(n)); };
+            encoded = stbi_write_png_to_func(into, &file, width, height, 3, rgb8.data(), width * 3) != 0;
+        } else if (file.is_open()) {
+            const std::vector<unsigned char> png = encode_png_rgb16(width, height, rgb16);
+            encoded = !png.empty() && file.write(png.data(), png.size());
+        }
         if (file.close() && encoded) return true;
         error = path + ": cannot write PNG (" + (file.error().empty() ? std::string("encoding failed") : file.error()) + ")";
         return false;
@@ -100,6 +159,13 @@ void write_normal(std::uint8_t* out, const glm::vec3& n, Format to) {
         case Format::rgb: { const tspace::RGB8 c = tspace::encode_rgb8(n); out[0] = c.r; out[1] = c.g; out[2] = c.b; return; }
         case Format::rg: { const tspace::RG8 c = tspace::encode_rg8(n); out[0] = c.r; out[1] = c.g; out[2] = 0; return; }
         case Format::oct: { const tspace::RG8 c = tspace::encode_oct8(n, true); out[0] = c.r; out[1] = c.g; out[2] = 0; return; }
+    }
+}
+void write_normal(std::uint16_t* out, const glm::vec3& n, Format to) {  // the same at 16 bits per channel
+    switch (to) {
+        case Format::rgb: { const tspace::RGB16 c = tspace::encode_rgb16(n); out[0] = c.r; out[1] = c.g; out[2] = c.b; return; }
+        case Format::rg: { const tspace::RG16 c = tspace::encode_rg16(n); out[0] = c.r; out[1] = c.g; out[2] = 0; return; }
+        case Format::oct: { const tspace::RG16 c = tspace::encode_oct16(n, true); out[0] = c.r; out[1] = c.g; out[2] = 0; return; }
     }
 }
 
@@ -140,25 +206,33 @@ int convert(const std::vector<std::string>& args) {
     check_png_output(in, out, true);
     const Picture p = load_png(in);
     if (p.channels < 2) throw CliError{1, in + ": a normal map needs at least 2 channels (this one has " + std::to_string(p.channels) + ")"};
-    std::vector<std::uint8_t> rgb(std::size_t(p.width) * std::size_t(p.height) * 3);
-    if (from == Format::rgb && to == Format::rgb && p.bits == 8 && p.channels >= 3) {
-        // Same format: work on the codes (g' = 255 - g), lossless, instead of decoding and re-quantising.
+    // The output keeps the input's bit depth: a 16-bit map written as 8 bits would lose 8 bits of every
+    // channel that no option asked to lose (until session 28 it did).
+    const std::size_t texels = std::size_t(p.width) * std::size_t(p.height);
+    std::vector<std::uint8_t> rgb8(p.bits == 8 ? 3 * texels : 0);
+    std::vector<std::uint16_t> rgb16(p.bits == 16 ? 3 * texels : 0);
+    const auto convert_to = [&](auto* codes, int max) {
+        using Code = std::remove_pointer_t<decltype(codes)>;
+        if (from == Format::rgb && to == Format::rgb && p.channels >= 3) {
+            // Same format: work on the codes (g' = max - g), lossless, instead of decoding and re-quantising.
+            for (std::size_t i = 0; i < texels; ++i) {
+                for (std::size_t c = 0; c < 3; ++c) codes[3 * i + c] = Code(std::lround(p.v[i * std::size_t(p.channels) + c] * float(max)));
+                if (flip) codes[3 * i + 1] = Code(max - codes[3 * i + 1]);
+            }
+            return;
+        }
         for (int y = 0; y < p.height; ++y)
             for (int x = 0; x < p.width; ++x) {
-                std::uint8_t* o = &rgb[(std::size_t(y) * std::size_t(p.width) + std::size_t(x)) * 3];
-                for (int c = 0; c < 3; ++c) o[c] = std::uint8_t(std::lround(p.at(x, y, c) * 255.0f));
-                if (flip) o[1] = std::uint8_t(255 - o[1]);
+                glm::vec3 n = read_normal(p, x, y, from);
+                if (flip) n.y = -n.y;  // DirectX <-> OpenGL
+                write_normal(&codes[(std::size_t(y) * std::size_t(p.width) + std::size_t(x)) * 3], n, to);
             }
-        save_png(out, p.width, p.height, rgb);
-        return 0;
-    }
-    for (int y = 0; y < p.height; ++y)
-        for (int x = 0; x < p.width; ++x) {
-            glm::vec3 n = read_normal(p, x, y, from);
-            if (flip) n.y = -n.y;  // DirectX <-> OpenGL
-            write_normal(&rgb[(std::size_t(y) * std::size_t(p.width) + std::size_t(x)) * 3], n, to);
-        }
-    save_png(out, p.width, p.height, rgb);
+    };
+    if (p.bits == 16)
+        convert_to(rgb16.data(), 65535);
+    else
+        convert_to(rgb8.data(), 255);
+    save_png(out, p.width, p.height, rgb8, rgb16);
     return 0;
 }
 

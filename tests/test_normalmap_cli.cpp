@@ -33,7 +33,25 @@ Png read_png(const std::string& path) {
     return p;
 }
 
+// The same with 16-bit samples, read as 16 bits (stb_image, not the CLI's writer).
+struct Png16 {
+    int w = 0, h = 0, c = 0;
+    std::vector<std::uint16_t> px;
+    tspace::RGB16 at(int x, int y) const { const std::uint16_t* p = &px[(std::size_t(y) * std::size_t(w) + std::size_t(x)) * 3]; return {p[0], p[1], p[2]}; }
+};
+
+Png16 read_png16(const std::string& path) {
+    Png16 p;
+    REQUIRE(stbi_is_16_bit(path.c_str()));
+    stbi_us* d = stbi_load_16(path.c_str(), &p.w, &p.h, &p.c, 3);
+    REQUIRE(d != nullptr);
+    p.px.assign(d, d + std::size_t(p.w) * std::size_t(p.h) * 3);
+    stbi_image_free(d);
+    return p;
+}
+
 const std::string kHelmet = TSPACE_TEST_DATA "/flight_helmet_leather_normal.png";
+const std::string kBumps16 = TSPACE_TEST_DATA "/normal_bumps16.png";  // 24 x 16 RGB16 (tools/make_png_fixtures.py)
 
 // The "mean normal: x y z" line of a check report.
 glm::vec3 reported_mean(const std::string& out) {
@@ -119,6 +137,7 @@ TEST_CASE("normalmap convert: --flip-green negates y texel by texel, and twice i
         }
     CHECK(not_mirrored == 0);
     CHECK(pa.px == pc.px);
+    CHECK_FALSE(stbi_is_16_bit(b.c_str()));  // an 8-bit map stays 8-bit
     int w = 0, h = 0, ch = 0;
     stbi_uc* orig = stbi_load(kHelmet.c_str(), &w, &h, &ch, 3);
     REQUIRE(orig != nullptr);
@@ -155,6 +174,52 @@ TEST_CASE("normalmap convert --to rg / oct: the stored channels decode back to t
                 worst_back = std::max(worst_back, double(glm::length(tspace::decode_rgb8(back.at(x, y)) - tspace::decode_rgb8(n.at(x, y)))));
         CHECK(worst_back < 0.03);
     }
+}
+
+// Until session 28 convert wrote every map as 8 bits (stb writes no other PNG): a 16-bit map lost the low
+// byte of every channel, and --flip-green was lossless on 8-bit maps only.
+TEST_CASE("normalmap convert keeps a 16-bit map's 16 bits: --flip-green exact, rg and oct within 16-bit steps") {
+    test::TempDir dir;
+    const Png16 orig = read_png16(kBumps16);
+    std::size_t eight_bit_codes = 0;  // c = 257 k: a code an 8-bit map holds too
+    for (std::uint16_t c : orig.px) eight_bit_codes += c % 257 == 0;
+    REQUIRE(eight_bit_codes * 10 < orig.px.size());
+    const std::string same = dir / "same.png", flipped = dir / "flipped.png", back = dir / "back.png";
+    REQUIRE(nm(dir, "convert '" + kBumps16 + "' '" + same + "'").exit_code == 0);
+    REQUIRE(nm(dir, "convert '" + kBumps16 + "' '" + flipped + "' --flip-green").exit_code == 0);
+    REQUIRE(nm(dir, "convert '" + flipped + "' '" + back + "' --flip-green").exit_code == 0);
+    const Png16 s = read_png16(same), f = read_png16(flipped), b = read_png16(back);
+    CHECK(s.px == orig.px);  // the same codes
+    CHECK(b.px == orig.px);  // flipped twice: the identity
+    REQUIRE(f.px.size() == orig.px.size());
+    std::size_t not_mirrored = 0;
+    for (std::size_t i = 0; i < orig.px.size(); i += 3)
+        not_mirrored += !(f.px[i] == orig.px[i] && f.px[i + 2] == orig.px[i + 2] && int(f.px[i + 1]) + int(orig.px[i + 1]) == 65535);
+    CHECK(not_mirrored == 0);
+    // Two channels at 16 bits: within a few 16-bit steps of the map's normals (8 bits would be ~100x off).
+    const std::string rg = dir / "rg.png", oct = dir / "oct.png";
+    REQUIRE(nm(dir, "convert '" + kBumps16 + "' '" + rg + "' --to rg").exit_code == 0);
+    REQUIRE(nm(dir, "convert '" + kBumps16 + "' '" + oct + "' --to oct").exit_code == 0);
+    const Png16 r = read_png16(rg), o = read_png16(oct);
+    double worst_rg = 0, worst_oct = 0;
+    for (int y = 0; y < orig.h; ++y)
+        for (int x = 0; x < orig.w; ++x) {
+            const glm::vec3 ref = tspace::decode_rgb16(orig.at(x, y));
+            const tspace::RGB16 cr = r.at(x, y), co = o.at(x, y);
+            worst_rg = std::max(worst_rg, double(glm::length(tspace::decode_rg16({cr.r, cr.g}) - ref)));
+            worst_oct = std::max(worst_oct, double(glm::length(tspace::decode_oct16({co.r, co.g}) - ref)));
+            CHECK(cr.b == 0);
+            CHECK(co.b == 0);
+        }
+    CHECK(worst_rg < 1e-4);
+    CHECK(worst_oct < 1e-4);
+    REQUIRE(nm(dir, "convert '" + rg + "' '" + back + "' --from rg").exit_code == 0);
+    const Png16 from_rg = read_png16(back);
+    double worst_back = 0;
+    for (int y = 0; y < orig.h; ++y)
+        for (int x = 0; x < orig.w; ++x)
+            worst_back = std::max(worst_back, double(glm::length(tspace::decode_rgb16(from_rg.at(x, y)) - tspace::decode_rgb16(orig.at(x, y)))));
+    CHECK(worst_back < 1e-4);
 }
 
 TEST_CASE("normalmap from-height: 16-bit ramp right -> -x tilt, 8-bit ramp down -> +y tilt (OpenGL, y up)") {

@@ -4,7 +4,7 @@
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 packages=(cmake ninja-build g++ clang libclang-rt-14-dev
-          libglm-dev doctest-dev libtinyobjloader-dev libtinygltf-dev libstb-dev pkg-config libbenchmark-dev
+          libglm-dev doctest-dev libtinyobjloader-dev libtinygltf-dev libstb-dev zlib1g-dev pkg-config libbenchmark-dev
           libassimp-dev gnuplot-nox python3 locales
           libepoxy-dev libegl-dev libegl-mesa0 libgl1-mesa-dri libglfw3-dev xvfb xauth)
 missing=()
