@@ -71,8 +71,7 @@ void BM_scan(benchmark::State& state) {
     const std::string& text = obj_text();
     const auto start = std::chrono::steady_clock::now();
     for (auto _ : state) {
-        std::istringstream in(text);
-        const tspace::detail::ObjScan scan = tspace::detail::scan_obj("torus.obj", in, true);
+        const tspace::detail::ObjScan scan = tspace::detail::scan_obj("torus.obj", text, true);
         benchmark::DoNotOptimize(scan.face_lines.data());
     }
     const double ns = set_ns_per_tri(state, start);

@@ -34,6 +34,7 @@
 #include <memory>
 #include <streambuf>
 #include <string>
+#include <string_view>
 #include <system_error>
 #include <vector>
 
@@ -140,7 +141,8 @@ inline bool parse_obj_numbers(const char* s, int want, int need, std::string& ba
     return true;
 }
 
-inline ObjScan scan_obj(const std::string& path, std::istream& in, bool require_uvs) {
+// The scan of an OBJ's text (past any byte-order mark), in memory.
+inline ObjScan scan_obj(const std::string& path, std::string_view text, bool require_uvs) {
     ObjScan r;
     std::string line;
     std::uint32_t line_no = 0;
@@ -152,18 +154,17 @@ inline ObjScan scan_obj(const std::string& path, std::istream& in, bool require_
         if (r.error.empty()) r.error = path + ":" + std::to_string(ln) + ": " + what;
     };
     // tinyobjloader ends a line at "\n", "\r\n" and a lone "\r": the scan must see the same lines, or a face
-    // after a lone "\r" would reach the loader unchecked.
-    std::string raw;
-    std::size_t start = std::string::npos;
+    // after a lone "\r" would reach the loader unchecked. Each line is copied into `line` (its buffer reused),
+    // which the checks below read as a C string.
+    const char* cursor = text.data();
+    const char* const text_end = text.data() + text.size();
     auto next_line = [&]() -> bool {
-        if (start == std::string::npos) {
-            if (!std::getline(in, raw)) return false;
-            if (!raw.empty() && raw.back() == '\r') raw.pop_back();
-            start = 0;
-        }
-        const std::size_t cr = raw.find('\r', start);
-        line.assign(raw, start, cr == std::string::npos ? std::string::npos : cr - start);  // (reuses line's buffer)
-        start = cr == std::string::npos ? std::string::npos : cr + 1;
+        if (cursor == text_end) return false;
+        const char* const newline = static_cast<const char*>(std::memchr(cursor, '\n', std::size_t(text_end - cursor)));
+        const char* const stop = newline ? newline : text_end;
+        const char* const cr = static_cast<const char*>(std::memchr(cursor, '\r', std::size_t(stop - cursor)));
+        line.assign(cursor, cr ? cr : stop);
+        cursor = cr ? (cr + 1 == newline ? newline + 1 : cr + 1) : (newline ? newline + 1 : text_end);
         return true;
     };
     // Faces of 4 or more corners in the group not yet ended that use a vertex not read yet (only those can be
@@ -302,36 +303,21 @@ inline bool read_rest(std::istream& in, StreamBytes& bytes) {
     return !in.bad();
 }
 
-// A read-only std::streambuf over bytes in memory that can be rewound (seekg), for the two readers of one
-// OBJ's bytes.
+// A read-only std::streambuf over bytes in memory, for tinyobjloader, which reads an OBJ from a stream (and
+// never seeks).
 class MemoryStreamBuf : public std::streambuf {
 public:
     MemoryStreamBuf(const char* data, std::size_t size) {
         char* const p = const_cast<char*>(data);  // (a get area only: nothing is written through it)
         setg(p, p, p + size);
     }
-
-protected:
-    pos_type seekoff(off_type off, std::ios_base::seekdir dir, std::ios_base::openmode which) override {
-        const off_type size = egptr() - eback();
-        const off_type base = dir == std::ios_base::beg ? 0 : dir == std::ios_base::cur ? gptr() - eback() : size;
-        if (!(which & std::ios_base::in) || base + off < 0 || base + off > size) return pos_type(off_type(-1));
-        setg(eback(), eback() + base + off, egptr());
-        return pos_type(base + off);
-    }
-    pos_type seekpos(pos_type pos, std::ios_base::openmode which) override { return seekoff(off_type(pos), std::ios_base::beg, which); }
 };
 
-// The stream back at the file's first statement, for each of its two readers (the scan, then tinyobjloader):
-// a UTF-8 byte-order mark (some Windows editors start a file with one) is no OBJ statement, and neither
-// reader would see the first line's "v" behind it, so both start just past it.
-inline void rewind_past_utf8_bom(std::istream& in, std::streampos start) {
-    in.clear();
-    in.seekg(start);
-    char mark[3] = {};
-    if (in.read(mark, 3) && mark[0] == '\xEF' && mark[1] == '\xBB' && mark[2] == '\xBF') return;
-    in.clear();
-    in.seekg(start);
+// A UTF-8 byte-order mark (some Windows editors start a file with one) is no OBJ statement, and neither reader
+// (the scan, then tinyobjloader) would see the first line's "v" behind it, so both start past it: its length,
+// 3, or 0 without one.
+inline std::size_t utf8_bom_length(const char* p, std::size_t n) {
+    return n >= 3 && p[0] == '\xEF' && p[1] == '\xBB' && p[2] == '\xBF' ? 3 : 0;
 }
 
 // tinyobjloader parses numbers its own way, and not always as strtod does (it reads "0e530", zero, as NaN: 0
@@ -378,11 +364,9 @@ inline ObjResult load_obj(std::istream& in, const std::string& path, const ObjLo
     ObjResult result;
     detail::StreamBytes bytes;
     if (!detail::read_rest(in, bytes)) { result.error = path + ": read failed"; return result; }
-    detail::MemoryStreamBuf memory(bytes.data.get(), bytes.size);
-    std::istream file(&memory);
-    const std::streampos first = 0;
-    detail::rewind_past_utf8_bom(file, first);
-    detail::ObjScan scan = detail::scan_obj(path, file, options.require_uvs);
+    const std::size_t mark = detail::utf8_bom_length(bytes.data.get(), bytes.size);
+    const std::string_view text(bytes.data.get() + mark, bytes.size - mark);
+    detail::ObjScan scan = detail::scan_obj(path, text, options.require_uvs);
     if (!scan.error.empty()) { result.error = scan.error; return result; }
     const auto first_polygon = std::find_if(scan.face_corners.begin(), scan.face_corners.end(), [](std::uint32_t k) { return k > 4; });
     const bool has_polygons = first_polygon != scan.face_corners.end();
@@ -392,12 +376,13 @@ inline ObjResult load_obj(std::istream& in, const std::string& path, const ObjLo
 
     const std::string dir = path.find('/') == std::string::npos ? std::string() : path.substr(0, path.rfind('/') + 1);
     tinyobj::MaterialFileReader material_reader(dir);
-    // The same file again (past any byte-order mark), materials from its folder: what tinyobjloader's path
-    // overload does, with the stream in our hands.
+    // The same bytes as a stream, materials from its folder: what tinyobjloader's path overload does, with the
+    // bytes in our hands.
     auto parse = [&](tinyobj::attrib_t& attrib, std::vector<tinyobj::shape_t>& shapes, bool triangulate) {
         std::vector<tinyobj::material_t> materials;
         std::string warn, err;
-        detail::rewind_past_utf8_bom(file, first);
+        detail::MemoryStreamBuf memory(text.data(), text.size());
+        std::istream file(&memory);
         if (tinyobj::LoadObj(&attrib, &shapes, &materials, &warn, &err, &file, &material_reader, triangulate)) return true;
         const std::string first_line = err.substr(0, err.find('\n'));
         result.error = path + ": " + (first_line.empty() ? "tinyobjloader could not parse the file" : first_line);
