@@ -11,6 +11,7 @@
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
+#include <type_traits>
 
 namespace {
 
@@ -18,37 +19,34 @@ using test::Run;
 
 Run nm(const test::TempDir& dir, const std::string& args) { return test::run_process(dir, TSPACE_CLI, "normalmap " + args); }
 
+// A PNG's RGB codes, as 8 (Code = std::uint8_t) or 16 bits (std::uint16_t: the file must hold 16), read by
+// stb_image.
+template <class Code>
 struct Png {
+    using Texel = std::conditional_t<sizeof(Code) == 1, tspace::RGB8, tspace::RGB16>;
     int w = 0, h = 0, c = 0;
-    std::vector<std::uint8_t> px;
-    tspace::RGB8 at(int x, int y) const { const std::uint8_t* p = &px[(std::size_t(y) * std::size_t(w) + std::size_t(x)) * 3]; return {p[0], p[1], p[2]}; }
+    std::vector<Code> px;
+    Texel at(int x, int y) const { const Code* p = &px[(std::size_t(y) * std::size_t(w) + std::size_t(x)) * 3]; return {p[0], p[1], p[2]}; }
 };
 
-Png read_png(const std::string& path) {
-    Png p;
-    stbi_uc* d = stbi_load(path.c_str(), &p.w, &p.h, &p.c, 3);
+template <class Code = std::uint8_t>
+Png<Code> read_png(const std::string& path) {
+    Png<Code> p;
+    Code* d = nullptr;
+    if constexpr (sizeof(Code) == 2) {
+        REQUIRE(stbi_is_16_bit(path.c_str()));
+        d = stbi_load_16(path.c_str(), &p.w, &p.h, &p.c, 3);
+    } else {
+        d = stbi_load(path.c_str(), &p.w, &p.h, &p.c, 3);
+    }
     REQUIRE(d != nullptr);
     p.px.assign(d, d + std::size_t(p.w) * std::size_t(p.h) * 3);
     stbi_image_free(d);
     return p;
 }
-
-// The same with 16-bit samples, read as 16 bits (stb_image, not the CLI's writer).
-struct Png16 {
-    int w = 0, h = 0, c = 0;
-    std::vector<std::uint16_t> px;
-    tspace::RGB16 at(int x, int y) const { const std::uint16_t* p = &px[(std::size_t(y) * std::size_t(w) + std::size_t(x)) * 3]; return {p[0], p[1], p[2]}; }
-};
-
-Png16 read_png16(const std::string& path) {
-    Png16 p;
-    REQUIRE(stbi_is_16_bit(path.c_str()));
-    stbi_us* d = stbi_load_16(path.c_str(), &p.w, &p.h, &p.c, 3);
-    REQUIRE(d != nullptr);
-    p.px.assign(d, d + std::size_t(p.w) * std::size_t(p.h) * 3);
-    stbi_image_free(d);
-    return p;
-}
+using Png8 = Png<std::uint8_t>;
+using Png16 = Png<std::uint16_t>;
+Png16 read_png16(const std::string& path) { return read_png<std::uint16_t>(path); }
 
 const std::string kHelmet = TSPACE_TEST_DATA "/flight_helmet_leather_normal.png";
 const std::string kBumps16 = TSPACE_TEST_DATA "/normal_bumps16.png";  // 24 x 16 RGB16 (tools/make_png_fixtures.py)
@@ -128,7 +126,7 @@ TEST_CASE("normalmap convert: --flip-green negates y texel by texel, and twice i
     REQUIRE(nm(dir, "convert '" + kHelmet + "' '" + a + "'").exit_code == 0);            // RGB -> RGB: the same codes
     REQUIRE(nm(dir, "convert '" + a + "' '" + b + "' --flip-green").exit_code == 0);
     REQUIRE(nm(dir, "convert '" + b + "' '" + c + "' --flip-green").exit_code == 0);
-    const Png pa = read_png(a), pb = read_png(b), pc = read_png(c);
+    const Png8 pa = read_png(a), pb = read_png(b), pc = read_png(c);
     std::size_t not_mirrored = 0;
     for (int y = 0; y < pa.h; ++y)
         for (int x = 0; x < pa.w; ++x) {
@@ -151,7 +149,7 @@ TEST_CASE("normalmap convert --to rg / oct: the stored channels decode back to t
     REQUIRE(nm(dir, "convert '" + kHelmet + "' '" + rgb + "'").exit_code == 0);
     REQUIRE(nm(dir, "convert '" + rgb + "' '" + rg + "' --to rg").exit_code == 0);
     REQUIRE(nm(dir, "convert '" + rgb + "' '" + oct + "' --to oct").exit_code == 0);
-    const Png n = read_png(rgb), r = read_png(rg), o = read_png(oct);
+    const Png8 n = read_png(rgb), r = read_png(rg), o = read_png(oct);
     double worst_rg = 0, worst_oct = 0;
     for (int y = 0; y < n.h; y += 3)
         for (int x = 0; x < n.w; x += 3) {
@@ -167,7 +165,7 @@ TEST_CASE("normalmap convert --to rg / oct: the stored channels decode back to t
     for (const std::string& two : {rg, oct}) {
         CAPTURE(two);
         REQUIRE(nm(dir, "convert '" + two + "' '" + (dir / "back.png") + "' --from " + (two == rg ? "rg" : "oct")).exit_code == 0);
-        const Png back = read_png(dir / "back.png");
+        const Png8 back = read_png(dir / "back.png");
         double worst_back = 0;
         for (int y = 0; y < n.h; y += 3)
             for (int x = 0; x < n.w; x += 3)
@@ -225,15 +223,15 @@ TEST_CASE("normalmap convert keeps a 16-bit map's 16 bits: --flip-green exact, r
 TEST_CASE("normalmap from-height: 16-bit ramp right -> -x tilt, 8-bit ramp down -> +y tilt (OpenGL, y up)") {
     test::TempDir dir;
     REQUIRE(nm(dir, "from-height '" TSPACE_TEST_DATA "/height_ramp16.png' '" + (dir / "n16.png") + "' --strength 10").exit_code == 0);
-    const Png a = read_png(dir / "n16.png");
+    const Png8 a = read_png(dir / "n16.png");
     // Slope 1000/65535 per texel, strength 10: n = normalize(-0.15259, 0, 1) in the interior.
     CHECK(a.at(5, 4) == tspace::encode_rgb8(glm::normalize(glm::vec3(-10.0f * 1000.0f / 65535.0f, 0.0f, 1.0f))));
     REQUIRE(nm(dir, "from-height '" TSPACE_TEST_DATA "/height_ramp8.png' '" + (dir / "n8.png") + "' --strength 4 --sobel").exit_code == 0);
-    const Png b = read_png(dir / "n8.png");
+    const Png8 b = read_png(dir / "n8.png");
     // Heights grow by 10/255 per row downwards, so towards +y (up) they fall: the normal leans to +y.
     CHECK(b.at(7, 3) == tspace::encode_rgb8(glm::normalize(glm::vec3(0.0f, 4.0f * 10.0f / 255.0f, 1.0f))));
     REQUIRE(nm(dir, "from-height '" TSPACE_TEST_DATA "/height_ramp8.png' '" + (dir / "w.png") + "' --wrap").exit_code == 0);
-    const Png w = read_png(dir / "w.png");
+    const Png8 w = read_png(dir / "w.png");
     CHECK(w.at(0, 0).g < 128);  // wrapped: row 0's upper neighbour is the last (highest) row
 }
 
@@ -311,6 +309,6 @@ TEST_CASE("normalmap output paths: named .png, not a directory, and from-height 
     REQUIRE(nm(dir, "convert '" + kHelmet + "' '" + (dir / "flipped.png") + "' --flip-green").exit_code == 0);
     REQUIRE(nm(dir, "convert '" + map + "' '" + map + "' --flip-green").exit_code == 0);
     CHECK(test::slurp(map) == test::slurp(dir / "flipped.png"));
-    const Png original = read_png(kHelmet), flipped = read_png(map);
+    const Png8 original = read_png(kHelmet), flipped = read_png(map);
     CHECK(flipped.at(100, 200).g == 255 - original.at(100, 200).g);
 }
