@@ -254,9 +254,8 @@ inline ObjScan scan_obj(const std::string& path, std::string_view text, bool req
     return r;
 }
 
-// The rest of a stream, from where it stands, in memory. Into storage that is not first zeroed (a
-// std::string or std::vector would write every byte once more before the read), sized once where the stream
-// can say how much is left; false on a read error.
+// Bytes read from a stream, in storage that is not first zeroed (a std::string or std::vector would write
+// every byte once more before the read).
 struct StreamBytes {
     std::unique_ptr<char[]> data;
     std::size_t size = 0;
@@ -275,6 +274,8 @@ inline void advise_huge_pages(char* p, std::size_t n) {
     (void)n;
 #endif
 }
+// The rest of a stream, from where it stands, in memory: sized once where the stream can say how much is left,
+// else grown by doubling; false on a read error.
 inline bool read_rest(std::istream& in, StreamBytes& bytes) {
     in.clear();
     const std::streampos here = in.tellg();
