@@ -78,8 +78,11 @@ inline Args parse_args(int argc, const char* const* argv) {
     for (std::size_t i = 0; i < args.size(); ++i) {
         const std::string& arg = args[i];
         auto value = [&](const char* flag) { return given.value(args, i, flag); };
-        if (arg == "-o" || arg == "--output") a.output = value("-o");
-        else if (arg == "--method") {
+        if (arg.empty()) throw CliError{2, "an empty argument (a file name that came out empty?)"};
+        if (arg == "-o" || arg == "--output") {
+            a.output = value("-o");
+            if (a.output.empty()) throw CliError{2, "-o: an empty file name"};
+        } else if (arg == "--method") {
             const std::string m = value("--method");
             if (!tspace::parse_method(m, a.options.method))
                 throw CliError{2, "unknown method '" + m + "' (flat, fast, quality, mikktspace)"};

@@ -182,6 +182,7 @@ void check_png_output(const std::string& in, const std::string& out, bool in_pla
 // for convert and from-height; IN for check), else an error.
 void take_path(const std::string& arg, std::initializer_list<std::string*> paths) {
     if (arg.rfind("--", 0) == 0) throw CliError{2, "unknown option '" + arg + "'"};
+    if (arg.empty()) throw CliError{2, "an empty argument (a file name that came out empty?)"};
     for (std::string* p : paths)
         if (p->empty()) {
             *p = arg;

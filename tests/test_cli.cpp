@@ -280,6 +280,11 @@ TEST_CASE("cli failures: non-zero exit, one clear line on stderr, no output file
         {"tangents '" + (dir / "sub") + "' -o '" + out + "'", "tspace: " + (dir / "sub") + ": is a directory, not an OBJ file\n"},
         {"inspect '" + (dir / "sub") + "'", "tspace: " + (dir / "sub") + ": is a directory, not an OBJ file\n"},
         {"", "tspace: missing command (tangents, inspect or normalmap); see tspace --help\n"},
+        // An empty name (an unset shell variable in a script) is refused, not skipped: the next path would
+        // have become the input.
+        {"tangents '' '" + mesh + "' -o '" + out + "'", "tspace: an empty argument (a file name that came out empty?)\n"},
+        {"tangents '" + mesh + "' -o ''", "tspace: -o: an empty file name\n"},
+        {"inspect ''", "tspace: an empty argument (a file name that came out empty?)\n"},
         {"frobnicate x", "tspace: unknown command 'frobnicate'; see tspace --help\n"},
     };
     for (const Case& c : cases) {

@@ -259,6 +259,8 @@ TEST_CASE("normalmap failures: one line on stderr, non-zero exit, no output file
         CHECK(dir.entries_starting("out.png") == 0);  // neither the output nor a temporary of it
     }
     CHECK(nm(dir, "check '" + (dir / "missing.png") + "'").err == "tspace: " + (dir / "missing.png") + ": cannot open file\n");
+    // An empty name is refused, not skipped (OUT would have become IN).
+    CHECK(nm(dir, "convert '' '" + kHelmet + "' '" + out + "'").err == "tspace: an empty argument (a file name that came out empty?)\n");
     // A write that finds no room (a file-size limit: EFBIG past it): the reason, and no file. stb's own file
     // writer checks no write: until session 28 the PNG cut short was renamed into place and the run exited 0.
     const Run limited =
