@@ -120,20 +120,10 @@ void write_tangents(const std::string& path, const tspace::ObjMesh& mesh, const 
             throw CliError{1, std::string("standard output: write failed (") + (errno ? std::strerror(errno) : "I/O error") + ")"};
         return;
     }
-    std::string error, why;
-    const bool ok = tspace::write_whole(path, [&](const std::string& tmp) {
-        tspace::CheckedFile f(tmp, "wx");
-        if (!f.is_open()) {
-            error = path + ": cannot write (" + f.error() + ")";
-            return false;
-        }
-        write_lines([&f](const char* b, std::size_t n) { return f.write(b, n); });
-        if (f.close()) return true;
-        error = path + ": write failed (" + f.error() + ")";
-        return false;
-    }, &why);
-    if (!ok && error.empty()) error = path + ": cannot write (" + why + ")";  // the rename or the copy into a stream
-    if (!ok) throw CliError{1, error};
+    const tspace::FileWriteResult written = tspace::write_file_whole(path, [&](tspace::CheckedFile& f) {
+        return write_lines([&f](const char* b, std::size_t n) { return f.write(b, n); });
+    });
+    if (!written.ok()) throw CliError{1, written.message(path)};
 }
 
 void print_inspect(const std::string& path, const tspace::ObjMesh& mesh, const tspace::Options& options, unsigned threads,

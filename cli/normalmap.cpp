@@ -88,20 +88,20 @@ std::vector<unsigned char> encode_png_rgb16(int width, int height, const std::ve
     std::vector<unsigned char> packed(packed_size);
     if (compress2(packed.data(), &packed_size, filtered.data(), uLong(filtered.size()), Z_DEFAULT_COMPRESSION) != Z_OK) return {};
     packed.resize(packed_size);
-    std::vector<unsigned char> png = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
-    const auto put32 = [&png](std::uint32_t v) {
-        for (int shift = 24; shift >= 0; shift -= 8) png.push_back(static_cast<unsigned char>(v >> shift));
+    const auto put32 = [](std::vector<unsigned char>& to, std::uint32_t v) {  // big-endian, as PNG stores numbers
+        for (int shift = 24; shift >= 0; shift -= 8) to.push_back(static_cast<unsigned char>(v >> shift));
     };
+    std::vector<unsigned char> png = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
     const auto chunk = [&](const char (&type)[5], const std::vector<unsigned char>& data) {
-        put32(std::uint32_t(data.size()));
+        put32(png, std::uint32_t(data.size()));
         const std::size_t start = png.size();
         png.insert(png.end(), type, type + 4);
         png.insert(png.end(), data.begin(), data.end());
-        put32(std::uint32_t(crc32(0, png.data() + start, uInt(png.size() - start))));
+        put32(png, std::uint32_t(crc32(0, png.data() + start, uInt(png.size() - start))));
     };
     std::vector<unsigned char> header;
-    for (const std::uint32_t v : {std::uint32_t(width), std::uint32_t(height)})
-        for (int shift = 24; shift >= 0; shift -= 8) header.push_back(static_cast<unsigned char>(v >> shift));
+    put32(header, std::uint32_t(width));
+    put32(header, std::uint32_t(height));
     header.insert(header.end(), {16, 2, 0, 0, 0});  // 16 bits per sample, colour type 2 (RGB), deflate, adaptive filters, no interlace
     chunk("IHDR", header);
     chunk("IDAT", packed);
@@ -114,22 +114,14 @@ std::vector<unsigned char> encode_png_rgb16(int width, int height, const std::ve
 // writer checks no write: a full disk left a short PNG and exit 0).
 void save_png(const std::string& path, int width, int height, const std::vector<std::uint8_t>& rgb8,
               const std::vector<std::uint16_t>& rgb16 = {}) {
-    std::string error, why;
-    const bool ok = tspace::write_whole(path, [&](const std::string& tmp) {
-        tspace::CheckedFile file(tmp, "wbx");
-        bool encoded = false;
-        if (file.is_open() && rgb16.empty()) {
-            const auto into = [](void* f, void* data, int n) { static_cast<tspace::CheckedFile*>(f)->write(data, std::size_t(n)); };
-            encoded = stbi_write_png_to_func(into, &file, width, height, 3, rgb8.data(), width * 3) != 0;
-        } else if (file.is_open()) {
+    const tspace::FileWriteResult written = tspace::write_file_whole(path, [&](tspace::CheckedFile& file) {
+        if (!rgb16.empty()) {
             const std::vector<unsigned char> png = encode_png_rgb16(width, height, rgb16);
-            encoded = !png.empty() && file.write(png.data(), png.size());
+            return !png.empty() && file.write(png.data(), png.size());
         }
-        if (file.close() && encoded) return true;
-        error = path + ": cannot write PNG (" + (file.error().empty() ? std::string("encoding failed") : file.error()) + ")";
-        return false;
-    }, &why);
-    if (!ok) throw CliError{1, error.empty() ? path + ": cannot write PNG (" + why + ")" : error};
+        return stbi_write_png_to_func(tspace::CheckedFile::write_callback, &file, width, height, 3, rgb8.data(), width * 3) != 0;
+    });
+    if (!written.ok()) throw CliError{1, path + ": cannot write PNG (" + written.reason + ")"};
 }
 
 enum class Format { rgb, rg, oct };

@@ -90,17 +90,11 @@ std::string parse(int argc, char** argv, Args& a) {
 // PNG to a temporary beside path, then renamed: nothing half-written survives a failure (stb encodes into a
 // CheckedFile: its own file writer checks no write, and a full disk left a short PNG).
 bool write_png(const std::string& path, const example::Frame& f) {
-    std::string why;
-    const bool ok = tspace::write_whole(path, [&](const std::string& tmp) {
-        tspace::CheckedFile file(tmp, "wbx");
-        const auto into = [](void* out, void* data, int n) { static_cast<tspace::CheckedFile*>(out)->write(data, std::size_t(n)); };
-        const bool encoded = file.is_open() && stbi_write_png_to_func(into, &file, f.width, f.height, 3, f.rgb.data(), f.width * 3) != 0;
-        if (file.close() && encoded) return true;
-        why = file.error().empty() ? "encoding failed" : file.error();
-        return false;
-    }, &why);
-    if (ok) return true;
-    std::cerr << "normal_map_plane: " << path << ": cannot write the PNG (" << why << ")\n";
+    const tspace::FileWriteResult written = tspace::write_file_whole(path, [&](tspace::CheckedFile& file) {
+        return stbi_write_png_to_func(tspace::CheckedFile::write_callback, &file, f.width, f.height, 3, f.rgb.data(), f.width * 3) != 0;
+    });
+    if (written.ok()) return true;
+    std::cerr << "normal_map_plane: " << path << ": cannot write the PNG (" << written.reason << ")\n";
     return false;
 }
 

@@ -20,10 +20,8 @@
 
 #include <algorithm>
 #include <array>
-#include <cerrno>
 #include <cfloat>
 #include <cmath>
-#include <cstdio>
 #include <cstring>
 #include <ostream>
 #include <streambuf>
@@ -240,30 +238,15 @@ inline GltfWriteResult write_gltf(const std::string& path, const MeshInput& mesh
     model.defaultScene = 0;
 
     const bool binary = has_extension(path, ".glb");  // in any case: OUT.GLB too
-    std::string why;
-    res.ok = write_whole(path, [&](const std::string& tmp) {
-        CheckedFile file(tmp, "wbx");
-        if (!file.is_open()) {
-            res.error = path + ": cannot write (" + file.error() + ")";
-            return false;
-        }
-        // Through a stream on the checked file: tinygltf's own file writer checks no write, so a full disk
-        // left a short .glb and a success.
+    // Through a stream on a checked file: tinygltf's own file writer checks no write, so a full disk left a
+    // short .glb and a success.
+    const FileWriteResult written = write_file_whole(path, [&](CheckedFile& file) {
         detail::CheckedFileBuf buf(file);
         std::ostream stream(&buf);
-        tinygltf::TinyGLTF writer;
-        const bool serialized = writer.WriteGltfSceneToStream(&model, stream, !binary, binary);
-        if (!file.close() || !stream) {
-            res.error = path + ": write failed (" + (file.error().empty() ? std::string("stream error") : file.error()) + ")";
-            return false;
-        }
-        if (!serialized) {
-            res.error = path + ": writing glTF failed";
-            return false;
-        }
-        return true;
-    }, &why);
-    if (!res.ok && res.error.empty()) res.error = path + ": cannot write (" + why + ")";  // the rename or copy failed
+        return tinygltf::TinyGLTF().WriteGltfSceneToStream(&model, stream, !binary, binary);
+    });
+    res.ok = written.ok();
+    if (!res.ok) res.error = written.message(path);
     return res;
 }
 

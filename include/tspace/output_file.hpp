@@ -85,6 +85,8 @@ public:
         return error_.empty();
     }
     const std::string& error() const { return error_; }  // empty, or why the open, a write or the close failed
+    // write() as a C library's write callback takes it (stb's stbi_write_func): `file` is the CheckedFile.
+    static void write_callback(void* file, void* data, int n) { static_cast<CheckedFile*>(file)->write(data, std::size_t(n)); }
 
 private:
     void fail() { error_ = std::strerror(errno ? errno : EIO); }
@@ -153,6 +155,41 @@ bool write_whole(const std::string& path, Write&& write, std::string* why = null
     if (why) *why = std::strerror(errno);
     std::remove(tmp.c_str());
     return false;
+}
+
+// What write_file_whole did: ok, or the stage that failed and why (strerror's text, or "encoding failed" where
+// fill produced no bytes).
+struct FileWriteResult {
+    enum class Failed { nothing, open, write, replace } failed = Failed::nothing;
+    std::string reason;
+    bool ok() const { return failed == Failed::nothing; }
+    // "PATH: write failed (reason)" where the bytes could not be written, "PATH: cannot write (reason)" where
+    // the file could not be made or put in place.
+    std::string message(const std::string& path) const {
+        return path + (failed == Failed::write ? ": write failed (" : ": cannot write (") + reason + ")";
+    }
+};
+
+// write_whole with the temporary opened as a CheckedFile (exclusively: "wbx") and filled by fill(file), which
+// returns false where it could not produce the bytes; every writer of the CLI, glTF and the example goes
+// through this, so a full disk fails each of them the same way.
+template <class Fill>
+FileWriteResult write_file_whole(const std::string& path, Fill&& fill) {
+    FileWriteResult r;
+    std::string why;
+    const bool ok = write_whole(path, [&](const std::string& tmp) {
+        CheckedFile file(tmp, "wbx");
+        if (!file.is_open()) {
+            r = {FileWriteResult::Failed::open, file.error()};
+            return false;
+        }
+        const bool filled = fill(file);
+        if (file.close() && filled) return true;
+        r = {FileWriteResult::Failed::write, file.error().empty() ? std::string("encoding failed") : file.error()};
+        return false;
+    }, &why);
+    if (!ok && r.ok()) r = {FileWriteResult::Failed::replace, why};  // the rename, or the copy into a stream
+    return r;
 }
 
 }  // namespace tspace
