@@ -14,6 +14,8 @@
 #include <stb_image_write.h>
 #include <zlib.h>
 
+#include <cerrno>
+#include <climits>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -37,29 +39,162 @@ struct Picture {
     float at(int x, int y, int c) const { return v[(std::size_t(y) * std::size_t(width) + std::size_t(x)) * std::size_t(channels) + std::size_t(c)]; }
 };
 
-Picture load_png(const std::string& path) {
+// What a file's first bytes say it is, for the message when it is not a PNG.
+std::string image_kind(const unsigned char* b, std::size_t n) {
+    const auto starts = [&](const char* magic, std::size_t len) { return n >= len && std::memcmp(b, magic, len) == 0; };
+    if (starts("\xff\xd8\xff", 3)) return "it starts as a JPEG does";
+    if (starts("GIF8", 4)) return "it starts as a GIF does";
+    if (starts("BM", 2)) return "it starts as a BMP does";
+    if (starts("8BPS", 4)) return "it starts as a Photoshop file does";
+    if (starts("#?RADIANCE", 10) || starts("#?RGBE", 6)) return "it starts as a Radiance HDR does";
+    if (starts("II*", 4) || starts("MM\0*", 4)) return "it starts as a TIFF does";
+    if (starts("\x76\x2f\x31\x01", 4)) return "it starts as an OpenEXR does";
+    if (n >= 12 && starts("RIFF", 4) && std::memcmp(b + 8, "WEBP", 4) == 0) return "it starts as a WebP does";
+    return n < 8 ? "shorter than a PNG signature" : "no PNG signature";
+}
+
+// Why stb refused a file, in its words but for its terse one for a file that ends early; where it left none,
+// what the refusal can be. stb names an unknown chunk by its four bytes ("XXXX PNG chunk not known"), which
+// the file chooses: bytes outside printable ASCII are written as \xNN, so the message stays one line.
+std::string stb_reason() {
+    const char* reason = stbi_failure_reason();
+    if (!reason || !*reason) return "truncated, corrupt, or a kind of PNG stb does not decode";
+    if (std::strcmp(reason, "outofdata") == 0) return "cut off: the file ends inside its image data";
+    std::string shown;
+    for (const char* c = reason; *c; ++c) {
+        const unsigned char b = static_cast<unsigned char>(*c);
+        if (b >= 0x20 && b < 0x7f) {
+            shown += *c;
+        } else {
+            char hex[5];
+            std::snprintf(hex, sizeof hex, "\\x%02x", b);
+            shown += hex;
+        }
+    }
+    return shown;
+}
+
+// The most texels a map may have: a float per channel of each is held (4 GiB for RGBA at the limit), and a
+// few hundred bytes of PNG can declare far more than fits in memory.
+constexpr std::uint64_t kMaxTexels = std::uint64_t(16384) * 16384;
+
+// The PNG in `bytes` decoded by stb, each sample in [0, 1].
+Picture decode_png(const std::string& path, const std::vector<unsigned char>& bytes) {
     Picture p;
-    std::error_code fs_error;
-    if (std::filesystem::is_directory(path, fs_error)) throw CliError{1, path + ": is a directory, not a PNG"};
-    std::FILE* f = std::fopen(path.c_str(), "rb");
-    if (!f) throw CliError{1, path + ": cannot open file"};
-    const bool sixteen = stbi_is_16_bit_from_file(f);
-    std::fseek(f, 0, SEEK_SET);
-    if (sixteen) {
-        std::unique_ptr<stbi_us, void (*)(void*)> data(stbi_load_from_file_16(f, &p.width, &p.height, &p.channels, 0), stbi_image_free);
-        std::fclose(f);
-        if (!data) throw CliError{1, path + ": not a readable image (" + stbi_failure_reason() + ")"};
+    const unsigned char* const data = bytes.data();
+    const int size = int(bytes.size());
+    const auto decode = [&](auto* texels, float max) {
+        std::unique_ptr<std::remove_pointer_t<decltype(texels)>, void (*)(void*)> owned(texels, stbi_image_free);
+        if (!texels) throw CliError{1, path + ": not a readable PNG (" + stb_reason() + ")"};
+        p.v.resize(std::size_t(p.width) * std::size_t(p.height) * std::size_t(p.channels));
+        for (std::size_t i = 0; i < p.v.size(); ++i) p.v[i] = float(texels[i]) / max;
+    };
+    if (stbi_is_16_bit_from_memory(data, size)) {
         p.bits = 16;
-        p.v.resize(std::size_t(p.width) * std::size_t(p.height) * std::size_t(p.channels));
-        for (std::size_t i = 0; i < p.v.size(); ++i) p.v[i] = float(data.get()[i]) / 65535.0f;
+        decode(stbi_load_16_from_memory(data, size, &p.width, &p.height, &p.channels, 0), 65535.0f);
     } else {
-        std::unique_ptr<stbi_uc, void (*)(void*)> data(stbi_load_from_file(f, &p.width, &p.height, &p.channels, 0), stbi_image_free);
-        std::fclose(f);
-        if (!data) throw CliError{1, path + ": not a readable image (" + stbi_failure_reason() + ")"};
-        p.v.resize(std::size_t(p.width) * std::size_t(p.height) * std::size_t(p.channels));
-        for (std::size_t i = 0; i < p.v.size(); ++i) p.v[i] = float(data.get()[i]) / 255.0f;
+        decode(stbi_load_from_memory(data, size, &p.width, &p.height, &p.channels, 0), 255.0f);
     }
     return p;
+}
+
+std::uint32_t big_endian32(const std::vector<unsigned char>& b, std::size_t at) {
+    return std::uint32_t(b[at]) << 24 | std::uint32_t(b[at + 1]) << 16 | std::uint32_t(b[at + 2]) << 8 | b[at + 3];
+}
+
+// Where a palette PNG's (last) PLTE chunk starts (its length field), or 0: not a palette image, or a chunk list stb
+// will refuse anyway (a chunk running past the end, no PLTE before IDAT, a length not 3 per colour, a tRNS
+// with more entries than the PLTE: filled out, the palette would let that one through). PNG specification
+// 5.3 (chunks), 11.2.3 (PLTE) and 11.3.2.1 (tRNS). `bytes` begin with a signature and a whole IHDR.
+std::size_t find_palette(const std::vector<unsigned char>& bytes) {
+    if (bytes[25] != 3) return 0;  // colour type 3: indexed
+    std::size_t palette = 0;
+    for (std::size_t at = 8; at + 12 <= bytes.size();) {
+        const std::uint32_t length = big_endian32(bytes, at);
+        if (length > bytes.size() - at - 12) return 0;
+        const unsigned char* type = &bytes[at + 4];
+        if (std::memcmp(type, "IDAT", 4) == 0) return palette;
+        if (std::memcmp(type, "PLTE", 4) == 0) {
+            if (length % 3) return 0;
+            palette = at;  // stb takes the last one
+        }
+        if (std::memcmp(type, "tRNS", 4) == 0 && (!palette || length > big_endian32(bytes, palette) / 3)) return 0;
+        at += 12 + std::size_t(length);
+    }
+    return 0;
+}
+std::size_t palette_entries(const std::vector<unsigned char>& bytes) {
+    const std::size_t at = find_palette(bytes);
+    return at ? big_endian32(bytes, at) / 3 : 0;
+}
+
+// The PNG with its palette filled out to every index its bit depth can hold (1 << depth, at most 256), the
+// new colours `fill` in each channel and the chunk's CRC recomputed; empty where there is nothing to fill.
+std::vector<unsigned char> padded_palette(const std::vector<unsigned char>& bytes, unsigned char fill) {
+    const std::size_t at = find_palette(bytes);
+    const unsigned depth = bytes[24];
+    if (!at || depth > 8) return {};
+    const std::size_t length = big_endian32(bytes, at), wanted = 3 * (std::size_t(1) << depth);
+    if (length >= wanted) return {};
+    std::vector<unsigned char> out(bytes.begin(), bytes.begin() + std::ptrdiff_t(at));
+    for (int shift = 24; shift >= 0; shift -= 8) out.push_back(static_cast<unsigned char>(wanted >> shift));
+    const std::size_t type = out.size();
+    out.insert(out.end(), bytes.begin() + std::ptrdiff_t(at + 4), bytes.begin() + std::ptrdiff_t(at + 8 + length));
+    out.resize(out.size() + wanted - length, fill);
+    const std::uint32_t crc = std::uint32_t(crc32(0, out.data() + type, uInt(out.size() - type)));
+    for (int shift = 24; shift >= 0; shift -= 8) out.push_back(static_cast<unsigned char>(crc >> shift));
+    out.insert(out.end(), bytes.begin() + std::ptrdiff_t(at + 12 + length), bytes.end());
+    return out;
+}
+
+// PNG only, checked by its signature before stb sees the bytes: stb_image guesses the format from the
+// contents whatever the name, and its other decoders are not safe on untrusted files. Debian's libstb0
+// (git 2022-09-08), fuzzed under ASan + UBSan in session 29: a crafted JPEG makes the Huffman table builder
+// write past its 257-entry array (stb_image.h, stbi__build_huffman). fuzz_normalmap_cli fuzzes the PNG
+// decoder through this function; its one finding there, the palette read, is handled below.
+Picture load_png(const std::string& path) {
+    std::error_code fs_error;
+    if (std::filesystem::is_directory(path, fs_error)) throw CliError{1, path + ": is a directory, not a PNG"};
+    // The bytes read once, and every step below reads them: a file rewritten between the size check and the
+    // decode cannot pass one and reach the other.
+    std::vector<unsigned char> bytes;
+    {
+        std::unique_ptr<std::FILE, int (*)(std::FILE*)> f(std::fopen(path.c_str(), "rb"), std::fclose);
+        if (!f) throw CliError{1, path + ": cannot open file"};
+        unsigned char block[1 << 16];
+        for (std::size_t got; (got = std::fread(block, 1, sizeof block, f.get())) > 0;) {
+            if (bytes.size() + got > std::size_t(INT_MAX)) throw CliError{1, path + ": larger than 2 GiB, more than normalmap reads"};
+            bytes.insert(bytes.end(), block, block + got);
+        }
+        if (std::ferror(f.get())) throw CliError{1, path + ": read failed (" + std::strerror(errno) + ")"};
+    }
+    static const unsigned char kSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};  // PNG specification, 5.2
+    if (bytes.size() < 8 || std::memcmp(bytes.data(), kSignature, 8) != 0)
+        throw CliError{1, path + ": not a PNG file (" + image_kind(bytes.data(), bytes.size()) + "); normalmap reads PNG only"};
+    // The size from the IHDR chunk, which must come first (PNG specification, 11.2.2): width and height
+    // big-endian at bytes 16 and 20, checked before stb allocates what they declare.
+    if (bytes.size() < 16 || std::memcmp(bytes.data() + 12, "IHDR", 4) != 0) throw CliError{1, path + ": not a readable PNG (no IHDR chunk first)"};
+    if (bytes.size() < 33) throw CliError{1, path + ": not a readable PNG (cut off inside its IHDR chunk)"};
+    const std::uint32_t width = big_endian32(bytes, 16), height = big_endian32(bytes, 20);
+    if (std::uint64_t(width) * std::uint64_t(height) > kMaxTexels)
+        throw CliError{1, path + ": " + std::to_string(width) + " x " + std::to_string(height) +
+                              " texels, more than normalmap reads (16384 x 16384)"};
+    const std::vector<unsigned char> padded_low = padded_palette(bytes, 0x00);
+    if (padded_low.empty()) return decode_png(path, bytes);
+    // A palette shorter than its bit depth can index: stb reads an index past it from an uninitialised stack
+    // array (stb_image.h, stbi__parse_png_file's palette[1024]), so the process's memory would end up in the
+    // output map. Decoded twice, with the palette filled out by black and by white, texels that differ hold
+    // such an index.
+    Picture low = decode_png(path, padded_low);
+    const Picture high = decode_png(path, padded_palette(bytes, 0xff));
+    for (std::size_t i = 0; i < low.v.size(); ++i)
+        if (low.v[i] != high.v[i]) {
+            const std::size_t texel = i / std::size_t(low.channels);
+            throw CliError{1, path + ": texel (" + std::to_string(texel % std::size_t(low.width)) + ", " +
+                                  std::to_string(texel / std::size_t(low.width)) + ") indexes past the palette's " +
+                                  std::to_string(palette_entries(bytes)) + " colours"};
+        }
+    return low;
 }
 
 // An RGB PNG with 16-bit samples, as bytes (stb writes 8-bit PNGs only): samples big-endian, every row
@@ -336,7 +471,7 @@ int check(const std::vector<std::string>& args) {
 
 }  // namespace
 
-int run_normalmap(int argc, char** argv) {
+int run_normalmap(int argc, char** argv, std::string* error) {
     try {
         if (argc < 3) throw CliError{2, "normalmap: missing subcommand (convert, from-height, check)"};
         const std::string sub = argv[2];
@@ -346,7 +481,10 @@ int run_normalmap(int argc, char** argv) {
         if (sub == "check") return check(args);
         throw CliError{2, "normalmap: unknown subcommand '" + sub + "' (convert, from-height, check)"};
     } catch (const CliError& f) {
-        std::fprintf(stderr, "tspace: %s\n", f.message.c_str());
+        if (error)
+            *error = f.message;
+        else
+            std::fprintf(stderr, "tspace: %s\n", f.message.c_str());
         return f.code;
     }
 }

@@ -1,17 +1,38 @@
 # Fuzz targets. With TSPACE_BUILD_FUZZ (clang): libFuzzer executables fuzz_<name>. With the tests: replay_<name>
 # executables that run the seed corpus and every saved regression once, registered with CTest.
-set(TSPACE_FUZZ_TARGETS generate obj_cli)
+# normalmap_cli compiles the CLI's cli/normalmap.cpp in; it reads PNGs through stb (Debian's libstb-dev), which
+# the fuzz build compiles into the target from its header (stb_implementation.cpp) to instrument it.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
+find_package(ZLIB REQUIRED)
+set(TSPACE_FUZZ_TARGETS generate obj_cli normalmap_cli)
 foreach(name ${TSPACE_FUZZ_TARGETS})
+  set(sources fuzz_${name}.cpp)
+  set(libraries tspace::obj tspace::gltf)
+  if(name STREQUAL "normalmap_cli")
+    list(APPEND sources ${PROJECT_SOURCE_DIR}/cli/normalmap.cpp)
+    set(libraries tspace::tspace ZLIB::ZLIB)
+  endif()
   if(TSPACE_BUILD_FUZZ)
-    add_executable(fuzz_${name} fuzz_${name}.cpp)
-    target_link_libraries(fuzz_${name} PRIVATE tspace::obj tspace::gltf)
+    add_executable(fuzz_${name} ${sources})
+    target_link_libraries(fuzz_${name} PRIVATE ${libraries})
+    if(name STREQUAL "normalmap_cli")
+      target_sources(fuzz_${name} PRIVATE stb_implementation.cpp)
+      # stb copies a zero-length first IDAT into its still-null buffer (memcpy(NULL, p, 0), stbi__getn): UB by
+      # the letter, no byte touched, and not ours to change; every other check stays on inside stb.
+      set_source_files_properties(stb_implementation.cpp PROPERTIES COMPILE_OPTIONS -fno-sanitize=nonnull-attribute)
+      target_include_directories(fuzz_${name} PRIVATE ${STB_INCLUDE_DIRS})
+    endif()
     target_compile_options(fuzz_${name} PRIVATE -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all)
     target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer,address,undefined)
   endif()
   if(TSPACE_BUILD_TESTS)
-    add_executable(replay_${name} fuzz_${name}.cpp replay_main.cpp)
+    add_executable(replay_${name} ${sources} replay_main.cpp)
     # tspace's entry points compiled once for all test executables (cmake/entry_points.cpp)
-    target_link_libraries(replay_${name} PRIVATE tspace_test_library tspace::obj tspace::gltf)
+    target_link_libraries(replay_${name} PRIVATE tspace_test_library ${libraries})
+    if(name STREQUAL "normalmap_cli")
+      target_link_libraries(replay_${name} PRIVATE PkgConfig::STB)
+    endif()
     tspace_warnings(replay_${name})
     add_test(NAME fuzz_replay_${name}
              COMMAND replay_${name} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name} ${CMAKE_CURRENT_SOURCE_DIR}/regressions/${name})

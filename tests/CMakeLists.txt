@@ -29,7 +29,7 @@ target_compile_definitions(tspace_test_library PUBLIC TSPACE_SEPARATE_COMPILATIO
 tspace_warnings(tspace_test_library)
 
 add_executable(tspace_tests ${TSPACE_TEST_SOURCES})
-target_link_libraries(tspace_tests PRIVATE tspace_test_library tspace::obj tspace::gltf doctest::doctest PkgConfig::STB)
+target_link_libraries(tspace_tests PRIVATE tspace_test_library tspace::obj tspace::gltf doctest::doctest PkgConfig::STB ZLIB::ZLIB)
 target_compile_definitions(tspace_tests PRIVATE
   TSPACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   TSPACE_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"

@@ -7,6 +7,7 @@
 
 #include <stb_image.h>
 #include <stb_image_write.h>
+#include <zlib.h>
 
 #include <cerrno>
 #include <cstring>
@@ -58,6 +59,27 @@ glm::vec3 reported_mean(const std::string& out) {
     glm::vec3 m(0.0f);
     REQUIRE(std::sscanf(out.c_str() + at, "mean normal: %f %f %f", &m.x, &m.y, &m.z) == 3);
     return m;
+}
+
+// A PNG's bytes: the signature, IHDR (width, height, bit depth, colour type), PLTE if a palette is given
+// (3 bytes a colour), one IDAT of `rows` (each row
+// led by its filter byte) deflated, IEND; every chunk's CRC by zlib (PNG specification, 5.3 and 11.2).
+std::string png_bytes(std::uint32_t width, std::uint32_t height, int bits, int colour, const std::string& rows,
+                      const std::string& palette = "") {
+    const auto be32 = [](std::uint32_t v) {
+        return std::string{char(v >> 24), char(v >> 16 & 0xff), char(v >> 8 & 0xff), char(v & 0xff)};
+    };
+    const auto chunk = [&](const std::string& type, const std::string& data) {
+        const std::string body = type + data;
+        return be32(std::uint32_t(data.size())) + body +
+               be32(std::uint32_t(crc32(0, reinterpret_cast<const Bytef*>(body.data()), uInt(body.size()))));
+    };
+    uLongf packed_size = compressBound(uLong(rows.size()));
+    std::string packed(packed_size, '\0');
+    REQUIRE(compress(reinterpret_cast<Bytef*>(&packed[0]), &packed_size, reinterpret_cast<const Bytef*>(rows.data()), uLong(rows.size())) == Z_OK);
+    packed.resize(packed_size);
+    return std::string("\x89PNG\r\n\x1a\n", 8) + chunk("IHDR", be32(width) + be32(height) + std::string{char(bits), char(colour), 0, 0, 0}) +
+           (palette.empty() ? "" : chunk("PLTE", palette)) + chunk("IDAT", packed) + chunk("IEND", "");
 }
 
 }  // namespace
@@ -313,4 +335,105 @@ TEST_CASE("normalmap output paths: named .png, not a directory, and from-height 
     CHECK(test::slurp(map) == test::slurp(dir / "flipped.png"));
     const Png8 original = read_png(kHelmet), flipped = read_png(map);
     CHECK(flipped.at(100, 200).g == 255 - original.at(100, 200).g);
+}
+
+TEST_CASE("normalmap reads PNG only, by its signature, whatever the name: other formats never reach stb") {
+    // stb_image guesses the format from the bytes, and its other decoders are not safe on untrusted files: in
+    // Debian's libstb0 (git 2022-09-08) a JPEG whose Huffman table declares 272 codes makes
+    // stbi__build_huffman write past its 257-entry array (UBSan; fuzz/regressions/normalmap_cli holds it).
+    // Until session 29 this file, named .png, went to that decoder.
+    test::TempDir dir;
+    std::string dht = std::string("\xff\xd8\xff\xc4\x01\x23\x00", 7) + std::string(16, '\x11');
+    for (int code = 0; code < 272; ++code) dht += char(code & 0xff);
+    dht += "\xff\xd9";
+    struct Case { std::string name, bytes, why; };
+    const Case cases[] = {
+        {"huffman.png", dht, "not a PNG file (it starts as a JPEG does); normalmap reads PNG only"},
+        {"anim.png", "GIF89a\x01\x00\x01\x00\x80\x00\x00", "not a PNG file (it starts as a GIF does); normalmap reads PNG only"},
+        {"bitmap.png", "BM\x3a\x00\x00\x00\x00\x00", "not a PNG file (it starts as a BMP does); normalmap reads PNG only"},
+        {"layers.png", "8BPS\x00\x01\x00\x00\x00\x00", "not a PNG file (it starts as a Photoshop file does); normalmap reads PNG only"},
+        {"sky.png", "#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n", "not a PNG file (it starts as a Radiance HDR does); normalmap reads PNG only"},
+        {"targa.png", std::string("\x00\x00\x02\x00\x00\x00\x00\x00\x00\x00\x00\x00\x02\x00\x02\x00\x18\x00", 18) + std::string(12, '\x7f'),
+         "not a PNG file (no PNG signature); normalmap reads PNG only"},
+        {"short.png", "\x89PNG", "not a PNG file (shorter than a PNG signature); normalmap reads PNG only"},
+        {"empty.png", "", "not a PNG file (shorter than a PNG signature); normalmap reads PNG only"},
+        {"headless.png", std::string("\x89PNG\r\n\x1a\n\x00\x00\x00\x00IEND\xae\x42\x60\x82", 20), "not a readable PNG (no IHDR chunk first)"},
+        {"signature.png", std::string("\x89PNG\r\n\x1a\n", 8), "not a readable PNG (no IHDR chunk first)"},
+    };
+    // stb names an unknown critical chunk by its four bytes, which the file chooses: shown escaped, one line.
+    std::string chunked = png_bytes(1, 1, 8, 0, std::string(2, '\0'));
+    chunked.insert(33, std::string("\0\0\0\0A\nB\x01\0\0\0\0", 12));
+    const std::string out = dir / "out.png";
+    const Run odd_chunk = nm(dir, "check '" + dir.file("chunk.png", chunked) + "'");
+    CHECK(odd_chunk.err == "tspace: " + (dir / "chunk.png") + ": not a readable PNG (A\\x0aB\\x01 PNG chunk not known)\n");
+    for (const Case& c : cases) {
+        CAPTURE(c.name);
+        const std::string in = dir.file(c.name, c.bytes);
+        for (const std::string& args : {"check '" + in + "'", "convert '" + in + "' '" + out + "'", "from-height '" + in + "' '" + out + "'"}) {
+            const Run r = nm(dir, args);
+            CHECK(r.exit_code == 1);
+            CHECK(r.err == "tspace: " + in + ": " + c.why + "\n");
+            CHECK(dir.entries_starting("out.png") == 0);
+        }
+    }
+    // Bytes that are a PNG are read whatever the name says.
+    std::filesystem::copy_file(TSPACE_TEST_DATA "/height_ramp8.png", dir / "ramp.jpg");
+    CHECK(nm(dir, "from-height '" + (dir / "ramp.jpg") + "' '" + out + "'").exit_code == 0);
+    CHECK(read_png(out).w == 16);
+}
+
+TEST_CASE("normalmap refuses a map larger than 16384 x 16384 texels before decoding it, from its IHDR") {
+    // A few hundred bytes of PNG can declare any size; stb would try to allocate what they declare.
+    test::TempDir dir;
+    const std::string row(1, '\0');
+    const std::string bomb = dir.file("bomb.png", png_bytes(40000, 40000, 8, 2, row));
+    const std::string tall = dir.file("tall.png", png_bytes(1, 16384u * 16384u + 1u, 8, 0, row));
+    const std::string wide = dir.file("wide.png", png_bytes(4294967295u, 4294967295u, 16, 6, row));
+    CHECK(nm(dir, "check '" + bomb + "'").err == "tspace: " + bomb + ": 40000 x 40000 texels, more than normalmap reads (16384 x 16384)\n");
+    CHECK(nm(dir, "convert '" + tall + "' '" + (dir / "out.png") + "'").err ==
+          "tspace: " + tall + ": 1 x 268435457 texels, more than normalmap reads (16384 x 16384)\n");
+    CHECK(nm(dir, "from-height '" + wide + "' '" + (dir / "out.png") + "'").err ==
+          "tspace: " + wide + ": 4294967295 x 4294967295 texels, more than normalmap reads (16384 x 16384)\n");
+    // At the limit the map goes to the decoder, which finds one row where 16384 were declared; and files cut
+    // off inside the IHDR (stb gave an empty reason) and inside the image data.
+    const std::string full = dir.file("full.png", png_bytes(16384, 16384, 8, 0, row));
+    CHECK(nm(dir, "from-height '" + full + "' '" + (dir / "out.png") + "'").err ==
+          "tspace: " + full + ": not a readable PNG (not enough pixels)\n");
+    const std::string ramp8 = test::slurp(TSPACE_TEST_DATA "/height_ramp8.png");
+    const std::string in_ihdr = dir.file("in_ihdr.png", ramp8.substr(0, 30)), in_idat = dir.file("in_idat.png", ramp8.substr(0, 50));
+    CHECK(nm(dir, "check '" + in_ihdr + "'").err == "tspace: " + in_ihdr + ": not a readable PNG (cut off inside its IHDR chunk)\n");
+    CHECK(nm(dir, "check '" + in_idat + "'").err == "tspace: " + in_idat + ": not a readable PNG (cut off: the file ends inside its image data)\n");
+    CHECK(dir.entries_starting("out.png") == 0);
+    // A real PNG built by png_bytes reads as what it holds: a 2 x 1 grey ramp 0, 255 leans -x.
+    const std::string ramp = dir.file("ramp.png", png_bytes(2, 1, 8, 0, std::string("\0\0\xff", 3)));
+    REQUIRE(nm(dir, "from-height '" + ramp + "' '" + (dir / "out.png") + "'").exit_code == 0);
+    const Png8 n = read_png(dir / "out.png");
+    CHECK(n.w == 2);
+    CHECK(n.at(0, 0).r < 128);
+}
+
+TEST_CASE("normalmap: a palette map reads its colours, and an index past its palette is refused, not read") {
+    // stb reads an index past the PLTE from an uninitialised stack array (stbi__parse_png_file's
+    // palette[1024]): until session 29 the process's memory went into the converted map (fuzz_normalmap_cli's
+    // finding). The map is now decoded with the palette filled out twice, and texels that differ are refused.
+    test::TempDir dir;
+    const std::string palette("\x0a\x14\x1e\xc8\x64\x32", 6);  // (10, 20, 30), (200, 100, 50)
+    const std::string good = dir.file("good.png", png_bytes(3, 1, 8, 3, std::string("\0\0\1\0", 4), palette));
+    const std::string bad = dir.file("bad.png", png_bytes(3, 1, 8, 3, std::string("\0\0\1\5", 4), palette));
+    const std::string packed = dir.file("packed.png", png_bytes(3, 1, 2, 3, std::string("\0\x1c", 2), palette));  // 2-bit 0, 1, 3
+    const std::string out = dir / "out.png";
+    REQUIRE(nm(dir, "convert '" + good + "' '" + out + "' --flip-green").exit_code == 0);
+    const Png8 flipped = read_png(out);
+    CHECK(flipped.at(0, 0) == tspace::RGB8{10, 235, 30});
+    CHECK(flipped.at(1, 0) == tspace::RGB8{200, 155, 50});
+    CHECK(flipped.at(2, 0) == tspace::RGB8{10, 235, 30});
+    std::filesystem::remove(out);
+    for (const auto& [map, where] : {std::pair{bad, "(2, 0)"}, std::pair{packed, "(2, 0)"}})
+        for (const std::string& args : {"check '" + map + "'", "convert '" + map + "' '" + out + "'"}) {
+            CAPTURE(args);
+            const Run r = nm(dir, args);
+            CHECK(r.exit_code == 1);
+            CHECK(r.err == "tspace: " + map + ": texel " + where + " indexes past the palette's 2 colours\n");
+            CHECK(dir.entries_starting("out.png") == 0);
+        }
 }

@@ -57,7 +57,7 @@ cmake -S "$root" -B "$root/build-fuzz" -G Ninja -DCMAKE_CXX_COMPILER=clang++ -DC
 cmake --build "$root/build-fuzz" -j "$jobs"
 # The targets run side by side, one per core (each fuzzer is one thread); then each is judged.
 declare -A fuzz_work fuzz_log
-for target in generate obj_cli; do
+for target in generate obj_cli normalmap_cli; do
   fuzz_work[$target]="$(mktemp -d)"   # new inputs go here; the committed seed corpus is only read
   fuzz_log[$target]="$(mktemp)"
   # (The fuzzer's exit status is kept in a file, not left to set -e, so a finding is named before the run stops.)
@@ -66,7 +66,7 @@ for target in generate obj_cli; do
      > "${fuzz_log[$target]}" 2>&1 && echo 0 || echo $?; } > "${fuzz_work[$target]}.status") &
 done
 wait
-for target in generate obj_cli; do
+for target in generate obj_cli normalmap_cli; do
   work="${fuzz_work[$target]}" log="${fuzz_log[$target]}"
   status="$(cat "$work.status")"
   echo "fuzz_$target:"

@@ -1,0 +1,141 @@
+// libFuzzer target: bytes -> IN.png for `tspace normalmap`, run in-process: check (as rgb and as rg), convert
+// (to oct, and in the same format with the green flipped) and from-height. Invariants: every run exits 0 or 1
+// (the arguments are valid, so 2 would be a usage error from nowhere); a failure's message names IN and leaves
+// no output file or temporary; a written map reads back as a PNG of IN's size, and a same-format flip of a map
+// of three or more channels is IN's codes at IN's depth with green = max - g.
+//
+// In the fuzz build stb_image's decoders are compiled into the target (stb_implementation.cpp), so ASan and
+// UBSan see inside them; load_png hands them PNG only (cli/normalmap.cpp says why).
+#include "../cli/normalmap.hpp"
+
+#include <stb_image.h>
+
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <fcntl.h>
+#include <unistd.h>
+#include <vector>
+
+namespace {
+// An invariant broken: which one, then abort (libFuzzer's finding).
+[[noreturn]] void broken(int line, const char* what) {
+    std::fprintf(stderr, "fuzz_normalmap_cli.cpp:%d: invariant broken: %s\n", line, what);
+    std::abort();
+}
+#define check(ok) ((ok) ? void() : broken(__LINE__, #ok))
+
+struct Codes {
+    int w = 0, h = 0, channels = 0;
+    bool sixteen = false;
+    std::vector<std::uint32_t> v;  // w x h x channels samples
+};
+
+// A PNG's samples as stored (stb, channels as in the file).
+bool decode(const std::uint8_t* bytes, std::size_t size, Codes& c) {
+    c.sixteen = stbi_is_16_bit_from_memory(bytes, int(size)) != 0;
+    const auto take = [&](auto* samples) {
+        std::unique_ptr<std::remove_pointer_t<decltype(samples)>, void (*)(void*)> owned(samples, stbi_image_free);
+        if (!samples) return false;
+        c.v.assign(samples, samples + std::size_t(c.w) * std::size_t(c.h) * std::size_t(c.channels));
+        return true;
+    };
+    return c.sixteen ? take(stbi_load_16_from_memory(bytes, int(size), &c.w, &c.h, &c.channels, 0))
+                     : take(stbi_load_from_memory(bytes, int(size), &c.w, &c.h, &c.channels, 0));
+}
+
+bool decode_file(const std::string& path, Codes& c) {
+    std::FILE* f = std::fopen(path.c_str(), "rb");
+    if (!f) return false;
+    std::vector<std::uint8_t> bytes;
+    std::uint8_t block[4096];
+    for (std::size_t got; (got = std::fread(block, 1, sizeof block, f)) > 0;) bytes.insert(bytes.end(), block, block + got);
+    std::fclose(f);
+    return decode(bytes.data(), bytes.size(), c);
+}
+
+std::size_t entries(const std::filesystem::path& dir) {
+    std::size_t n = 0;
+    for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator(dir)) ++n;
+    return n;
+}
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+    // Inputs that declare more than 2^16 texels are left out: stb allocates the declared size before it finds
+    // the data short (libFuzzer's 2 GB allocation limit would call a large one a finding), and a large map
+    // makes each of the five runs slow while exercising no other code. The CLI's own limit (16384 x 16384) is
+    // test_normalmap_cli's.
+    if (size >= 24 && std::memcmp(data + 12, "IHDR", 4) == 0) {
+        const auto be32 = [&](std::size_t at) {
+            return std::uint32_t(data[at]) << 24 | std::uint32_t(data[at + 1]) << 16 | std::uint32_t(data[at + 2]) << 8 | data[at + 3];
+        };
+        if (std::uint64_t(be32(16)) * be32(20) > (std::uint64_t(1) << 16)) return 0;
+    }
+    static const std::filesystem::path dir = [] {
+        const std::filesystem::path d = std::filesystem::temp_directory_path() / ("tspace_fuzz_normalmap_" + std::to_string(getpid()));
+        std::filesystem::create_directories(d);
+        return d;
+    }();
+    // Registered after dir is made, so it runs before dir's destructor.
+    static const bool removed_at_exit = std::atexit([] { std::filesystem::remove_all(dir); }) == 0;
+    (void)removed_at_exit;
+    static const int null_output = open("/dev/null", O_WRONLY);  // for check's reports
+    const std::string in = (dir / "in.png").string(), out = (dir / "out.png").string();
+    {
+        std::FILE* f = std::fopen(in.c_str(), "wb");
+        if (!f) return 0;
+        std::fwrite(data, 1, size, f);
+        std::fclose(f);
+    }
+    Codes input;
+    const bool readable = size >= 8 && std::memcmp(data, "\x89PNG\r\n\x1a\n", 8) == 0 && decode(data, size, input);
+    const std::vector<std::vector<std::string>> runs = {
+        {"check", in},
+        {"check", in, "--from", "rg"},
+        {"convert", in, out, "--to", "oct"},
+        {"convert", in, out, "--flip-green"},
+        {"from-height", in, out},
+    };
+    for (const std::vector<std::string>& run : runs) {
+        std::vector<std::string> words = {"tspace", "normalmap"};
+        words.insert(words.end(), run.begin(), run.end());
+        std::vector<char*> argv;
+        for (std::string& w : words) argv.push_back(w.data());
+        std::string error;
+        std::fflush(stdout);
+        const int saved_stdout = dup(1);
+        dup2(null_output, 1);
+        const int code = run_normalmap(int(argv.size()), argv.data(), &error);
+        std::fflush(stdout);
+        dup2(saved_stdout, 1);
+        close(saved_stdout);
+        const bool writes = run[0] != "check";
+        check(code == 0 || code == 1);
+        if (code == 1) {
+            check(error.rfind(in + ":", 0) == 0 && error.find('\n') == std::string::npos);
+            check(entries(dir) == 1);  // IN alone: no output, no temporary
+            continue;
+        }
+        check(readable);  // the CLI read a map stb here could not
+        if (!writes) continue;
+        Codes written;
+        check(decode_file(out, written));
+        check(written.w == input.w && written.h == input.h && written.channels == 3);
+        if (run[0] == "convert" && run.back() == "--flip-green" && input.channels >= 3) {
+            check(written.sixteen == input.sixteen);
+            const std::uint32_t max = input.sixteen ? 65535 : 255;
+            for (std::size_t t = 0; t < std::size_t(input.w) * std::size_t(input.h); ++t)
+                for (std::size_t c = 0; c < 3; ++c) {
+                    const std::uint32_t want = input.v[t * std::size_t(input.channels) + c];
+                    check(written.v[3 * t + c] == (c == 1 ? max - want : want));
+                }
+        }
+        std::filesystem::remove(out);
+    }
+    return 0;
+}
