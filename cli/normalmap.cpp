@@ -1,6 +1,6 @@
 // tspace normalmap: convert, from-height and check for PNG normal maps (stb from Debian's libstb-dev).
 //   tspace normalmap convert IN.png OUT.png [--from rgb|rg|oct] [--to rgb|rg|oct] [--flip-green]
-//   tspace normalmap from-height IN.png OUT.png [--strength S] [--wrap] [--sobel]
+//   tspace normalmap from-height IN.png OUT.png [--strength S] [--wrap] [--sobel]   (OUT at IN's depth)
 //   tspace normalmap check IN.png [--from rgb|rg|oct]
 // Same discipline as the rest of the CLI: one line on stderr, non-zero exit, no partial output file.
 #include "normalmap.hpp"
@@ -388,9 +388,17 @@ int from_height(const std::vector<std::string>& args) {
     // 1 meaning one height unit of 1 = one texel.
     std::vector<glm::vec3> normals(std::size_t(p.width) * std::size_t(p.height));
     tspace::height_to_normals([&](int x, int y) { return p.at(x, y, 0); }, p.width, p.height, strength, edge, slope, normals.data());
-    std::vector<std::uint8_t> rgb(normals.size() * 3);
-    for (std::size_t i = 0; i < normals.size(); ++i) write_normal(&rgb[3 * i], normals[i], Format::rgb);
-    save_png(out, p.width, p.height, rgb);
+    // The map has the height map's depth: 16-bit heights are made for slopes finer than 8-bit codes hold
+    // (until session 29 every map was RGB8).
+    std::vector<std::uint8_t> rgb8(p.bits == 8 ? normals.size() * 3 : 0);
+    std::vector<std::uint16_t> rgb16(p.bits == 16 ? normals.size() * 3 : 0);
+    for (std::size_t i = 0; i < normals.size(); ++i) {
+        if (p.bits == 16)
+            write_normal(&rgb16[3 * i], normals[i], Format::rgb);
+        else
+            write_normal(&rgb8[3 * i], normals[i], Format::rgb);
+    }
+    save_png(out, p.width, p.height, rgb8, rgb16);
     return 0;
 }
 

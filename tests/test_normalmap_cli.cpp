@@ -242,12 +242,20 @@ TEST_CASE("normalmap convert keeps a 16-bit map's 16 bits: --flip-green exact, r
     CHECK(worst_back < 1e-4);
 }
 
-TEST_CASE("normalmap from-height: 16-bit ramp right -> -x tilt, 8-bit ramp down -> +y tilt (OpenGL, y up)") {
+TEST_CASE("normalmap from-height: 16-bit ramp right -> -x tilt at 16 bits, 8-bit ramp down -> +y tilt at 8 (OpenGL, y up)") {
     test::TempDir dir;
     REQUIRE(nm(dir, "from-height '" TSPACE_TEST_DATA "/height_ramp16.png' '" + (dir / "n16.png") + "' --strength 10").exit_code == 0);
-    const Png8 a = read_png(dir / "n16.png");
-    // Slope 1000/65535 per texel, strength 10: n = normalize(-0.15259, 0, 1) in the interior.
-    CHECK(a.at(5, 4) == tspace::encode_rgb8(glm::normalize(glm::vec3(-10.0f * 1000.0f / 65535.0f, 0.0f, 1.0f))));
+    // Slope 1000/65535 per texel, strength 10: n = normalize(-0.15259, 0, 1) in the interior, written at the
+    // heights' 16 bits (until session 29 as RGB8: 8 of its bits lost).
+    const Png16 a = read_png16(dir / "n16.png");
+    CHECK(a.at(5, 4) == tspace::encode_rgb16(glm::normalize(glm::vec3(-10.0f * 1000.0f / 65535.0f, 0.0f, 1.0f))));
+    REQUIRE(nm(dir, "from-height '" TSPACE_TEST_DATA "/height_ramp16.png' '" + (dir / "n16s.png") + "' --strength 0.013").exit_code == 0);
+    // A gentle slope: n.x = -0.013 * 1000 / 65535 = -1.98367e-4, so red = (1 + n.x) / 2 * 65535 = 32760.99997
+    // -> 32761, which decodes to within 2e-8 of it. As an 8-bit code (127.47 -> 127) it would decode to
+    // -3.92e-3, twenty times the slope.
+    const Png16 gentle = read_png16(dir / "n16s.png");
+    CHECK(gentle.at(5, 4).r == 32761);
+    CHECK(std::abs(float(gentle.at(5, 4).r) / 32767.5f - 1.0f - -1.98367e-4f) < 1e-7f);
     REQUIRE(nm(dir, "from-height '" TSPACE_TEST_DATA "/height_ramp8.png' '" + (dir / "n8.png") + "' --strength 4 --sobel").exit_code == 0);
     const Png8 b = read_png(dir / "n8.png");
     // Heights grow by 10/255 per row downwards, so towards +y (up) they fall: the normal leans to +y.
