@@ -13,6 +13,7 @@
 #include <random>
 #include <sstream>
 #include <streambuf>
+#include <sys/stat.h>
 
 namespace {
 const char* kQuadObj =
@@ -144,10 +145,26 @@ TEST_CASE("OBJ without triangulation: triangles and quads kept, a polygon of 5+ 
     const std::string late_and_polygon = dir.file("late_and_5.obj", "v 0 0 0\nv 1 0 0\nvt 0 0\nf 1/1 2/1 3/1 4/1\no b\nv 1 1 0\nv 0 1 0\n"
                                                                    "v 0.5 2 0\nf 1/1 2/1 3/1 4/1 5/1\n");
     CHECK(tspace::load_obj(late_and_polygon, keep).error == late_and_polygon + late_message.substr(late.size()));
-    const std::string late_pentagon = dir.file("late5.obj", "v 0 0 0\nv 1 0 0\nvt 0 0\nf 1/1 2/1 3/1 4/1 5/1\nusemtl x\nv 1 1 0\nv 0 1 0\nv 0.5 2 0\n");
-    CHECK(tspace::load_obj(late_pentagon, keep).error == late_pentagon + ":4: face of 5 corners uses vertex 5, defined after the 'usemtl' at "
+    const std::string late_pentagon = dir.file("late5.obj", "v 0 0 0\nv 1 0 0\nvt 0 0\nf 1/1 2/1 3/1 4/1 5/1\ng x\nv 1 1 0\nv 0 1 0\nv 0.5 2 0\n");
+    CHECK(tspace::load_obj(late_pentagon, keep).error == late_pentagon + ":4: face of 5 corners uses vertex 5, defined after the 'g' at "
                                                                           "line 5 ends its group, where tinyobjloader triangulates it (define "
                                                                           "vertices before the faces that use them)");
+    // A usemtl ends no group: no materials are read, so the material never changes, and tinyobjloader
+    // triangulates at the end of the file, with every vertex read. (Until session 29 the scan ended a group at
+    // every usemtl and refused this file.)
+    const std::string usemtl_pentagon = dir.file("usemtl5.obj", "v 0 0 0\nv 1 0 0\nvt 0 0\nf 1/1 2/1 3/1 4/1 5/1\nusemtl x\nusemtl y\n"
+                                                                 "v 1 1 0\nv 0.5 2 0\nv 0 1 0\n");
+    const tspace::ObjResult through_usemtl = tspace::load_obj(usemtl_pentagon);
+    REQUIRE(through_usemtl.ok);
+    REQUIRE(through_usemtl.mesh.triangle_count() == 3);
+    // Its triangles cover the convex pentagon (0,0) (1,0) (1,1) (0.5,2) (0,1): area 1 + 0.5. Read as 0, the
+    // late positions would give less.
+    float covered = 0.0f;
+    for (std::size_t c = 0; c < 9; c += 3) {
+        const glm::vec3 a = position(through_usemtl.mesh, c), b = position(through_usemtl.mesh, c + 1), d = position(through_usemtl.mesh, c + 2);
+        covered += 0.5f * glm::length(glm::cross(b - a, d - a));
+    }
+    CHECK(covered == 1.5f);
 
     // A polygon tinyobjloader cannot split is refused here too, at its line.
     const std::string bad = dir.file("bad.obj", "v 1 1 202\nv 1 2 530\nv 2 0 0\nv 1 1 2\nv 5 0 0\nf 1 2 3\nf 1 2 3 4 5\n");
@@ -461,6 +478,26 @@ TEST_CASE("OBJ: a pipe (a FIFO, /dev/stdin) loads as the file does, though it ca
         test::FifoFeeder feeder(dir / "empty_pipe.obj", "");
         REQUIRE(feeder.made());
         CHECK(tspace::load_obj(dir / "empty_pipe.obj").error == (dir / "empty_pipe.obj") + ": no faces");
+    }
+}
+
+TEST_CASE("OBJ: no material file is read: an mtllib naming a FIFO no one writes, a device or a folder loads at once") {
+    // Tangents need no materials, and an mtllib line names any file at all. Until session 29 tinyobjloader's
+    // material reader opened it: `mtllib /dev/zero` was read until memory ran out (a std::bad_alloc under a
+    // 1 GB limit), and a FIFO with no writer blocked the load for good.
+    test::TempDir dir;
+    REQUIRE(::mkfifo((dir / "materials.mtl").c_str(), 0600) == 0);
+    std::filesystem::create_directory(dir / "folder.mtl");
+    const std::string body = std::string(kQuadObj) + "usemtl brick\n";
+    const tspace::ObjResult plain = tspace::load_obj(dir.file("plain.obj", body));
+    REQUIRE(plain.ok);
+    for (const char* line : {"mtllib materials.mtl", "mtllib folder.mtl", "mtllib missing.mtl", "mtllib a.mtl materials.mtl"}) {
+        CAPTURE(line);
+        const tspace::ObjResult r = tspace::load_obj(dir.file("m.obj", std::string(line) + "\n" + body));
+        REQUIRE(r.ok);
+        CHECK(r.mesh.positions == plain.mesh.positions);
+        CHECK(r.mesh.indices == plain.mesh.indices);
+        CHECK(r.mesh.face_lines[0] == plain.mesh.face_lines[0] + 1);
     }
 }
 

@@ -79,9 +79,10 @@ struct ObjScan {
     std::vector<std::uint32_t> face_lines;    // per face
     std::vector<std::uint32_t> face_corners;  // per face
     std::vector<std::uint32_t> v_lines, vt_lines, vn_lines;  // per position, texture coordinate, normal: its line
-    // tinyobjloader triangulates a face when its group ends (at the next g, o or usemtl, or the end of the
-    // file), reading its positions as they stand then: a quad using a position defined later is dropped, a
-    // polygon's is read as 0. The message for the first such face of 4 or more corners.
+    // tinyobjloader triangulates a face when its group ends (at the next g or o, or the end of the file; at a
+    // usemtl only where the material changes, and no materials are read, so never), reading its positions as
+    // they stand then: a quad using a position defined later is dropped, a polygon's is read as 0. The message
+    // for the first such face of 4 or more corners.
     std::string late_face;
 };
 
@@ -185,7 +186,6 @@ inline ObjScan scan_obj(const std::string& path, std::string_view text, bool req
         while (*s == ' ' || *s == '\t') ++s;
         std::string bad;
         if ((s[0] == 'g' || s[0] == 'o') && (s[1] == ' ' || s[1] == '\t')) end_group(line_no, s[0] == 'g' ? "the 'g'" : "the 'o'");
-        if (s[0] == 'u' && std::strncmp(s, "usemtl", 6) == 0) end_group(line_no, "the 'usemtl'");
         if (s[0] == 'v' && (s[1] == ' ' || s[1] == '\t')) {
             if (!parse_obj_numbers(s + 2, 3, 3, bad)) fail(line_no, "vertex position: " + bad);
             r.v_lines.push_back(line_no);
@@ -357,7 +357,7 @@ struct ShapeCorners {
 }  // namespace detail
 
 // The OBJ read from a stream (std::cin for a pipe), from where the stream stands to its end: `path` names it
-// in messages and its folder is where materials are looked up. Its bytes are read into memory once, and both
+// in messages. Its bytes are read into memory once, and both
 // readers (the scan, then tinyobjloader) read those: read from the file twice, a file rewritten between the two
 // reads (an exporter saving in place while a watcher runs tspace) reached tinyobjloader unchecked, and indices
 // the scan had never seen read past tinyobjloader's arrays. (A pipe could not be read twice either.)
@@ -375,16 +375,15 @@ inline ObjResult load_obj(std::istream& in, const std::string& path, const ObjLo
     // merge below needs every quad's two triangles there too). An index out of range was named by the scan.
     if ((options.triangulate || has_polygons) && !scan.late_face.empty()) { result.error = scan.late_face; return result; }
 
-    const std::string dir = path.find('/') == std::string::npos ? std::string() : path.substr(0, path.rfind('/') + 1);
-    tinyobj::MaterialFileReader material_reader(dir);
-    // The same bytes as a stream, materials from its folder: what tinyobjloader's path overload does, with the
-    // bytes in our hands.
+    // The same bytes as a stream. No material file is read (no MaterialReader): tangents need none, and an
+    // `mtllib` line names any file at all. With tinyobjloader's reader, `mtllib /dev/zero` was read until
+    // memory ran out, and a FIFO there waited for a writer (until session 29).
     auto parse = [&](tinyobj::attrib_t& attrib, std::vector<tinyobj::shape_t>& shapes, bool triangulate) {
         std::vector<tinyobj::material_t> materials;
         std::string warn, err;
         detail::MemoryStreamBuf memory(text.data(), text.size());
         std::istream file(&memory);
-        if (tinyobj::LoadObj(&attrib, &shapes, &materials, &warn, &err, &file, &material_reader, triangulate)) return true;
+        if (tinyobj::LoadObj(&attrib, &shapes, &materials, &warn, &err, &file, nullptr, triangulate)) return true;
         const std::string first_line = err.substr(0, err.find('\n'));
         result.error = path + ": " + (first_line.empty() ? "tinyobjloader could not parse the file" : first_line);
         return false;
