@@ -53,18 +53,15 @@ std::string image_kind(const unsigned char* b, std::size_t n) {
     return n < 8 ? "shorter than a PNG signature" : "no PNG signature";
 }
 
-// Why stb refused a file, in its words but for its terse one for a file that ends early; where it left none,
-// what the refusal can be. stb names an unknown chunk by its four bytes ("XXXX PNG chunk not known"), which
-// the file chooses: bytes outside printable ASCII are written as \xNN, so the message stays one line.
-std::string stb_reason() {
-    const char* reason = stbi_failure_reason();
-    if (!reason || !*reason) return "truncated, corrupt, or a kind of PNG stb does not decode";
-    if (std::strcmp(reason, "outofdata") == 0) return "cut off: the file ends inside its image data";
+// Why stb refused a file, in its words; where it left none (it names an unknown chunk by its four bytes,
+// "XXXX PNG chunk not known", and a first byte 0 leaves the string empty), what the refusal can be. The file
+// chooses those bytes: outside printable ASCII they are written as \xNN, so the message stays one line.
+std::string printable(const char* text, std::size_t n) {
     std::string shown;
-    for (const char* c = reason; *c; ++c) {
-        const unsigned char b = static_cast<unsigned char>(*c);
+    for (std::size_t i = 0; i < n; ++i) {
+        const unsigned char b = static_cast<unsigned char>(text[i]);
         if (b >= 0x20 && b < 0x7f) {
-            shown += *c;
+            shown += text[i];
         } else {
             char hex[5];
             std::snprintf(hex, sizeof hex, "\\x%02x", b);
@@ -72,6 +69,11 @@ std::string stb_reason() {
         }
     }
     return shown;
+}
+std::string stb_reason() {
+    const char* reason = stbi_failure_reason();
+    if (!reason || !*reason) return "truncated, corrupt, or a kind of PNG stb does not decode";
+    return printable(reason, std::strlen(reason));
 }
 
 // The most texels a map may have: a float per channel of each is held (4 GiB for RGBA at the limit), and a
@@ -100,6 +102,22 @@ Picture decode_png(const std::string& path, const std::vector<unsigned char>& by
 
 std::uint32_t big_endian32(const std::vector<unsigned char>& b, std::size_t at) {
     return std::uint32_t(b[at]) << 24 | std::uint32_t(b[at + 1]) << 16 | std::uint32_t(b[at + 2]) << 8 | b[at + 3];
+}
+
+// A file cut off before its IEND chunk (PNG specification 5.3, 5.6), as a message, or empty: a chunk whose
+// declared length runs past the end of the file, or no IEND. stb would first grow its buffer to what an IDAT
+// declares (up to 2^31 bytes) before finding the data missing, and without IEND it says nothing.
+std::string cut_off(const std::vector<unsigned char>& bytes) {
+    for (std::size_t at = 8; at + 8 <= bytes.size();) {
+        const std::uint32_t length = big_endian32(bytes, at);
+        const char* type = reinterpret_cast<const char*>(&bytes[at + 4]);
+        if (length > bytes.size() - at - 8 || bytes.size() - at - 8 - length < 4)
+            return "cut off: its " + printable(type, 4) + " chunk at byte " + std::to_string(at) + " declares " + std::to_string(length) +
+                   " bytes, past the end of the file";
+        if (std::memcmp(type, "IEND", 4) == 0) return {};
+        at += 12 + std::size_t(length);
+    }
+    return "cut off: the file ends before its IEND chunk";
 }
 
 // Where a palette PNG's (last) PLTE chunk starts (its length field), or 0: not a palette image, or a chunk list stb
@@ -179,6 +197,7 @@ Picture load_png(const std::string& path) {
     if (std::uint64_t(width) * std::uint64_t(height) > kMaxTexels)
         throw CliError{1, path + ": " + std::to_string(width) + " x " + std::to_string(height) +
                               " texels, more than normalmap reads (16384 x 16384)"};
+    if (const std::string cut = cut_off(bytes); !cut.empty()) throw CliError{1, path + ": not a readable PNG (" + cut + ")"};
     const std::vector<unsigned char> padded_low = padded_palette(bytes, 0x00);
     if (padded_low.empty()) return decode_png(path, bytes);
     // A palette shorter than its bit depth can index: stb reads an index past it from an uninitialised stack

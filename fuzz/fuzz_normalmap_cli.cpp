@@ -92,8 +92,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         std::fwrite(data, 1, size, f);
         std::fclose(f);
     }
+    // IN as stb decodes it, once the CLI has taken it (its checks come first: decoded here beforehand, a chunk
+    // declaring 1.3 GB made stb allocate 2 GB, libFuzzer's limit).
     Codes input;
-    const bool readable = size >= 8 && std::memcmp(data, "\x89PNG\r\n\x1a\n", 8) == 0 && decode(data, size, input);
+    int readable = -1;  // not decoded yet
     const std::vector<std::vector<std::string>> runs = {
         {"check", in},
         {"check", in, "--from", "rg"},
@@ -121,7 +123,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
             check(entries(dir) == 1);  // IN alone: no output, no temporary
             continue;
         }
-        check(readable);  // the CLI read a map stb here could not
+        if (readable < 0) readable = decode(data, size, input);
+        check(readable == 1);  // the CLI read a map stb here could not
         if (!writes) continue;
         Codes written;
         check(decode_file(out, written));

@@ -403,14 +403,29 @@ TEST_CASE("normalmap refuses a map larger than 16384 x 16384 texels before decod
     CHECK(nm(dir, "from-height '" + wide + "' '" + (dir / "out.png") + "'").err ==
           "tspace: " + wide + ": 4294967295 x 4294967295 texels, more than normalmap reads (16384 x 16384)\n");
     // At the limit the map goes to the decoder, which finds one row where 16384 were declared; and files cut
-    // off inside the IHDR (stb gave an empty reason) and inside the image data.
+    // off inside the IHDR and inside the image data.
     const std::string full = dir.file("full.png", png_bytes(16384, 16384, 8, 0, row));
     CHECK(nm(dir, "from-height '" + full + "' '" + (dir / "out.png") + "'").err ==
           "tspace: " + full + ": not a readable PNG (not enough pixels)\n");
     const std::string ramp8 = test::slurp(TSPACE_TEST_DATA "/height_ramp8.png");
     const std::string in_ihdr = dir.file("in_ihdr.png", ramp8.substr(0, 30)), in_idat = dir.file("in_idat.png", ramp8.substr(0, 50));
     CHECK(nm(dir, "check '" + in_ihdr + "'").err == "tspace: " + in_ihdr + ": not a readable PNG (cut off inside its IHDR chunk)\n");
-    CHECK(nm(dir, "check '" + in_idat + "'").err == "tspace: " + in_idat + ": not a readable PNG (cut off: the file ends inside its image data)\n");
+    CHECK(nm(dir, "check '" + in_idat + "'").err ==
+          "tspace: " + in_idat + ": not a readable PNG (cut off: its IDAT chunk at byte 33 declares 36 bytes, past the end of the file)\n");
+    // A chunk that declares more than the file holds is refused before stb grows a buffer to its length (an
+    // IDAT of 829320992 bytes in 123 made the fuzz target allocate it); a file without IEND, which stb refused
+    // with an empty reason, is named as cut off; a chunk whose name starts with a 0 byte still leaves stb's
+    // reason empty.
+    std::string huge_idat = ramp8.substr(0, ramp8.size() - 12) + std::string("\x31\x6e\x6f\x20IDAT\0\0\0\0", 12);
+    const std::string claims = dir.file("claims.png", huge_idat);
+    CHECK(nm(dir, "check '" + claims + "'").err == "tspace: " + claims + ": not a readable PNG (cut off: its IDAT chunk at byte " +
+                                                       std::to_string(ramp8.size() - 12) + " declares 829320992 bytes, past the end of the file)\n");
+    const std::string no_end = dir.file("no_end.png", ramp8.substr(0, ramp8.size() - 12));
+    CHECK(nm(dir, "check '" + no_end + "'").err == "tspace: " + no_end + ": not a readable PNG (cut off: the file ends before its IEND chunk)\n");
+    std::string nul_chunk = png_bytes(1, 1, 8, 0, std::string(2, '\0'));
+    nul_chunk.insert(33, std::string("\0\0\0\0\0ABC\0\0\0\0", 12));
+    const std::string nul = dir.file("nul.png", nul_chunk);
+    CHECK(nm(dir, "check '" + nul + "'").err == "tspace: " + nul + ": not a readable PNG (truncated, corrupt, or a kind of PNG stb does not decode)\n");
     CHECK(dir.entries_starting("out.png") == 0);
     // A real PNG built by png_bytes reads as what it holds: a 2 x 1 grey ramp 0, 255 leans -x.
     const std::string ramp = dir.file("ramp.png", png_bytes(2, 1, 8, 0, std::string("\0\0\xff", 3)));
