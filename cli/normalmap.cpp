@@ -47,7 +47,7 @@ std::string image_kind(const unsigned char* b, std::size_t n) {
     if (starts("BM", 2)) return "it starts as a BMP does";
     if (starts("8BPS", 4)) return "it starts as a Photoshop file does";
     if (starts("#?RADIANCE", 10) || starts("#?RGBE", 6)) return "it starts as a Radiance HDR does";
-    if (starts("II*", 4) || starts("MM\0*", 4)) return "it starts as a TIFF does";
+    if (starts("II*\0", 4) || starts("MM\0*", 4)) return "it starts as a TIFF does";
     if (starts("\x76\x2f\x31\x01", 4)) return "it starts as an OpenEXR does";
     if (n >= 12 && starts("RIFF", 4) && std::memcmp(b + 8, "WEBP", 4) == 0) return "it starts as a WebP does";
     return n < 8 ? "shorter than a PNG signature" : "no PNG signature";
