@@ -1,8 +1,8 @@
 // libFuzzer target: bytes -> IN.png for `tspace normalmap`, run in-process: check (as rgb and as rg), convert
 // (to oct, and in the same format with the green flipped) and from-height. Invariants: every run exits 0 or 1
 // (the arguments are valid, so 2 would be a usage error from nowhere); a failure's message names IN and leaves
-// no output file or temporary; a written map reads back as a PNG of IN's size, and a same-format flip of a map
-// of three or more channels is IN's codes at IN's depth with green = max - g.
+// no output file or temporary; a written map reads back as an RGB PNG of IN's size and bit depth, and a
+// same-format flip of a map of three or more channels is IN's codes with green = max - g.
 //
 // In the fuzz build stb_image's decoders are compiled into the target (stb_implementation.cpp), so ASan and
 // UBSan see inside them; load_png hands them PNG only (cli/normalmap.cpp says why).
@@ -128,9 +128,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         if (!writes) continue;
         Codes written;
         check(decode_file(out, written));
-        check(written.w == input.w && written.h == input.h && written.channels == 3);
+        check(written.w == input.w && written.h == input.h && written.channels == 3 && written.sixteen == input.sixteen);
         if (run[0] == "convert" && run.back() == "--flip-green" && input.channels >= 3) {
-            check(written.sixteen == input.sixteen);
             const std::uint32_t max = input.sixteen ? 65535 : 255;
             for (std::size_t t = 0; t < std::size_t(input.w) * std::size_t(input.h); ++t)
                 for (std::size_t c = 0; c < 3; ++c) {
