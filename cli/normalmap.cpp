@@ -53,9 +53,8 @@ std::string image_kind(const unsigned char* b, std::size_t n) {
     return n < 8 ? "shorter than a PNG signature" : "no PNG signature";
 }
 
-// Why stb refused a file, in its words; where it left none (it names an unknown chunk by its four bytes,
-// "XXXX PNG chunk not known", and a first byte 0 leaves the string empty), what the refusal can be. The file
-// chooses those bytes: outside printable ASCII they are written as \xNN, so the message stays one line.
+// n bytes the file chose (a chunk's name, or stb's reason naming one), for a one-line message: outside
+// printable ASCII each is written as \xNN.
 std::string printable(const char* text, std::size_t n) {
     std::string shown;
     for (std::size_t i = 0; i < n; ++i) {
@@ -70,6 +69,9 @@ std::string printable(const char* text, std::size_t n) {
     }
     return shown;
 }
+
+// Why stb refused a file, in its words; where it left none (it names an unknown chunk by its four bytes,
+// "XXXX PNG chunk not known", and a first byte 0 leaves the string empty), what the refusal can be.
 std::string stb_reason() {
     const char* reason = stbi_failure_reason();
     if (!reason || !*reason) return "truncated, corrupt, or a kind of PNG stb does not decode";
@@ -104,64 +106,64 @@ std::uint32_t big_endian32(const std::vector<unsigned char>& b, std::size_t at) 
     return std::uint32_t(b[at]) << 24 | std::uint32_t(b[at + 1]) << 16 | std::uint32_t(b[at + 2]) << 8 | b[at + 3];
 }
 
-// A file cut off before its IEND chunk (PNG specification 5.3, 5.6), as a message, or empty: a chunk whose
-// declared length runs past the end of the file, or no IEND. stb would first grow its buffer to what an IDAT
-// declares (up to 2^31 bytes) before finding the data missing, and without IEND it says nothing.
-std::string cut_off(const std::vector<unsigned char>& bytes) {
+// What load_png needs from the chunk list (PNG specification 5.3), read in one walk. `bytes` begin with a
+// signature and a whole IHDR.
+struct PngChunks {
+    // Not empty where the file is cut off before its IEND chunk (5.6): a chunk whose declared length runs past
+    // the end of the file, or no IEND. stb would first grow its buffer to what an IDAT declares (up to 2^31
+    // bytes) before finding the data missing, and without IEND it says nothing.
+    std::string cut_off;
+    // Where a palette image's PLTE chunk starts (its length field; the last before the first IDAT, as stb
+    // takes it), or 0: not a palette image, or one stb refuses anyway (no PLTE, a length not 3 per colour, a
+    // tRNS before it or longer than it: filled out, the palette would let that tRNS through). 11.2.3, 11.3.2.1.
+    std::size_t palette = 0;
+};
+PngChunks walk_chunks(const std::vector<unsigned char>& bytes) {
+    PngChunks r;
+    bool indexed = bytes[25] == 3, before_idat = true;  // colour type 3: indexed
     for (std::size_t at = 8; at + 8 <= bytes.size();) {
         const std::uint32_t length = big_endian32(bytes, at);
         const char* type = reinterpret_cast<const char*>(&bytes[at + 4]);
-        if (length > bytes.size() - at - 8 || bytes.size() - at - 8 - length < 4)
-            return "cut off: its " + printable(type, 4) + " chunk at byte " + std::to_string(at) + " declares " + std::to_string(length) +
-                   " bytes, past the end of the file";
-        if (std::memcmp(type, "IEND", 4) == 0) return {};
-        at += 12 + std::size_t(length);
-    }
-    return "cut off: the file ends before its IEND chunk";
-}
-
-// Where a palette PNG's (last) PLTE chunk starts (its length field), or 0: not a palette image, or a chunk list stb
-// will refuse anyway (a chunk running past the end, no PLTE before IDAT, a length not 3 per colour, a tRNS
-// with more entries than the PLTE: filled out, the palette would let that one through). PNG specification
-// 5.3 (chunks), 11.2.3 (PLTE) and 11.3.2.1 (tRNS). `bytes` begin with a signature and a whole IHDR.
-std::size_t find_palette(const std::vector<unsigned char>& bytes) {
-    if (bytes[25] != 3) return 0;  // colour type 3: indexed
-    std::size_t palette = 0;
-    for (std::size_t at = 8; at + 12 <= bytes.size();) {
-        const std::uint32_t length = big_endian32(bytes, at);
-        if (length > bytes.size() - at - 12) return 0;
-        const unsigned char* type = &bytes[at + 4];
-        if (std::memcmp(type, "IDAT", 4) == 0) return palette;
-        if (std::memcmp(type, "PLTE", 4) == 0) {
-            if (length % 3) return 0;
-            palette = at;  // stb takes the last one
+        if (length > bytes.size() - at - 8 || bytes.size() - at - 8 - length < 4) {
+            r.cut_off = "cut off: its " + printable(type, 4) + " chunk at byte " + std::to_string(at) + " declares " +
+                        std::to_string(length) + " bytes, past the end of the file";
+            return r;
         }
-        if (std::memcmp(type, "tRNS", 4) == 0 && (!palette || length > big_endian32(bytes, palette) / 3)) return 0;
+        if (std::memcmp(type, "IEND", 4) == 0) {
+            if (!indexed || before_idat) r.palette = 0;
+            return r;
+        }
+        if (std::memcmp(type, "IDAT", 4) == 0) before_idat = false;
+        if (indexed && before_idat && std::memcmp(type, "PLTE", 4) == 0) {
+            if (length % 3)
+                indexed = false;
+            else
+                r.palette = at;
+        }
+        if (indexed && before_idat && std::memcmp(type, "tRNS", 4) == 0 && (!r.palette || length > big_endian32(bytes, r.palette) / 3))
+            indexed = false;
         at += 12 + std::size_t(length);
     }
-    return 0;
-}
-std::size_t palette_entries(const std::vector<unsigned char>& bytes) {
-    const std::size_t at = find_palette(bytes);
-    return at ? big_endian32(bytes, at) / 3 : 0;
+    r.cut_off = "cut off: the file ends before its IEND chunk";
+    return r;
 }
 
-// The PNG with its palette filled out to every index its bit depth can hold (1 << depth, at most 256), the
-// new colours `fill` in each channel and the chunk's CRC recomputed; empty where there is nothing to fill.
-std::vector<unsigned char> padded_palette(const std::vector<unsigned char>& bytes, unsigned char fill) {
-    const std::size_t at = find_palette(bytes);
+// The PNG with the PLTE chunk at `palette` filled out to every index its bit depth can hold (1 << depth, at
+// most 256), the new colours `fill` in each channel and the chunk's CRC recomputed; empty where there is
+// nothing to fill.
+std::vector<unsigned char> padded_palette(const std::vector<unsigned char>& bytes, std::size_t palette, unsigned char fill) {
     const unsigned depth = bytes[24];
-    if (!at || depth > 8) return {};
-    const std::size_t length = big_endian32(bytes, at), wanted = 3 * (std::size_t(1) << depth);
+    if (!palette || depth > 8) return {};
+    const std::size_t length = big_endian32(bytes, palette), wanted = 3 * (std::size_t(1) << depth);
     if (length >= wanted) return {};
-    std::vector<unsigned char> out(bytes.begin(), bytes.begin() + std::ptrdiff_t(at));
+    std::vector<unsigned char> out(bytes.begin(), bytes.begin() + std::ptrdiff_t(palette));
     for (int shift = 24; shift >= 0; shift -= 8) out.push_back(static_cast<unsigned char>(wanted >> shift));
     const std::size_t type = out.size();
-    out.insert(out.end(), bytes.begin() + std::ptrdiff_t(at + 4), bytes.begin() + std::ptrdiff_t(at + 8 + length));
+    out.insert(out.end(), bytes.begin() + std::ptrdiff_t(palette + 4), bytes.begin() + std::ptrdiff_t(palette + 8 + length));
     out.resize(out.size() + wanted - length, fill);
     const std::uint32_t crc = std::uint32_t(crc32(0, out.data() + type, uInt(out.size() - type)));
     for (int shift = 24; shift >= 0; shift -= 8) out.push_back(static_cast<unsigned char>(crc >> shift));
-    out.insert(out.end(), bytes.begin() + std::ptrdiff_t(at + 12 + length), bytes.end());
+    out.insert(out.end(), bytes.begin() + std::ptrdiff_t(palette + 12 + length), bytes.end());
     return out;
 }
 
@@ -197,21 +199,22 @@ Picture load_png(const std::string& path) {
     if (std::uint64_t(width) * std::uint64_t(height) > kMaxTexels)
         throw CliError{1, path + ": " + std::to_string(width) + " x " + std::to_string(height) +
                               " texels, more than normalmap reads (16384 x 16384)"};
-    if (const std::string cut = cut_off(bytes); !cut.empty()) throw CliError{1, path + ": not a readable PNG (" + cut + ")"};
-    const std::vector<unsigned char> padded_low = padded_palette(bytes, 0x00);
+    const PngChunks chunks = walk_chunks(bytes);
+    if (!chunks.cut_off.empty()) throw CliError{1, path + ": not a readable PNG (" + chunks.cut_off + ")"};
+    const std::vector<unsigned char> padded_low = padded_palette(bytes, chunks.palette, 0x00);
     if (padded_low.empty()) return decode_png(path, bytes);
     // A palette shorter than its bit depth can index: stb reads an index past it from an uninitialised stack
     // array (stb_image.h, stbi__parse_png_file's palette[1024]), so the process's memory would end up in the
     // output map. Decoded twice, with the palette filled out by black and by white, texels that differ hold
     // such an index.
     Picture low = decode_png(path, padded_low);
-    const Picture high = decode_png(path, padded_palette(bytes, 0xff));
+    const Picture high = decode_png(path, padded_palette(bytes, chunks.palette, 0xff));
     for (std::size_t i = 0; i < low.v.size(); ++i)
         if (low.v[i] != high.v[i]) {
             const std::size_t texel = i / std::size_t(low.channels);
             throw CliError{1, path + ": texel (" + std::to_string(texel % std::size_t(low.width)) + ", " +
                                   std::to_string(texel / std::size_t(low.width)) + ") indexes past the palette's " +
-                                  std::to_string(palette_entries(bytes)) + " colours"};
+                                  std::to_string(big_endian32(bytes, chunks.palette) / 3) + " colours"};
         }
     return low;
 }
@@ -315,6 +318,22 @@ void write_normal(std::uint16_t* out, const glm::vec3& n, Format to) {  // the s
     }
 }
 
+// A map of width x height RGB texels written at `bits` (8 or 16, the input's depth): fill(codes, max) puts
+// the 3 x width x height codes into std::uint8_t or std::uint16_t storage (max 255 or 65535), then save_png.
+template <class Fill>
+void save_map(const std::string& path, int width, int height, int bits, Fill&& fill) {
+    const std::size_t codes = 3 * std::size_t(width) * std::size_t(height);
+    if (bits == 16) {
+        std::vector<std::uint16_t> rgb16(codes);
+        fill(rgb16.data(), 65535);
+        save_png(path, width, height, {}, rgb16);
+    } else {
+        std::vector<std::uint8_t> rgb8(codes);
+        fill(rgb8.data(), 255);
+        save_png(path, width, height, rgb8);
+    }
+}
+
 // The output checks of convert and from-height, before the input is read: stb writes PNG whatever the name,
 // so OUT must say .png (out.jpg holding PNG bytes would mislead the next tool); check_output_path for the rest.
 // A conversion may overwrite its input (a normal map stays a normal map, through a renamed temporary file);
@@ -356,9 +375,7 @@ int convert(const std::vector<std::string>& args) {
     // The output keeps the input's bit depth: a 16-bit map written as 8 bits would lose 8 bits of every
     // channel that no option asked to lose (until session 28 it did).
     const std::size_t texels = std::size_t(p.width) * std::size_t(p.height);
-    std::vector<std::uint8_t> rgb8(p.bits == 8 ? 3 * texels : 0);
-    std::vector<std::uint16_t> rgb16(p.bits == 16 ? 3 * texels : 0);
-    const auto convert_to = [&](auto* codes, int max) {
+    save_map(out, p.width, p.height, p.bits, [&](auto* codes, int max) {
         using Code = std::remove_pointer_t<decltype(codes)>;
         if (from == Format::rgb && to == Format::rgb && p.channels >= 3) {
             // Same format: work on the codes (g' = max - g), lossless, instead of decoding and re-quantising.
@@ -374,12 +391,7 @@ int convert(const std::vector<std::string>& args) {
                 if (flip) n.y = -n.y;  // DirectX <-> OpenGL
                 write_normal(&codes[(std::size_t(y) * std::size_t(p.width) + std::size_t(x)) * 3], n, to);
             }
-    };
-    if (p.bits == 16)
-        convert_to(rgb16.data(), 65535);
-    else
-        convert_to(rgb8.data(), 255);
-    save_png(out, p.width, p.height, rgb8, rgb16);
+    });
     return 0;
 }
 
@@ -409,15 +421,9 @@ int from_height(const std::vector<std::string>& args) {
     tspace::height_to_normals([&](int x, int y) { return p.at(x, y, 0); }, p.width, p.height, strength, edge, slope, normals.data());
     // The map has the height map's depth: 16-bit heights are made for slopes finer than 8-bit codes hold
     // (until session 29 every map was RGB8).
-    std::vector<std::uint8_t> rgb8(p.bits == 8 ? normals.size() * 3 : 0);
-    std::vector<std::uint16_t> rgb16(p.bits == 16 ? normals.size() * 3 : 0);
-    for (std::size_t i = 0; i < normals.size(); ++i) {
-        if (p.bits == 16)
-            write_normal(&rgb16[3 * i], normals[i], Format::rgb);
-        else
-            write_normal(&rgb8[3 * i], normals[i], Format::rgb);
-    }
-    save_png(out, p.width, p.height, rgb8, rgb16);
+    save_map(out, p.width, p.height, p.bits, [&](auto* codes, int) {
+        for (std::size_t i = 0; i < normals.size(); ++i) write_normal(&codes[3 * i], normals[i], Format::rgb);
+    });
     return 0;
 }
 

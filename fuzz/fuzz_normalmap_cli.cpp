@@ -15,6 +15,8 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <memory>
 #include <string>
 #include <fcntl.h>
@@ -49,13 +51,10 @@ bool decode(const std::uint8_t* bytes, std::size_t size, Codes& c) {
 }
 
 bool decode_file(const std::string& path, Codes& c) {
-    std::FILE* f = std::fopen(path.c_str(), "rb");
-    if (!f) return false;
-    std::vector<std::uint8_t> bytes;
-    std::uint8_t block[4096];
-    for (std::size_t got; (got = std::fread(block, 1, sizeof block, f)) > 0;) bytes.insert(bytes.end(), block, block + got);
-    std::fclose(f);
-    return decode(bytes.data(), bytes.size(), c);
+    std::ifstream in(path, std::ios::binary);
+    if (!in) return false;
+    const std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    return decode(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size(), c);
 }
 
 std::size_t entries(const std::filesystem::path& dir) {
