@@ -78,6 +78,9 @@ std::string stb_reason() {
     return printable(reason, std::strlen(reason));
 }
 
+// "1 channel", "3 channels": for messages.
+std::string channel_count(int n) { return std::to_string(n) + (n == 1 ? " channel" : " channels"); }
+
 // The most texels a map may have: a float per channel of each is held (4 GiB for RGBA at the limit), and a
 // few hundred bytes of PNG can declare far more than fits in memory.
 constexpr std::uint64_t kMaxTexels = std::uint64_t(16384) * 16384;
@@ -167,6 +170,30 @@ std::vector<unsigned char> padded_palette(const std::vector<unsigned char>& byte
     return out;
 }
 
+// The bit depths PNG allows with a colour type (PNG specification, 11.2.2, Table 11.1), as a phrase for a
+// message; empty for a colour type PNG does not define. stb checks less: it takes RGB, grey + alpha and RGBA at
+// 1, 2 and 4 bits, and then leaves part of its output uninitialised (Debian's libstb0, session 30: a 90 x 1
+// RGB map at 2 bits converted to other bytes under another MALLOC_PERTURB_), so the heap would reach the map.
+std::string allowed_depths(unsigned colour_type) {
+    switch (colour_type) {
+        case 0: return "grey is 1, 2, 4, 8 or 16 bits";
+        case 2: return "RGB is 8 or 16 bits";
+        case 3: return "a palette is 1, 2, 4 or 8 bits";
+        case 4: return "grey + alpha is 8 or 16 bits";
+        case 6: return "RGBA is 8 or 16 bits";
+        default: return "";
+    }
+}
+bool depth_allowed(unsigned depth, unsigned colour_type) {
+    const bool low = depth == 1 || depth == 2 || depth == 4;
+    switch (colour_type) {
+        case 0: return low || depth == 8 || depth == 16;
+        case 3: return low || depth == 8;
+        case 2: case 4: case 6: return depth == 8 || depth == 16;
+        default: return false;
+    }
+}
+
 // PNG only, checked by its signature before stb sees the bytes: stb_image guesses the format from the
 // contents whatever the name, and its other decoders are not safe on untrusted files. Debian's libstb0
 // (git 2022-09-08), fuzzed under ASan + UBSan in session 29: a crafted JPEG makes the Huffman table builder
@@ -196,6 +223,12 @@ Picture load_png(const std::string& path) {
     if (bytes.size() < 16 || std::memcmp(bytes.data() + 12, "IHDR", 4) != 0) throw CliError{1, path + ": not a readable PNG (no IHDR chunk first)"};
     if (bytes.size() < 33) throw CliError{1, path + ": not a readable PNG (cut off inside its IHDR chunk)"};
     const std::uint32_t width = big_endian32(bytes, 16), height = big_endian32(bytes, 20);
+    const std::string allowed = allowed_depths(bytes[25]);
+    if (allowed.empty())
+        throw CliError{1, path + ": not a readable PNG (colour type " + std::to_string(bytes[25]) + ", which PNG does not define)"};
+    if (!depth_allowed(bytes[24], bytes[25]))
+        throw CliError{1, path + ": not a readable PNG (bit depth " + std::to_string(bytes[24]) + " with colour type " +
+                              std::to_string(bytes[25]) + ", which PNG does not allow: " + allowed + ")"};
     if (std::uint64_t(width) * std::uint64_t(height) > kMaxTexels)
         throw CliError{1, path + ": " + std::to_string(width) + " x " + std::to_string(height) +
                               " texels, more than normalmap reads (16384 x 16384)"};
@@ -371,7 +404,7 @@ int convert(const std::vector<std::string>& args) {
     if (in.empty() || out.empty()) throw CliError{2, "normalmap convert: needs IN.png OUT.png"};
     check_png_output(in, out, true);
     const Picture p = load_png(in);
-    if (p.channels < 2) throw CliError{1, in + ": a normal map needs at least 2 channels (this one has " + std::to_string(p.channels) + ")"};
+    if (p.channels < 2) throw CliError{1, in + ": a normal map needs at least 2 channels (this one has " + channel_count(p.channels) + ")"};
     // The output keeps the input's bit depth: a 16-bit map written as 8 bits would lose 8 bits of every
     // channel that no option asked to lose (until session 28 it did).
     const std::size_t texels = std::size_t(p.width) * std::size_t(p.height);
@@ -414,7 +447,7 @@ int from_height(const std::vector<std::string>& args) {
     if (in.empty() || out.empty()) throw CliError{2, "normalmap from-height: needs IN.png OUT.png"};
     check_png_output(in, out, false);
     const Picture p = load_png(in);
-    if (p.channels > 2) throw CliError{1, in + ": a height map must be grey (8- or 16-bit), this one has " + std::to_string(p.channels) + " channels"};
+    if (p.channels > 2) throw CliError{1, in + ": a height map must be grey (8- or 16-bit), this one has " + channel_count(p.channels)};
     // Heights in texels: a full-range step is 255 (8-bit) or 65535 (16-bit) levels; strength scales it,
     // 1 meaning one height unit of 1 = one texel.
     std::vector<glm::vec3> normals(std::size_t(p.width) * std::size_t(p.height));
@@ -440,8 +473,8 @@ int check(const std::vector<std::string>& args) {
     if (in.empty()) throw CliError{2, "normalmap check: needs IN.png"};
     const Picture p = load_png(in);
     if (from == Format::rgb && p.channels < 3)
-        throw CliError{1, in + ": check reads RGB normal maps (this one has " + std::to_string(p.channels) + " channels; a two-channel map: --from rg or oct)"};
-    if (p.channels < 2) throw CliError{1, in + ": a normal map needs at least 2 channels (this one has " + std::to_string(p.channels) + ")"};
+        throw CliError{1, in + ": check reads RGB normal maps (this one has " + channel_count(p.channels) + "; a two-channel map: --from rg or oct)"};
+    if (p.channels < 2) throw CliError{1, in + ": a normal map needs at least 2 channels (this one has " + channel_count(p.channels) + ")"};
     const std::size_t texels = std::size_t(p.width) * std::size_t(p.height);
     glm::dvec3 mean(0.0);
     std::size_t off_length = 0, below = 0, blue_low = 0;

@@ -9,10 +9,12 @@
 #include <stb_image_write.h>
 #include <zlib.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
 #include <type_traits>
+#include <vector>
 
 namespace {
 
@@ -464,4 +466,73 @@ TEST_CASE("normalmap: a palette map reads its colours, and an index past its pal
             CHECK(r.err == "tspace: " + map + ": texel " + where + " indexes past the palette's 2 colours\n");
             CHECK(dir.entries_starting("out.png") == 0);
         }
+}
+
+TEST_CASE("normalmap reads every bit depth PNG allows with each colour type, and refuses the combinations it forbids") {
+    // PNG specification 11.2.2, Table 11.1. stb takes RGB, grey + alpha and RGBA at 1, 2 and 4 bits as well,
+    // and leaves part of its output uninitialised for them: a 90 x 1 RGB map at 2 bits (fuzz_normalmap_cli's
+    // finding, fuzz/regressions/normalmap_cli) converted to other bytes under another MALLOC_PERTURB_.
+    test::TempDir dir;
+    const std::string out = dir / "out.png";
+    struct Kind {
+        int colour, channels;  // the file's channels; a palette decodes to RGB
+        std::vector<int> allowed;
+        std::string phrase;
+    };
+    const std::vector<Kind> kinds = {
+        {0, 1, {1, 2, 4, 8, 16}, "grey is 1, 2, 4, 8 or 16 bits"},
+        {2, 3, {8, 16}, "RGB is 8 or 16 bits"},
+        {3, 1, {1, 2, 4, 8}, "a palette is 1, 2, 4 or 8 bits"},
+        {4, 2, {8, 16}, "grey + alpha is 8 or 16 bits"},
+        {6, 4, {8, 16}, "RGBA is 8 or 16 bits"},
+    };
+    const std::string palette(3 * 256, '\x80');
+    for (const Kind& k : kinds)
+        for (int bits : {1, 2, 4, 8, 16, 0, 3, 32}) {
+            CAPTURE(k.colour);
+            CAPTURE(bits);
+            // 5 x 2 texels of zero samples, each row led by filter byte 0.
+            const std::size_t row_bytes = (std::size_t(5 * k.channels * bits) + 7) / 8;
+            const std::string rows = std::string(2 * (row_bytes + 1), '\0');
+            const std::string in = dir.file("kind.png", png_bytes(5, 2, bits, k.colour, rows, k.colour == 3 ? palette.substr(0, 3u << std::min(bits, 8)) : ""));
+            const bool allowed = std::find(k.allowed.begin(), k.allowed.end(), bits) != k.allowed.end();
+            const int decoded = k.colour == 3 ? 3 : k.channels;
+            const Run r = nm(dir, "check '" + in + "'" + (decoded == 2 ? " --from rg" : ""));
+            if (allowed && decoded == 1) {
+                CHECK(r.err == "tspace: " + in + ": check reads RGB normal maps (this one has 1 channel; a two-channel map: --from rg or oct)\n");
+            } else if (allowed) {
+                CHECK(r.exit_code == 0);
+                CHECK(r.out.find("size: 5 x 2, " + std::to_string(decoded) + " channels, " + (bits == 16 ? "16" : "8") + "-bit\n") !=
+                      std::string::npos);
+            }
+            if (allowed && decoded <= 2) {  // a height map: its normals at its depth
+                REQUIRE(nm(dir, "from-height '" + in + "' '" + out + "'").exit_code == 0);
+                int w = 0, h = 0, n = 0;
+                CHECK(stbi_info(out.c_str(), &w, &h, &n) == 1);
+                CHECK(w * 10 + h == 52);
+                CHECK(n == 3);
+                CHECK(stbi_is_16_bit(out.c_str()) == (bits == 16));
+                std::filesystem::remove(out);
+            }
+            if (!allowed) {
+                CHECK(r.exit_code == 1);
+                CHECK(r.err == "tspace: " + in + ": not a readable PNG (bit depth " + std::to_string(bits) + " with colour type " +
+                                   std::to_string(k.colour) + ", which PNG does not allow: " + k.phrase + ")\n");
+                for (const std::string& args : {"convert '" + in + "' '" + out + "' --flip-green", "from-height '" + in + "' '" + out + "'"})
+                    CHECK(nm(dir, args).err == r.err);
+                CHECK(dir.entries_starting("out.png") == 0);
+            }
+        }
+    // Colour types PNG does not define, whatever the depth.
+    for (int colour : {1, 5, 7, 255}) {
+        CAPTURE(colour);
+        const std::string in = dir.file("kind.png", png_bytes(5, 2, 8, colour, std::string(2 * 6, '\0')));
+        CHECK(nm(dir, "check '" + in + "'").err ==
+              "tspace: " + in + ": not a readable PNG (colour type " + std::to_string(colour) + ", which PNG does not define)\n");
+    }
+    // The fuzz finding itself: 90 x 1 RGB at 2 bits.
+    const std::string found = TSPACE_SOURCE_DIR "/fuzz/regressions/normalmap_cli/rgb_depth_2.png";
+    const Run r = nm(dir, "convert '" + found + "' '" + out + "' --flip-green");
+    CHECK(r.err == "tspace: " + found + ": not a readable PNG (bit depth 2 with colour type 2, which PNG does not allow: RGB is 8 or 16 bits)\n");
+    CHECK(dir.entries_starting("out.png") == 0);
 }
