@@ -1,11 +1,15 @@
 // libFuzzer target: bytes -> IN.png for `tspace normalmap`, run in-process: check (as rgb and as rg), convert
 // (to oct, and in the same format with the green flipped) and from-height. Invariants: every run exits 0 or 1
 // (the arguments are valid, so 2 would be a usage error from nowhere); a failure's message names IN and leaves
-// no output file or temporary; a written map reads back as an RGB PNG of IN's size and bit depth, and a
-// same-format flip of a map of three or more channels is IN's codes with green = max - g.
+// no output file or temporary; a written map reads back as an RGB PNG of IN's size and bit depth, a
+// same-format flip of a map of three or more channels is IN's codes with green = max - g, and every written
+// map is the same bytes when the run is repeated with the heap filled otherwise (no memory nobody wrote
+// reaches it).
 //
 // In the fuzz build stb_image's decoders are compiled into the target (stb_implementation.cpp), so ASan and
-// UBSan see inside them; load_png hands them PNG only (cli/normalmap.cpp says why).
+// UBSan see inside them, and every allocation stb makes is filled with tspace_stb_fill. The replay links
+// Debian's libstb, where glibc's M_PERTURB fills the heap instead (under ASan it has no effect, and both runs
+// see ASan's own fill). load_png hands stb PNG only (cli/normalmap.cpp says why).
 #include "../cli/normalmap.hpp"
 
 #include <stb_image.h>
@@ -20,10 +24,23 @@
 #include <memory>
 #include <string>
 #include <fcntl.h>
+#include <malloc.h>
 #include <unistd.h>
 #include <vector>
 
+// Defined where stb is compiled into the target (stb_implementation.cpp); absent in the replay.
+extern unsigned char tspace_stb_fill __attribute__((weak));
+
 namespace {
+// The heap's fill for what is allocated next: stb's own allocations where stb is compiled in, glibc's
+// M_PERTURB otherwise (an allocation starts as the complement of its argument).
+void fill_heap(unsigned char byte) {
+    if (&tspace_stb_fill)
+        tspace_stb_fill = byte;
+    else
+        mallopt(M_PERTURB, byte ^ 0xff);
+}
+
 // An invariant broken: which one, then abort (libFuzzer's finding).
 [[noreturn]] void broken(int line, const char* what) {
     std::fprintf(stderr, "fuzz_normalmap_cli.cpp:%d: invariant broken: %s\n", line, what);
@@ -50,11 +67,14 @@ bool decode(const std::uint8_t* bytes, std::size_t size, Codes& c) {
                      : take(stbi_load_from_memory(bytes, int(size), &c.w, &c.h, &c.channels, 0));
 }
 
-bool decode_file(const std::string& path, Codes& c) {
+std::vector<char> read_bytes(const std::string& path) {
     std::ifstream in(path, std::ios::binary);
-    if (!in) return false;
-    const std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    return decode(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size(), c);
+    return std::vector<char>((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+bool decode_file(const std::string& path, Codes& c) {
+    const std::vector<char> bytes = read_bytes(path);
+    return !bytes.empty() && decode(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size(), c);
 }
 
 std::size_t entries(const std::filesystem::path& dir) {
@@ -105,16 +125,21 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     for (const std::vector<std::string>& run : runs) {
         std::vector<std::string> words = {"tspace", "normalmap"};
         words.insert(words.end(), run.begin(), run.end());
-        std::vector<char*> argv;
-        for (std::string& w : words) argv.push_back(w.data());
+        const auto invoke = [&](std::string& error) {
+            std::vector<char*> argv;
+            for (std::string& w : words) argv.push_back(w.data());
+            std::fflush(stdout);
+            const int saved_stdout = dup(1);
+            dup2(null_output, 1);
+            const int code = run_normalmap(int(argv.size()), argv.data(), &error);
+            std::fflush(stdout);
+            dup2(saved_stdout, 1);
+            close(saved_stdout);
+            return code;
+        };
         std::string error;
-        std::fflush(stdout);
-        const int saved_stdout = dup(1);
-        dup2(null_output, 1);
-        const int code = run_normalmap(int(argv.size()), argv.data(), &error);
-        std::fflush(stdout);
-        dup2(saved_stdout, 1);
-        close(saved_stdout);
+        fill_heap(0x00);
+        const int code = invoke(error);
         const bool writes = run[0] != "check";
         check(code == 0 || code == 1);
         if (code == 1) {
@@ -136,6 +161,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
                     check(written.v[3 * t + c] == (c == 1 ? max - want : want));
                 }
         }
+        const std::vector<char> bytes = read_bytes(out);
+        std::filesystem::remove(out);
+        std::string again_error;
+        fill_heap(0xff);
+        check(invoke(again_error) == 0);
+        fill_heap(0x00);
+        check(read_bytes(out) == bytes);  // the same map whatever the heap held
         std::filesystem::remove(out);
     }
     return 0;
