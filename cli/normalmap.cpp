@@ -14,6 +14,7 @@
 #include <stb_image_write.h>
 #include <zlib.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <climits>
 #include <cmath>
@@ -26,6 +27,7 @@
 #include <memory>
 #include <string>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 namespace {
@@ -120,6 +122,8 @@ struct PngChunks {
     // takes it), or 0: not a palette image, or one stb refuses anyway (no PLTE, a length not 3 per colour, a
     // tRNS before it or longer than it: filled out, the palette would let that tRNS through). 11.2.3, 11.3.2.1.
     std::size_t palette = 0;
+    // Where each IDAT chunk's data starts and how long it is, in file order: stb inflates their concatenation.
+    std::vector<std::pair<std::size_t, std::size_t>> image_data;
 };
 PngChunks walk_chunks(const std::vector<unsigned char>& bytes) {
     PngChunks r;
@@ -136,7 +140,10 @@ PngChunks walk_chunks(const std::vector<unsigned char>& bytes) {
             if (!indexed || before_idat) r.palette = 0;
             return r;
         }
-        if (std::memcmp(type, "IDAT", 4) == 0) before_idat = false;
+        if (std::memcmp(type, "IDAT", 4) == 0) {
+            before_idat = false;
+            r.image_data.emplace_back(at + 8, length);
+        }
         if (indexed && before_idat && std::memcmp(type, "PLTE", 4) == 0) {
             if (length % 3)
                 indexed = false;
@@ -149,6 +156,55 @@ PngChunks walk_chunks(const std::vector<unsigned char>& bytes) {
     }
     r.cut_off = "cut off: the file ends before its IEND chunk";
     return r;
+}
+
+// Empty if the IDAT chunks hold a zlib stream (RFC 1950) whose deflate data (RFC 1951) zlib inflates to its
+// end, else why not. stb's inflater decodes a distance code of 30 or 31, which deflate does not define, as a
+// distance of 0 and copies the output byte it has not yet written (stb_image.h, stbi__parse_huffman_block,
+// with stbi__zdist_base's trailing zeros): the heap reached the map (fuzz_normalmap_cli, session 30). zlib,
+// the inflater of libpng and the browsers, refuses such data and any other it cannot inflate. Each IDAT is
+// inflated here into a scratch block that is then dropped. Like stb, this neither checks nor needs the
+// stream's Adler-32 (nor the chunks' CRCs): a map whose checksums alone are wrong or cut off reads as before.
+std::string zlib_problem(const std::vector<unsigned char>& bytes, const PngChunks& chunks) {
+    // The two header bytes, wherever the chunks split them: deflate, a window of at most 32 KiB, no preset
+    // dictionary, and a check that makes them a multiple of 31.
+    unsigned char header[2];
+    std::size_t got = 0;
+    for (const auto& [at, length] : chunks.image_data)
+        for (std::size_t i = 0; i < length && got < 2; ++i) header[got++] = bytes[at + i];
+    if (got < 2 || (header[0] & 0x0f) != 8 || header[0] >> 4 > 7 || (header[1] & 0x20) || (header[0] * 256 + header[1]) % 31)
+        return "its image data does not start with a zlib header for deflate (RFC 1950)";
+    z_stream z{};
+    if (inflateInit2(&z, -15) != Z_OK) return "zlib could not start";  // raw deflate: the header is read above
+    unsigned char scratch[1 << 16];
+    int status = Z_OK;
+    std::size_t skip = 2;
+    for (const auto& [at, length] : chunks.image_data) {
+        const std::size_t skipped = std::min(skip, length);
+        skip -= skipped;
+        z.next_in = const_cast<Bytef*>(bytes.data() + at + skipped);
+        z.avail_in = uInt(length - skipped);
+        while (status == Z_OK && z.avail_in > 0) {
+            z.next_out = scratch;
+            z.avail_out = sizeof scratch;
+            status = inflate(&z, Z_NO_FLUSH);
+            if (status == Z_BUF_ERROR && z.avail_in == 0) status = Z_OK;  // no progress possible until the next chunk
+        }
+        if (status != Z_OK) break;
+    }
+    // The input is all given: what zlib still holds comes out, up to the final block's end or a stall.
+    while (status == Z_OK) {
+        z.next_out = scratch;
+        z.avail_out = sizeof scratch;
+        status = inflate(&z, Z_NO_FLUSH);
+        if (status == Z_OK && z.avail_out == sizeof scratch) status = Z_BUF_ERROR;
+    }
+    const std::string why = status == Z_STREAM_END ? ""
+                            : status == Z_BUF_ERROR ? "its image data ends inside its deflate stream"
+                                                    : "its image data is not deflate data zlib can read: " +
+                                                          std::string(z.msg ? z.msg : zError(status));
+    inflateEnd(&z);
+    return why;
 }
 
 // The PNG with the PLTE chunk at `palette` filled out to every index its bit depth can hold (1 << depth, at
@@ -234,6 +290,8 @@ Picture load_png(const std::string& path) {
                               " texels, more than normalmap reads (16384 x 16384)"};
     const PngChunks chunks = walk_chunks(bytes);
     if (!chunks.cut_off.empty()) throw CliError{1, path + ": not a readable PNG (" + chunks.cut_off + ")"};
+    if (!chunks.image_data.empty())  // stb names a missing IDAT itself
+        if (const std::string why = zlib_problem(bytes, chunks); !why.empty()) throw CliError{1, path + ": not a readable PNG (" + why + ")"};
     const std::vector<unsigned char> padded_low = padded_palette(bytes, chunks.palette, 0x00);
     if (padded_low.empty()) return decode_png(path, bytes);
     // A palette shorter than its bit depth can index: stb reads an index past it from an uninitialised stack

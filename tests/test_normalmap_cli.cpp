@@ -64,10 +64,10 @@ glm::vec3 reported_mean(const std::string& out) {
 }
 
 // A PNG's bytes: the signature, IHDR (width, height, bit depth, colour type), PLTE if a palette is given
-// (3 bytes a colour), one IDAT of `rows` (each row
-// led by its filter byte) deflated, IEND; every chunk's CRC by zlib (PNG specification, 5.3 and 11.2).
-std::string png_bytes(std::uint32_t width, std::uint32_t height, int bits, int colour, const std::string& rows,
-                      const std::string& palette = "") {
+// (3 bytes a colour), an IDAT chunk for each of `image_data` (together a zlib stream), IEND; every chunk's CRC
+// by zlib (PNG specification, 5.3 and 11.2).
+std::string png_chunks(std::uint32_t width, std::uint32_t height, int bits, int colour, const std::vector<std::string>& image_data,
+                       const std::string& palette = "") {
     const auto be32 = [](std::uint32_t v) {
         return std::string{char(v >> 24), char(v >> 16 & 0xff), char(v >> 8 & 0xff), char(v & 0xff)};
     };
@@ -76,12 +76,25 @@ std::string png_bytes(std::uint32_t width, std::uint32_t height, int bits, int c
         return be32(std::uint32_t(data.size())) + body +
                be32(std::uint32_t(crc32(0, reinterpret_cast<const Bytef*>(body.data()), uInt(body.size()))));
     };
-    uLongf packed_size = compressBound(uLong(rows.size()));
+    std::string png = std::string("\x89PNG\r\n\x1a\n", 8) + chunk("IHDR", be32(width) + be32(height) + std::string{char(bits), char(colour), 0, 0, 0}) +
+                      (palette.empty() ? "" : chunk("PLTE", palette));
+    for (const std::string& data : image_data) png += chunk("IDAT", data);
+    return png + chunk("IEND", "");
+}
+
+// `bytes` as a zlib stream (zlib's compress).
+std::string zlib_stream(const std::string& bytes) {
+    uLongf packed_size = compressBound(uLong(bytes.size()));
     std::string packed(packed_size, '\0');
-    REQUIRE(compress(reinterpret_cast<Bytef*>(&packed[0]), &packed_size, reinterpret_cast<const Bytef*>(rows.data()), uLong(rows.size())) == Z_OK);
+    REQUIRE(compress(reinterpret_cast<Bytef*>(&packed[0]), &packed_size, reinterpret_cast<const Bytef*>(bytes.data()), uLong(bytes.size())) == Z_OK);
     packed.resize(packed_size);
-    return std::string("\x89PNG\r\n\x1a\n", 8) + chunk("IHDR", be32(width) + be32(height) + std::string{char(bits), char(colour), 0, 0, 0}) +
-           (palette.empty() ? "" : chunk("PLTE", palette)) + chunk("IDAT", packed) + chunk("IEND", "");
+    return packed;
+}
+
+// The PNG of `rows` (each row led by its filter byte), deflated into one IDAT.
+std::string png_bytes(std::uint32_t width, std::uint32_t height, int bits, int colour, const std::string& rows,
+                      const std::string& palette = "") {
+    return png_chunks(width, height, bits, colour, {zlib_stream(rows)}, palette);
 }
 
 }  // namespace
@@ -535,4 +548,73 @@ TEST_CASE("normalmap reads every bit depth PNG allows with each colour type, and
     const Run r = nm(dir, "convert '" + found + "' '" + out + "' --flip-green");
     CHECK(r.err == "tspace: " + found + ": not a readable PNG (bit depth 2 with colour type 2, which PNG does not allow: RGB is 8 or 16 bits)\n");
     CHECK(dir.entries_starting("out.png") == 0);
+}
+
+TEST_CASE("normalmap refuses image data zlib cannot inflate, where stb would copy bytes it never wrote into the map") {
+    // stb decodes deflate's undefined distance codes 30 and 31 as a distance of 0 and copies its own unwritten
+    // output (fuzz_normalmap_cli, session 30). A hand-made stream for a 2 x 1 grey map: a fixed-Huffman block
+    // (RFC 1951, 3.2.6) of literal 0 (the filter byte), a match of length 3 at distance code 30, end of block.
+    std::string stream = "\x78\x01";  // zlib header: deflate, 32K window, no dictionary (RFC 1950)
+    std::uint32_t bits = 0;
+    int count = 0;
+    const auto put = [&](std::uint32_t value, int n, bool huffman) {  // Huffman codes go most significant bit first
+        for (int i = 0; i < n; ++i) {
+            const std::uint32_t bit = huffman ? value >> (n - 1 - i) & 1 : value >> i & 1;
+            bits |= bit << count;
+            if (++count == 8) stream += char(bits), bits = 0, count = 0;
+        }
+    };
+    put(1, 1, false);        // BFINAL
+    put(1, 2, false);        // BTYPE 01: fixed Huffman codes
+    put(0x30, 8, true);      // literal 0: 00110000
+    put(0x01, 7, true);      // length code 257 (length 3): 0000001
+    put(30, 5, true);        // distance code 30: 11110
+    put(0x00, 7, true);      // end of block, 256: 0000000
+    put(0, 8 - count, false);
+    stream += std::string(4, '\0');  // an Adler-32 zlib never reaches
+    test::TempDir dir;
+    const std::string out = dir / "out.png";
+    const std::string rows = std::string("\0\x40\xc0", 3), whole = zlib_stream(rows);
+    struct Case {
+        std::string name, stream, why;
+    };
+    const std::string no_header = "its image data does not start with a zlib header for deflate (RFC 1950)";
+    const std::vector<Case> cases = {
+        {"distance30.png", stream, "its image data is not deflate data zlib can read: invalid distance code"},
+        {"short.png", whole.substr(0, whole.size() - 6), "its image data ends inside its deflate stream"},
+        {"check_bits.png", "\x78\x02" + whole.substr(2), no_header},  // 0x7802 is not a multiple of 31
+        {"dictionary.png", "\x78\x20" + whole.substr(2), no_header},  // a preset dictionary: 0x7820 = 31 * 992
+        {"method.png", "\x79\x18" + whole.substr(2), no_header},      // compression method 9: 0x7918 = 31 * 1000
+        {"window.png", "\x88\x1c" + whole.substr(2), no_header},      // a 64 KiB window: 0x881c = 31 * 1124
+        {"one_byte.png", "\x78", no_header},
+    };
+    for (const Case& c : cases) {
+        CAPTURE(c.name);
+        const std::string in = dir.file(c.name, png_chunks(2, 1, 8, 0, {c.stream}));
+        for (const std::string& args : {"check '" + in + "' --from rg", "from-height '" + in + "' '" + out + "'"}) {
+            const Run r = nm(dir, args);
+            CHECK(r.exit_code == 1);
+            CHECK(r.err == "tspace: " + in + ": not a readable PNG (" + c.why + ")\n");
+            CHECK(dir.entries_starting("out.png") == 0);
+        }
+    }
+    // One stream split over IDAT chunks anywhere, down to a byte each and with empty ones between, is one
+    // stream. The 2 x 1 ramp 64 -> 192: central differences clamped at the edge give the slope
+    // (192 - 64) / 255 / 2 = 0.251 at both texels, n = (-0.251, 0, 1) / 1.031 = (-0.2434, 0, 0.9699), codes
+    // round((n + 1) / 2 * 255) = (96, 128, 251).
+    std::vector<std::string> bytewise;
+    for (char b : whole) bytewise.push_back(std::string(1, b)), bytewise.push_back("");
+    const std::string split = dir.file("split.png", png_chunks(2, 1, 8, 0, bytewise));
+    REQUIRE(nm(dir, "from-height '" + split + "' '" + out + "'").exit_code == 0);
+    const Png8 normals = read_png(out);
+    CHECK(normals.at(0, 0) == tspace::RGB8{96, 128, 251});
+    CHECK(normals.at(1, 0) == tspace::RGB8{96, 128, 251});
+    // A wrong Adler-32, or one cut off, is read past, as stb reads past it and every chunk CRC: the same map.
+    std::string bad_check = whole;
+    bad_check.back() = char(bad_check.back() ^ 1);
+    for (const std::string& data : {bad_check, whole.substr(0, whole.size() - 2), whole.substr(0, whole.size() - 4)}) {
+        std::filesystem::remove(out);
+        REQUIRE(nm(dir, "from-height '" + dir.file("check.png", png_chunks(2, 1, 8, 0, {data})) + "' '" + out + "'").exit_code == 0);
+        CHECK(read_png(out).at(1, 0) == tspace::RGB8{96, 128, 251});
+    }
 }
