@@ -162,7 +162,7 @@ PngChunks walk_chunks(const std::vector<unsigned char>& bytes) {
 // end, else why not. stb's inflater decodes a distance code of 30 or 31, which deflate does not define, as a
 // distance of 0 and copies the output byte it has not yet written (stb_image.h, stbi__parse_huffman_block,
 // with stbi__zdist_base's trailing zeros): the heap reached the map (fuzz_normalmap_cli, session 30). zlib,
-// the inflater of libpng and the browsers, refuses such data and any other it cannot inflate. Each IDAT is
+// the inflater libpng uses, refuses such data and any other it cannot inflate. Each IDAT is
 // inflated here into a scratch block that is then dropped. Like stb, this neither checks nor needs the
 // stream's Adler-32 (nor the chunks' CRCs): a map whose checksums alone are wrong or cut off reads as before.
 std::string zlib_problem(const std::vector<unsigned char>& bytes, const PngChunks& chunks) {
@@ -226,27 +226,24 @@ std::vector<unsigned char> padded_palette(const std::vector<unsigned char>& byte
     return out;
 }
 
-// The bit depths PNG allows with a colour type (PNG specification, 11.2.2, Table 11.1), as a phrase for a
-// message; empty for a colour type PNG does not define. stb checks less: it takes RGB, grey + alpha and RGBA at
-// 1, 2 and 4 bits, and then leaves part of its output uninitialised (Debian's libstb0, session 30: a 90 x 1
-// RGB map at 2 bits converted to other bytes under another MALLOC_PERTURB_), so the heap would reach the map.
-std::string allowed_depths(unsigned colour_type) {
-    switch (colour_type) {
-        case 0: return "grey is 1, 2, 4, 8 or 16 bits";
-        case 2: return "RGB is 8 or 16 bits";
-        case 3: return "a palette is 1, 2, 4 or 8 bits";
-        case 4: return "grey + alpha is 8 or 16 bits";
-        case 6: return "RGBA is 8 or 16 bits";
-        default: return "";
-    }
-}
-bool depth_allowed(unsigned depth, unsigned colour_type) {
-    const bool low = depth == 1 || depth == 2 || depth == 4;
-    switch (colour_type) {
-        case 0: return low || depth == 8 || depth == 16;
-        case 3: return low || depth == 8;
-        case 2: case 4: case 6: return depth == 8 || depth == 16;
-        default: return false;
+// The bit depths PNG allows with each colour type (PNG specification, 11.2.2, Table 11.1): bit d of `depths`
+// set where depth d is allowed, and the rule as a message says it; no rule for a colour type PNG does not
+// define. stb checks less: it takes RGB, grey + alpha and RGBA at 1, 2 and 4 bits, and then leaves part of its
+// output uninitialised (Debian's libstb0, session 30: a 90 x 1 RGB map at 2 bits converted to other bytes
+// under another MALLOC_PERTURB_), so the heap would reach the map.
+struct ColourType {
+    std::uint32_t depths;
+    const char* rule;
+};
+ColourType colour_type(unsigned type) {
+    constexpr std::uint32_t low = 1u << 1 | 1u << 2 | 1u << 4, full = 1u << 8 | 1u << 16;
+    switch (type) {
+        case 0: return {low | full, "grey is 1, 2, 4, 8 or 16 bits"};
+        case 2: return {full, "RGB is 8 or 16 bits"};
+        case 3: return {low | 1u << 8, "a palette is 1, 2, 4 or 8 bits"};
+        case 4: return {full, "grey + alpha is 8 or 16 bits"};
+        case 6: return {full, "RGBA is 8 or 16 bits"};
+        default: return {0, nullptr};
     }
 }
 
@@ -254,7 +251,8 @@ bool depth_allowed(unsigned depth, unsigned colour_type) {
 // contents whatever the name, and its other decoders are not safe on untrusted files. Debian's libstb0
 // (git 2022-09-08), fuzzed under ASan + UBSan in session 29: a crafted JPEG makes the Huffman table builder
 // write past its 257-entry array (stb_image.h, stbi__build_huffman). fuzz_normalmap_cli fuzzes the PNG
-// decoder through this function; its one finding there, the palette read, is handled below.
+// decoder through this function; what it found stb mishandles in PNGs is refused below, before stb sees it
+// (bit depths PNG forbids, deflate data zlib refuses, a palette index past the PLTE).
 Picture load_png(const std::string& path) {
     std::error_code fs_error;
     if (std::filesystem::is_directory(path, fs_error)) throw CliError{1, path + ": is a directory, not a PNG"};
@@ -279,12 +277,11 @@ Picture load_png(const std::string& path) {
     if (bytes.size() < 16 || std::memcmp(bytes.data() + 12, "IHDR", 4) != 0) throw CliError{1, path + ": not a readable PNG (no IHDR chunk first)"};
     if (bytes.size() < 33) throw CliError{1, path + ": not a readable PNG (cut off inside its IHDR chunk)"};
     const std::uint32_t width = big_endian32(bytes, 16), height = big_endian32(bytes, 20);
-    const std::string allowed = allowed_depths(bytes[25]);
-    if (allowed.empty())
-        throw CliError{1, path + ": not a readable PNG (colour type " + std::to_string(bytes[25]) + ", which PNG does not define)"};
-    if (!depth_allowed(bytes[24], bytes[25]))
+    const ColourType colour = colour_type(bytes[25]);
+    if (!colour.rule) throw CliError{1, path + ": not a readable PNG (colour type " + std::to_string(bytes[25]) + ", which PNG does not define)"};
+    if (bytes[24] > 16 || !(colour.depths >> bytes[24] & 1))
         throw CliError{1, path + ": not a readable PNG (bit depth " + std::to_string(bytes[24]) + " with colour type " +
-                              std::to_string(bytes[25]) + ", which PNG does not allow: " + allowed + ")"};
+                              std::to_string(bytes[25]) + ", which PNG does not allow: " + colour.rule + ")"};
     if (std::uint64_t(width) * std::uint64_t(height) > kMaxTexels)
         throw CliError{1, path + ": " + std::to_string(width) + " x " + std::to_string(height) +
                               " texels, more than normalmap reads (16384 x 16384)"};
