@@ -80,6 +80,26 @@ std::string stb_reason() {
     return printable(reason, std::strlen(reason));
 }
 
+// PNG's bytes as the specification lays them out: the signature (5.2), numbers big-endian (7.1), a chunk as
+// length, type, data and the CRC of type and data (5.3, zlib's crc32).
+constexpr unsigned char kPngSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+std::uint32_t big_endian32(const std::vector<unsigned char>& b, std::size_t at) {
+    return std::uint32_t(b[at]) << 24 | std::uint32_t(b[at + 1]) << 16 | std::uint32_t(b[at + 2]) << 8 | b[at + 3];
+}
+void put_big_endian32(std::vector<unsigned char>& to, std::uint32_t v) {
+    for (int shift = 24; shift >= 0; shift -= 8) to.push_back(static_cast<unsigned char>(v >> shift));
+}
+void put_chunk(std::vector<unsigned char>& png, const char (&type)[5], const std::vector<unsigned char>& data) {
+    put_big_endian32(png, std::uint32_t(data.size()));
+    const std::size_t start = png.size();
+    png.insert(png.end(), type, type + 4);
+    png.insert(png.end(), data.begin(), data.end());
+    put_big_endian32(png, std::uint32_t(crc32(0, png.data() + start, uInt(png.size() - start))));
+}
+
+// A file that is not a PNG stb reads, as the refusal says it.
+CliError unreadable(const std::string& path, const std::string& why) { return CliError{1, path + ": not a readable PNG (" + why + ")"}; }
+
 // "1 channel", "3 channels": for messages.
 std::string channel_count(int n) { return std::to_string(n) + (n == 1 ? " channel" : " channels"); }
 
@@ -94,7 +114,7 @@ Picture decode_png(const std::string& path, const std::vector<unsigned char>& by
     const int size = int(bytes.size());
     const auto decode = [&](auto* texels, float max) {
         std::unique_ptr<std::remove_pointer_t<decltype(texels)>, void (*)(void*)> owned(texels, stbi_image_free);
-        if (!texels) throw CliError{1, path + ": not a readable PNG (" + stb_reason() + ")"};
+        if (!texels) throw unreadable(path, stb_reason());
         p.v.resize(std::size_t(p.width) * std::size_t(p.height) * std::size_t(p.channels));
         for (std::size_t i = 0; i < p.v.size(); ++i) p.v[i] = float(texels[i]) / max;
     };
@@ -105,10 +125,6 @@ Picture decode_png(const std::string& path, const std::vector<unsigned char>& by
         decode(stbi_load_from_memory(data, size, &p.width, &p.height, &p.channels, 0), 255.0f);
     }
     return p;
-}
-
-std::uint32_t big_endian32(const std::vector<unsigned char>& b, std::size_t at) {
-    return std::uint32_t(b[at]) << 24 | std::uint32_t(b[at + 1]) << 16 | std::uint32_t(b[at + 2]) << 8 | b[at + 3];
 }
 
 // What load_png needs from the chunk list (PNG specification 5.3), read in one walk. `bytes` begin with a
@@ -215,13 +231,10 @@ std::vector<unsigned char> padded_palette(const std::vector<unsigned char>& byte
     if (!palette || depth > 8) return {};
     const std::size_t length = big_endian32(bytes, palette), wanted = 3 * (std::size_t(1) << depth);
     if (length >= wanted) return {};
+    std::vector<unsigned char> colours(bytes.begin() + std::ptrdiff_t(palette + 8), bytes.begin() + std::ptrdiff_t(palette + 8 + length));
+    colours.resize(wanted, fill);
     std::vector<unsigned char> out(bytes.begin(), bytes.begin() + std::ptrdiff_t(palette));
-    for (int shift = 24; shift >= 0; shift -= 8) out.push_back(static_cast<unsigned char>(wanted >> shift));
-    const std::size_t type = out.size();
-    out.insert(out.end(), bytes.begin() + std::ptrdiff_t(palette + 4), bytes.begin() + std::ptrdiff_t(palette + 8 + length));
-    out.resize(out.size() + wanted - length, fill);
-    const std::uint32_t crc = std::uint32_t(crc32(0, out.data() + type, uInt(out.size() - type)));
-    for (int shift = 24; shift >= 0; shift -= 8) out.push_back(static_cast<unsigned char>(crc >> shift));
+    put_chunk(out, "PLTE", colours);
     out.insert(out.end(), bytes.begin() + std::ptrdiff_t(palette + 12 + length), bytes.end());
     return out;
 }
@@ -269,26 +282,25 @@ Picture load_png(const std::string& path) {
         }
         if (std::ferror(f.get())) throw CliError{1, path + ": read failed (" + std::strerror(errno) + ")"};
     }
-    static const unsigned char kSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};  // PNG specification, 5.2
-    if (bytes.size() < 8 || std::memcmp(bytes.data(), kSignature, 8) != 0)
+    if (bytes.size() < 8 || std::memcmp(bytes.data(), kPngSignature, 8) != 0)
         throw CliError{1, path + ": not a PNG file (" + image_kind(bytes.data(), bytes.size()) + "); normalmap reads PNG only"};
     // The size from the IHDR chunk, which must come first (PNG specification, 11.2.2): width and height
     // big-endian at bytes 16 and 20, checked before stb allocates what they declare.
-    if (bytes.size() < 16 || std::memcmp(bytes.data() + 12, "IHDR", 4) != 0) throw CliError{1, path + ": not a readable PNG (no IHDR chunk first)"};
-    if (bytes.size() < 33) throw CliError{1, path + ": not a readable PNG (cut off inside its IHDR chunk)"};
+    if (bytes.size() < 16 || std::memcmp(bytes.data() + 12, "IHDR", 4) != 0) throw unreadable(path, "no IHDR chunk first");
+    if (bytes.size() < 33) throw unreadable(path, "cut off inside its IHDR chunk");
     const std::uint32_t width = big_endian32(bytes, 16), height = big_endian32(bytes, 20);
     const ColourType colour = colour_type(bytes[25]);
-    if (!colour.rule) throw CliError{1, path + ": not a readable PNG (colour type " + std::to_string(bytes[25]) + ", which PNG does not define)"};
+    if (!colour.rule) throw unreadable(path, "colour type " + std::to_string(bytes[25]) + ", which PNG does not define");
     if (bytes[24] > 16 || !(colour.depths >> bytes[24] & 1))
-        throw CliError{1, path + ": not a readable PNG (bit depth " + std::to_string(bytes[24]) + " with colour type " +
-                              std::to_string(bytes[25]) + ", which PNG does not allow: " + colour.rule + ")"};
+        throw unreadable(path, "bit depth " + std::to_string(bytes[24]) + " with colour type " + std::to_string(bytes[25]) +
+                                   ", which PNG does not allow: " + colour.rule);
     if (std::uint64_t(width) * std::uint64_t(height) > kMaxTexels)
         throw CliError{1, path + ": " + std::to_string(width) + " x " + std::to_string(height) +
                               " texels, more than normalmap reads (16384 x 16384)"};
     const PngChunks chunks = walk_chunks(bytes);
-    if (!chunks.cut_off.empty()) throw CliError{1, path + ": not a readable PNG (" + chunks.cut_off + ")"};
+    if (!chunks.cut_off.empty()) throw unreadable(path, chunks.cut_off);
     if (!chunks.image_data.empty())  // stb names a missing IDAT itself
-        if (const std::string why = zlib_problem(bytes, chunks); !why.empty()) throw CliError{1, path + ": not a readable PNG (" + why + ")"};
+        if (const std::string why = zlib_problem(bytes, chunks); !why.empty()) throw unreadable(path, why);
     const std::vector<unsigned char> padded_low = padded_palette(bytes, chunks.palette, 0x00);
     if (padded_low.empty()) return decode_png(path, bytes);
     // A palette shorter than its bit depth can index: stb reads an index past it from an uninitialised stack
@@ -333,24 +345,13 @@ std::vector<unsigned char> encode_png_rgb16(int width, int height, const std::ve
     std::vector<unsigned char> packed(packed_size);
     if (compress2(packed.data(), &packed_size, filtered.data(), uLong(filtered.size()), Z_DEFAULT_COMPRESSION) != Z_OK) return {};
     packed.resize(packed_size);
-    const auto put32 = [](std::vector<unsigned char>& to, std::uint32_t v) {  // big-endian, as PNG stores numbers
-        for (int shift = 24; shift >= 0; shift -= 8) to.push_back(static_cast<unsigned char>(v >> shift));
-    };
-    std::vector<unsigned char> png = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
-    const auto chunk = [&](const char (&type)[5], const std::vector<unsigned char>& data) {
-        put32(png, std::uint32_t(data.size()));
-        const std::size_t start = png.size();
-        png.insert(png.end(), type, type + 4);
-        png.insert(png.end(), data.begin(), data.end());
-        put32(png, std::uint32_t(crc32(0, png.data() + start, uInt(png.size() - start))));
-    };
-    std::vector<unsigned char> header;
-    put32(header, std::uint32_t(width));
-    put32(header, std::uint32_t(height));
+    std::vector<unsigned char> png(kPngSignature, kPngSignature + 8), header;
+    put_big_endian32(header, std::uint32_t(width));
+    put_big_endian32(header, std::uint32_t(height));
     header.insert(header.end(), {16, 2, 0, 0, 0});  // 16 bits per sample, colour type 2 (RGB), deflate, adaptive filters, no interlace
-    chunk("IHDR", header);
-    chunk("IDAT", packed);
-    chunk("IEND", {});
+    put_chunk(png, "IHDR", header);
+    put_chunk(png, "IDAT", packed);
+    put_chunk(png, "IEND", {});
     return png;
 }
 

@@ -164,9 +164,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         const std::vector<char> bytes = read_bytes(out);
         std::filesystem::remove(out);
         std::string again_error;
-        fill_heap(0xff);
+        fill_heap(0xff);  // each run sets its own fill first
         check(invoke(again_error) == 0);
-        fill_heap(0x00);
         check(read_bytes(out) == bytes);  // the same map whatever the heap held
         std::filesystem::remove(out);
     }

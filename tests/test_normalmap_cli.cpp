@@ -522,7 +522,8 @@ TEST_CASE("normalmap reads every bit depth PNG allows with each colour type, and
                 REQUIRE(nm(dir, "from-height '" + in + "' '" + out + "'").exit_code == 0);
                 int w = 0, h = 0, n = 0;
                 CHECK(stbi_info(out.c_str(), &w, &h, &n) == 1);
-                CHECK(w * 10 + h == 52);
+                CHECK(w == 5);
+                CHECK(h == 2);
                 CHECK(n == 3);
                 CHECK(stbi_is_16_bit(out.c_str()) == (bits == 16));
                 std::filesystem::remove(out);
