@@ -301,6 +301,39 @@ void BM_mikktspace(benchmark::State& state, unsigned threads) {
     state.counters["scratch_B_per_tri_welding"] = scratch_welding;  // the indexed path's maximum
 }
 
+// MikkTSpace through the vertex API (generate_tangents with Method::mikktspace): the corners' frames and their
+// weld into vertices, remap and indices, against the per-vertex methods' bytes (a tangent per vertex out).
+void BM_mikktspace_vertices(benchmark::State& state) {
+    const test::Mesh& m = mesh();
+    const tspace::MeshInput in = m.view();
+    std::vector<glm::vec4> tangents(tspace::output_capacity(tspace::Method::mikktspace, in));
+    std::vector<std::uint32_t> remap(tangents.size()), indices(in.corner_count());
+    tspace::TangentOutput out;
+    out.tangents = &tangents[0].x;
+    out.capacity = tangents.size();
+    out.remap = remap.data();
+    out.indices = indices.data();
+    const tspace::Options options{tspace::Method::mikktspace, tspace::Weighting::automatic};
+    const double scratch = scratch_per_triangle([&] {
+        tspace::Workspace fresh;
+        tspace::generate_tangents(in, out, options, &fresh);
+    });
+    tspace::Workspace ws;
+    tspace::generate_tangents(in, out, options, &ws);  // warm: the workspace has its size
+    const auto start = std::chrono::steady_clock::now();
+    for (auto _ : state) {
+        const tspace::Report r = tspace::generate_tangents(in, out, options, &ws);
+        benchmark::DoNotOptimize(r);
+        benchmark::ClobberMemory();
+    }
+    set_time_counters(state, start);
+    set_paired_ratio(state, [&] {
+        const tspace::Report r = tspace::generate_tangents(in, out, options, &ws);
+        benchmark::DoNotOptimize(r);
+    });
+    state.counters["scratch_B_per_tri"] = scratch;
+}
+
 }  // namespace
 
 BENCHMARK_CAPTURE(BM_memcpy, vertex_io, vertex_io_bytes)->Unit(benchmark::kMillisecond)->MinTime(1.0);
@@ -315,5 +348,6 @@ BENCHMARK_CAPTURE(BM_method, fast_angle, tspace::Method::fast, tspace::Weighting
 BENCHMARK_CAPTURE(BM_method, quality, tspace::Method::quality, tspace::Weighting::automatic)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_mikktspace, one_thread, 1u)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
 BENCHMARK_CAPTURE(BM_mikktspace, two_threads, 2u)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
+BENCHMARK(BM_mikktspace_vertices)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
 
 BENCHMARK_MAIN();

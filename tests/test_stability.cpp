@@ -130,6 +130,16 @@ TEST_CASE("stability: isolated vertices and an empty mesh") {
             CHECK(r.tangents[4] == glm::vec4(fallback_of(m.normals[4]), 1));
         }
         check_valid(m, r, method);
+        // Asked for, its bitangent is w cross(N, T) like every other vertex's. N = (0, 1, 1) / sqrt 2 gives
+        // Duff et al.'s b1 = (1, 0, 0), so B = (0, 1, -1) / sqrt 2. (MikkTSpace's weld left it unwritten until
+        // session 31.)
+        if (method != Method::flat) {
+            const test::Result rb = test::run(m, {method}, true);
+            REQUIRE(rb.report.ok());
+            CHECK(rb.tangents[4] == r.tangents[4]);
+            const float h = 0.70710678f;
+            CHECK(glm::length(rb.bitangents[4] - glm::vec3(0.0f, h, -h)) <= 1e-6f);
+        }
     }
     for (Method method : kAllMethods) {
         const tspace::MeshInput in = tspace::make_mesh(nullptr, nullptr, nullptr, 0);

@@ -61,12 +61,17 @@ struct Workspace {
     std::vector<std::uint32_t> mikk_weld, mikk_table;        // mikktspace: weld classes, weld hash / fill
     std::vector<std::uint32_t> mikk_corner_id;               // mikktspace: welded vertex per corner
     std::vector<detail_mikk_v3> mikk_derivatives;            // mikktspace: per triangle os, ot
+    std::vector<glm::vec4> mikk_corner_frames;               // mikktspace's vertex API: the corners' frames
+    std::vector<std::uint32_t> mikk_weld_first, mikk_weld_extra_corner, mikk_weld_extra_next, mikk_weld_extra_head,
+        mikk_weld_extra_slot, mikk_weld_moved;               // ... and their weld into vertices
 
     std::size_t bytes() const {
         return (sums_float.capacity() + sums_float_minus.capacity()) * sizeof(float) + sums_double.capacity() * sizeof(double) + used.capacity() +
                own_used.capacity() + corner_tag.capacity() +
                (split_slot.capacity() + class_of.capacity() + mikk_weld.capacity() + mikk_table.capacity() + mikk_corner_id.capacity()) * 4 +
-               mikk_derivatives.capacity() * sizeof(detail_mikk_v3);
+               mikk_derivatives.capacity() * sizeof(detail_mikk_v3) + mikk_corner_frames.capacity() * sizeof(glm::vec4) +
+               (mikk_weld_first.capacity() + mikk_weld_extra_corner.capacity() + mikk_weld_extra_next.capacity() +
+                mikk_weld_extra_head.capacity() + mikk_weld_extra_slot.capacity() + mikk_weld_moved.capacity()) * 4;
     }
 };
 

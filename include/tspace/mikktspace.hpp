@@ -1946,6 +1946,83 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
     return r;
 }
 
+// weld_corner_frames (below): output vertex v is input vertex v with the frame of its first corner; each further
+// distinct frame of v is an extra vertex, numbered after all inputs in vertex order, then first use. A corner's
+// frame is compared with its vertex's first corner's (bit for bit): on a mesh whose vertices the reference gave
+// one frame each, that is one 16-byte compare per corner, and only corners of split vertices keep a record.
+inline Report weld_corner_frames(const MeshInput& mesh, const glm::vec4* corner_tangents, const TangentOutput& out,
+                                 Report r, Workspace& ws) {
+    const std::size_t nv = mesh.vertex_count, nc = mesh.corner_count();
+    if (!empty_mesh(mesh) && (!out.tangents || !output_strides_valid(out))) return fail(Status::invalid_argument);
+    if (mesh.indexed() && !out.indices) return fail(Status::needs_index_output);
+    constexpr std::uint32_t kNone = UINT32_MAX;
+    const auto same = [corner_tangents](std::size_t a, std::size_t b) {
+        return std::memcmp(&corner_tangents[a], &corner_tangents[b], sizeof(glm::vec4)) == 0;
+    };
+    // first[v]: v's first corner. An extra frame k: its first corner and the next extra of its vertex; extra_head[v]
+    // (made with the first extra) starts v's list, and moved[] says which corners use an extra, in corner order.
+    std::vector<std::uint32_t>& first = ws.mikk_weld_first;
+    first.assign(nv, kNone);
+    std::vector<std::uint32_t>& extra_corner = ws.mikk_weld_extra_corner;
+    std::vector<std::uint32_t>& extra_next = ws.mikk_weld_extra_next;
+    std::vector<std::uint32_t>& extra_head = ws.mikk_weld_extra_head;
+    std::vector<std::uint32_t>& moved = ws.mikk_weld_moved;  // pairs: corner, extra
+    extra_corner.clear();
+    extra_next.clear();
+    extra_head.clear();
+    moved.clear();
+    for (std::size_t c = 0; c < nc; ++c) {
+        const std::uint32_t v = mesh.corner_vertex(c);
+        if (first[v] == kNone) { first[v] = std::uint32_t(c); continue; }
+        if (same(c, first[v])) continue;
+        if (extra_head.empty()) extra_head.assign(nv, kNone);
+        std::uint32_t prev = kNone, k = extra_head[v];
+        while (k != kNone && !same(c, extra_corner[k])) { prev = k; k = extra_next[k]; }
+        if (k == kNone) {
+            k = std::uint32_t(extra_corner.size());
+            extra_corner.push_back(std::uint32_t(c));
+            extra_next.push_back(kNone);
+            (prev == kNone ? extra_head[v] : extra_next[prev]) = k;
+        }
+        moved.push_back(std::uint32_t(c));
+        moved.push_back(k);
+    }
+    const std::size_t total = nv + extra_corner.size();
+    r.vertex_count = total;
+    r.split_vertices = total - nv;
+    if (out.capacity < total) { Report e = fail(Status::capacity_too_small); e.vertex_count = total; return e; }
+    if (!mesh.indexed() && total != nv) return fail(Status::needs_index_output);
+
+    const auto write = [&](std::size_t slot, std::uint32_t v, std::uint32_t corner) {
+        const glm::vec4 t = corner_tangents[corner];
+        out.write_tangent(slot, t);
+        if (out.bitangents) out.write_bitangent(slot, t.w * glm::cross(mesh.normals[v], glm::vec3(t)));
+        if (out.remap) out.remap[slot] = v;
+    };
+    std::vector<std::uint32_t>& extra_slot = ws.mikk_weld_extra_slot;
+    extra_slot.resize(extra_corner.size());
+    std::size_t next_slot = nv;
+    for (std::size_t i = 0; i < nv; ++i) {
+        const std::uint32_t v = std::uint32_t(i);
+        if (first[i] == kNone) {  // unreferenced vertex: no reference frame exists; a valid one from N
+            write_frame(out, i, glm::dvec3(0.0), mesh.normals[i], 1.0);  // (and its bitangent, if asked)
+            if (out.remap) out.remap[i] = v;
+            continue;
+        }
+        write(i, v, first[i]);
+        if (!extra_head.empty())
+            for (std::uint32_t k = extra_head[i]; k != kNone; k = extra_next[k]) {
+                extra_slot[k] = std::uint32_t(next_slot);
+                write(next_slot++, v, extra_corner[k]);
+            }
+    }
+    if (out.indices) {
+        copy_indices(mesh, out.indices);
+        for (std::size_t j = 0; j < moved.size(); j += 2) out.indices[moved[j]] = extra_slot[moved[j + 1]];
+    }
+    return r;
+}
+
 }  // namespace detail
 
 // MikkTSpace frames per corner of the input (corner_count() entries: xyz + sign, 1 or -1), identical to the
@@ -1979,67 +2056,21 @@ TSPACE_ENTRY_POINT Report generate_mikktspace_corners(const MeshInput& mesh, glm
 
 TSPACE_ENTRY_POINT Report weld_corner_frames(const MeshInput& mesh, const glm::vec4* corner_tangents,
                                              const TangentOutput& out, Report r) {
-    const std::size_t nv = mesh.vertex_count, nc = mesh.corner_count();
-    if (!detail::empty_mesh(mesh) && (!out.tangents || !detail::output_strides_valid(out)))
-        return detail::fail(Status::invalid_argument);
-    if (mesh.indexed() && !out.indices) return detail::fail(Status::needs_index_output);
-    std::vector<std::uint32_t> corner_slot(nc);
-    // Pass 1: distinct frames per vertex, in corner order; slot numbers assigned after all vertices.
-    std::vector<std::uint32_t> chain_head(nv, UINT32_MAX), chain_next;
-    std::vector<glm::vec4> chain_frame;
-    for (std::size_t c = 0; c < nc; ++c) {
-        const std::uint32_t v = mesh.corner_vertex(c);
-        const glm::vec4 t = corner_tangents[c];
-        // Walk the vertex's chain of distinct frames (by index: push_back below may move the storage).
-        std::uint32_t prev = UINT32_MAX, k = chain_head[v];
-        while (k != UINT32_MAX && std::memcmp(&chain_frame[k], &t, sizeof t) != 0) { prev = k; k = chain_next[k]; }
-        if (k == UINT32_MAX) {
-            k = std::uint32_t(chain_frame.size());
-            chain_frame.push_back(t);
-            chain_next.push_back(UINT32_MAX);
-            if (prev == UINT32_MAX) chain_head[v] = k;
-            else chain_next[prev] = k;
-        }
-        corner_slot[c] = k;
-    }
-    const std::size_t total = nv + (chain_frame.size() - std::count_if(chain_head.begin(), chain_head.end(), [](std::uint32_t h) { return h != UINT32_MAX; }));
-    r.vertex_count = total;
-    r.split_vertices = total - nv;
-    if (out.capacity < total) { Report e = detail::fail(Status::capacity_too_small); e.vertex_count = total; return e; }
-    if (!mesh.indexed() && total != nv) return detail::fail(Status::needs_index_output);
-    std::vector<std::uint32_t> slot_of_frame(chain_frame.size());
-    std::size_t next_slot = nv;
-    for (std::size_t v = 0; v < nv; ++v) {
-        std::uint32_t k = chain_head[v];
-        if (k == UINT32_MAX) {  // unreferenced vertex: no reference frame exists; a valid one from N
-            const OrthonormalFrame f = orthonormalize(glm::dvec3(0.0), glm::dvec3(mesh.normals[v]), 1.0);
-            out.write_tangent(v, f.tangent);
-            if (out.remap) out.remap[v] = std::uint32_t(v);
-            continue;
-        }
-        for (bool primary = true; k != UINT32_MAX; k = chain_next[k], primary = false) {
-            const std::size_t slot = primary ? v : next_slot++;
-            slot_of_frame[k] = std::uint32_t(slot);
-            out.write_tangent(slot, chain_frame[k]);
-            if (out.bitangents) {
-                const glm::vec4 t = chain_frame[k];
-                out.write_bitangent(slot, t.w * glm::cross(mesh.normals[v], glm::vec3(t)));
-            }
-            if (out.remap) out.remap[slot] = std::uint32_t(v);
-        }
-    }
-    if (out.indices)
-        for (std::size_t c = 0; c < nc; ++c) out.indices[c] = slot_of_frame[corner_slot[c]];
-    return r;
+    Workspace local;
+    return detail::weld_corner_frames(mesh, corner_tangents, out, r, local);
 }
 
 TSPACE_ENTRY_POINT Report generate_mikktspace(const MeshInput& mesh, const TangentOutput& out, Workspace* workspace) {
     if (detail::empty_mesh(mesh)) return Report{};
     if (!out.tangents) return detail::fail(Status::invalid_argument);
-    std::vector<glm::vec4> corners(mesh.corner_count());
-    const Report r = generate_mikktspace_corners(mesh, corners.data(), {}, workspace);
+    Workspace local;
+    Workspace& ws = workspace ? *workspace : local;
+    // The corners' frames live in the workspace: a fresh 16 bytes per corner on every call cost more in page
+    // faults and clearing than the frames themselves (1M-triangle torus: 199 ms against 38 for the corners).
+    ws.mikk_corner_frames.resize(mesh.corner_count());  // every entry is written by the corner pass
+    const Report r = generate_mikktspace_corners(mesh, ws.mikk_corner_frames.data(), {}, &ws);
     if (!r.ok()) return r;
-    return weld_corner_frames(mesh, corners.data(), out, r);
+    return detail::weld_corner_frames(mesh, ws.mikk_corner_frames.data(), out, r, ws);
 }
 #endif
 
