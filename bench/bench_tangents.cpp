@@ -334,6 +334,43 @@ void BM_mikktspace_vertices(benchmark::State& state) {
     state.counters["scratch_B_per_tri"] = scratch;
 }
 
+// One submesh of a shared vertex buffer: the torus's first tenth of triangles (its first 51,051 vertices) handed
+// over with the whole buffer's streams, as an engine hands over one draw range; `compacted`: the same triangles
+// on their own vertices. ms per call. With UnusedVertices::frame_from_normal the other 450,450 vertices each get
+// a frame from their normal; with untouched they are left alone, and the call costs what the compacted one does.
+void BM_submesh(benchmark::State& state, tspace::Method method, tspace::UnusedVertices unused, bool compacted) {
+    static const test::Mesh tenth = [] {
+        test::Mesh t = mesh();
+        t.indices.resize(3 * (triangles() / 10));
+        std::uint32_t last = 0;
+        for (const std::uint32_t v : t.indices) last = std::max(last, v);
+        t.positions.resize(last + 1);
+        t.normals.resize(last + 1);
+        t.uvs.resize(last + 1);
+        return t;
+    }();
+    const test::Mesh& m = mesh();
+    const tspace::MeshInput in = compacted ? tenth.view()
+                                           : tspace::make_mesh(m.positions.data(), m.normals.data(), m.uvs.data(),
+                                                               m.positions.size(), tenth.indices.data(), tenth.indices.size());
+    std::vector<glm::vec4> tangents(tspace::output_capacity(method, in));
+    std::vector<std::uint32_t> remap(tangents.size()), indices(in.corner_count());
+    tspace::TangentOutput out;
+    out.tangents = &tangents[0].x;
+    out.capacity = tangents.size();
+    out.remap = remap.data();
+    out.indices = indices.data();
+    tspace::Options options{method, tspace::Weighting::automatic, unused};
+    tspace::Workspace ws;
+    tspace::Report r = tspace::generate_tangents(in, out, options, &ws);  // warm
+    for (auto _ : state) {
+        r = tspace::generate_tangents(in, out, options, &ws);
+        benchmark::DoNotOptimize(r);
+        benchmark::ClobberMemory();
+    }
+    state.counters["vertices_written"] = double(r.vertex_count - r.unused_vertices);
+}
+
 }  // namespace
 
 BENCHMARK_CAPTURE(BM_memcpy, vertex_io, vertex_io_bytes)->Unit(benchmark::kMillisecond)->MinTime(1.0);
@@ -349,5 +386,14 @@ BENCHMARK_CAPTURE(BM_method, quality, tspace::Method::quality, tspace::Weighting
 BENCHMARK_CAPTURE(BM_mikktspace, one_thread, 1u)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
 BENCHMARK_CAPTURE(BM_mikktspace, two_threads, 2u)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
 BENCHMARK(BM_mikktspace_vertices)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
+BENCHMARK_CAPTURE(BM_submesh, fast_frame_from_normal, tspace::Method::fast, tspace::UnusedVertices::frame_from_normal, false)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_submesh, fast_untouched, tspace::Method::fast, tspace::UnusedVertices::untouched, false)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_submesh, fast_compacted, tspace::Method::fast, tspace::UnusedVertices::frame_from_normal, true)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_submesh, quality_frame_from_normal, tspace::Method::quality, tspace::UnusedVertices::frame_from_normal, false)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_submesh, quality_untouched, tspace::Method::quality, tspace::UnusedVertices::untouched, false)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_submesh, quality_compacted, tspace::Method::quality, tspace::UnusedVertices::frame_from_normal, true)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_submesh, mikktspace_frame_from_normal, tspace::Method::mikktspace, tspace::UnusedVertices::frame_from_normal, false)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_submesh, mikktspace_untouched, tspace::Method::mikktspace, tspace::UnusedVertices::untouched, false)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_submesh, mikktspace_compacted, tspace::Method::mikktspace, tspace::UnusedVertices::frame_from_normal, true)->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();

@@ -19,6 +19,7 @@ set(TSPACE_TEST_SOURCES
   test_stability.cpp
   test_invariants.cpp
   test_workspace.cpp
+  test_unused_vertices.cpp
   test_example_scene.cpp
 )
 # tspace's entry points compiled once (cmake/entry_points.cpp) for both test executables and the fuzz replays,

@@ -189,7 +189,8 @@ inline constexpr std::pair<const char*, ReportCount> kReportCounts[] = {
     {"split_vertices", &tspace::Report::split_vertices},
     {"fallback_frames", &tspace::Report::fallback_frames},
     {"invalid_normals", &tspace::Report::invalid_normals},
-    {"seam_merged_vertices", &tspace::Report::seam_merged_vertices}};
+    {"seam_merged_vertices", &tspace::Report::seam_merged_vertices},
+    {"unused_vertices", &tspace::Report::unused_vertices}};
 
 // Two runs that must agree: every field of their reports, as one answer (for the fuzz targets) ...
 inline bool same_report(const tspace::Report& a, const tspace::Report& b) {

@@ -57,6 +57,7 @@ struct Workspace {
     bool sums_float_zero = true;
     std::vector<double> sums_double;
     std::vector<std::uint8_t> used, own_used, corner_tag;
+    std::vector<std::uint8_t> corner_used;                  // UnusedVertices::untouched: a byte per vertex in range
     std::vector<std::uint32_t> split_slot, class_of;
     std::vector<std::uint32_t> mikk_weld, mikk_table;        // mikktspace: weld classes, weld hash / fill
     std::vector<std::uint32_t> mikk_corner_id;               // mikktspace: welded vertex per corner
@@ -67,7 +68,7 @@ struct Workspace {
 
     std::size_t bytes() const {
         return (sums_float.capacity() + sums_float_minus.capacity()) * sizeof(float) + sums_double.capacity() * sizeof(double) + used.capacity() +
-               own_used.capacity() + corner_tag.capacity() +
+               own_used.capacity() + corner_tag.capacity() + corner_used.capacity() +
                (split_slot.capacity() + class_of.capacity() + mikk_weld.capacity() + mikk_table.capacity() + mikk_corner_id.capacity()) * 4 +
                mikk_derivatives.capacity() * sizeof(detail_mikk_v3) + mikk_corner_frames.capacity() * sizeof(glm::vec4) +
                (mikk_weld_first.capacity() + mikk_weld_extra_corner.capacity() + mikk_weld_extra_next.capacity() +
@@ -243,6 +244,55 @@ inline void copy_indices(const MeshInput& m, std::uint32_t* dst) {
     }
 }
 
+// Which input vertices get an output frame. All of them (UnusedVertices::frame_from_normal, or an unindexed
+// mesh, whose every vertex is a corner), or with UnusedVertices::untouched those some corner uses: a byte per
+// vertex of the used index range [first, end), so a submesh of a large shared buffer pays for its own range only.
+// Indices past the vertices mark nothing (the method refuses them).
+struct UsedVertices {
+    bool all = true;  // every vertex gets a frame: [first, end) is all of them, and there is no mask
+    std::size_t first = 0, end = 0;
+    const std::uint8_t* mask = nullptr;  // mask[v - first]
+    bool used(std::size_t v) const { return all || mask[v - first]; }
+    std::size_t unused_outside(std::size_t vertex_count) const { return first + (vertex_count - end); }
+};
+inline UsedVertices used_vertices(const MeshInput& m, UnusedVertices mode, std::vector<std::uint8_t>& mask) {
+    UsedVertices u;
+    u.end = m.vertex_count;
+    if (mode == UnusedVertices::frame_from_normal || !m.indexed()) return u;
+    const auto mark = [&](const auto* index) {
+        // Two loops over the typed indices: the used range [first, end), kept as four partial ranges so that no
+        // compare waits for the one before it, then the mask. An index past the vertices marks nothing (the
+        // method refuses it): it counts as nv for a low end and 0 for a high one.
+        const std::size_t nv = m.vertex_count, nc = m.corner_count();
+        std::size_t lo0 = nv, lo1 = nv, lo2 = nv, lo3 = nv, hi0 = 0, hi1 = 0, hi2 = 0, hi3 = 0;
+        const auto low = [nv](std::size_t v) { return v < nv ? v : nv; };
+        const auto high = [nv](std::size_t v) { return v < nv ? v + 1 : 0; };
+        std::size_t c = 0;
+        for (; c + 4 <= nc; c += 4) {
+            const std::size_t v0 = index[c], v1 = index[c + 1], v2 = index[c + 2], v3 = index[c + 3];
+            lo0 = std::min(lo0, low(v0)), hi0 = std::max(hi0, high(v0));
+            lo1 = std::min(lo1, low(v1)), hi1 = std::max(hi1, high(v1));
+            lo2 = std::min(lo2, low(v2)), hi2 = std::max(hi2, high(v2));
+            lo3 = std::min(lo3, low(v3)), hi3 = std::max(hi3, high(v3));
+        }
+        for (; c < nc; ++c) lo0 = std::min(lo0, low(index[c])), hi0 = std::max(hi0, high(index[c]));
+        std::size_t first = std::min(std::min(lo0, lo1), std::min(lo2, lo3));
+        std::size_t end = std::max(std::max(hi0, hi1), std::max(hi2, hi3));
+        if (first >= end) first = end = 0;
+        mask.assign(end - first, 0);
+        std::uint8_t* const used = mask.data();
+        for (c = 0; c < nc; ++c)
+            if (std::size_t(index[c]) < nv) used[index[c] - first] = 1;
+        u.all = false;
+        u.first = first;
+        u.end = end;
+        u.mask = used;
+    };
+    if (m.indices.type == IndexType::u16) mark(static_cast<const std::uint16_t*>(m.indices.data));
+    else mark(static_cast<const std::uint32_t*>(m.indices.data));
+    return u;
+}
+
 // The second half shared by fast and quality: every input vertex gets the frame of its handedness group(s);
 // a vertex both groups reached is split (the w = -1 copy appended); the index buffer is rewritten.
 // `sum_slot(v)` names the sum a vertex reads (its seam class in quality), `used[v]` the groups of its own
@@ -256,7 +306,7 @@ struct NoBlock {
 template <class Sums, class OwnGroups, class SumSlot, class WriteFrame, class Block = NoBlock>
 Report emit_vertices(const MeshInput& m, const TangentOutput& out, Report r, const Sums& sums, OwnGroups used,
                      const std::vector<std::uint8_t>& corner_tag, std::vector<std::uint32_t>& split_slot,
-                     SumSlot sum_slot, WriteFrame write, Block block) {
+                     SumSlot sum_slot, WriteFrame write, Block block, const UsedVertices& in_use) {
     const std::size_t nv = m.vertex_count, nt = m.triangle_count();
     // Only indexed vertices can split (an unindexed vertex has one corner). Where the output has room for
     // every vertex to split and an index buffer, nothing can fail, so the splits are counted while writing;
@@ -312,12 +362,19 @@ Report emit_vertices(const MeshInput& m, const TangentOutput& out, Report r, con
         emit_frames(i);
         sums.emitted(i);  // vertex i's own sums (fast's slot is the vertex), read for the last time
     };
-    std::size_t i = 0;
-    for (; i + Block::width <= nv; i += Block::width)
+    // Vertices no corner uses, where they are to stay untouched: outside [first, end) never visited, inside
+    // left by the blocks (no sum reached them) and passed over here.
+    r.unused_vertices = in_use.all ? 0 : in_use.unused_outside(nv);
+    const auto emit_used = [&](std::size_t i) {
+        if (in_use.used(i)) emit_one(i);
+        else ++r.unused_vertices;
+    };
+    std::size_t i = in_use.first;
+    for (; i + Block::width <= in_use.end; i += Block::width)
         if (const unsigned left = block(i))
             for (std::size_t k = 0; k < Block::width; ++k)
-                if (left >> k & 1) emit_one(i + k);
-    for (; i < nv; ++i) emit_one(i);
+                if (left >> k & 1) emit_used(i + k);
+    for (; i < in_use.end; ++i) emit_used(i);
     const std::size_t splits = next_slot - nv;
     r.split_vertices = splits;
     r.vertex_count = nv + splits;
@@ -352,7 +409,8 @@ inline auto double_frame_writer(const TangentOutput& out) {
 }
 
 // quality: double sums of projected, angle-weighted unit tangents, shared across wrap-around seams.
-inline Report quality_frames(const MeshInput& m, const TangentOutput& out, Weighting weighting, Workspace& ws) {
+inline Report quality_frames(const MeshInput& m, const TangentOutput& out, Weighting weighting, Workspace& ws,
+                             UnusedVertices unused = UnusedVertices::frame_from_normal) {
     Report r = validate(m, out);
     if (!r.ok()) return r;
     if (weighting == Weighting::automatic) weighting = Weighting::angle;
@@ -405,7 +463,8 @@ inline Report quality_frames(const MeshInput& m, const TangentOutput& out, Weigh
         corner_tag[t] = tag;
     }
     return emit_vertices(m, out, r, sums, [&](std::size_t v) { return own_used[v]; }, corner_tag, ws.split_slot,
-                         [&](std::uint32_t v) { return std::size_t(class_of[v]); }, double_frame_writer(out), NoBlock{});
+                         [&](std::uint32_t v) { return std::size_t(class_of[v]); }, double_frame_writer(out), NoBlock{},
+                         used_vertices(m, unused, ws.corner_used));
 }
 
 // fast: float sums, one pass over the triangles in float with a power-of-two prescale of the positions (so

@@ -710,7 +710,8 @@ std::size_t fast_triangle_loop(const MeshInput m, const Corners corners, const F
 }
 
 template <Weighting W, int kLanes = 16>
-Report fast_frames(const MeshInput& m, const TangentOutput& out, Workspace& ws) {
+Report fast_frames(const MeshInput& m, const TangentOutput& out, Workspace& ws,
+                   UnusedVertices unused = UnusedVertices::frame_from_normal) {
     Report r;
     if (empty_mesh(m)) return r;
     // Indices are range-checked inside the triangle loop, which reads them anyway.
@@ -741,8 +742,9 @@ Report fast_frames(const MeshInput& m, const TangentOutput& out, Workspace& ws) 
     const auto own_groups = [&sums](std::size_t v) { return sums.groups(v); };
     const auto same_slot = [](std::uint32_t v) { return std::size_t(v); };
     // The vertex pass reads (and clears) every + sum, or fails before reading any (output too small).
+    const UsedVertices in_use = used_vertices(m, unused, ws.corner_used);
     const auto emit = [&](const auto& block) {
-        const Report done = emit_vertices(m, out, r, sums, own_groups, corner_tag, ws.split_slot, same_slot, write, block);
+        const Report done = emit_vertices(m, out, r, sums, own_groups, corner_tag, ws.split_slot, same_slot, write, block, in_use);
         ws.sums_float_zero = done.ok();
         return done;
     };
@@ -760,15 +762,16 @@ Report fast_frames(const MeshInput& m, const TangentOutput& out, Workspace& ws) 
 
 // The weighting chosen at run time; kLanes as above (tests and the fuzzer run kLanes = 1 beside the default).
 template <int kLanes = 16>
-Report fast_frames(const MeshInput& m, const TangentOutput& out, Weighting weighting, Workspace& ws) {
+Report fast_frames(const MeshInput& m, const TangentOutput& out, Weighting weighting, Workspace& ws,
+                   UnusedVertices unused = UnusedVertices::frame_from_normal) {
     switch (weighting) {
-        case Weighting::none: return fast_frames<Weighting::none, kLanes>(m, out, ws);
-        case Weighting::angle: return fast_frames<Weighting::angle, kLanes>(m, out, ws);
-        case Weighting::angle_area: return fast_frames<Weighting::angle_area, kLanes>(m, out, ws);
+        case Weighting::none: return fast_frames<Weighting::none, kLanes>(m, out, ws, unused);
+        case Weighting::angle: return fast_frames<Weighting::angle, kLanes>(m, out, ws, unused);
+        case Weighting::angle_area: return fast_frames<Weighting::angle_area, kLanes>(m, out, ws, unused);
         case Weighting::automatic:
         case Weighting::area: break;
     }
-    return fast_frames<Weighting::area, kLanes>(m, out, ws);
+    return fast_frames<Weighting::area, kLanes>(m, out, ws, unused);
 }
 
 }  // namespace detail

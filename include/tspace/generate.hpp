@@ -30,9 +30,9 @@ TSPACE_ENTRY_POINT Report generate_tangents(const MeshInput& mesh, const Tangent
     Workspace& ws = workspace ? *workspace : local;
     switch (options.method) {
         case Method::flat: return detail::flat_frames(mesh, out);
-        case Method::fast: return detail::fast_frames(mesh, out, options.weighting, ws);
-        case Method::quality: return detail::quality_frames(mesh, out, options.weighting, ws);
-        case Method::mikktspace: return generate_mikktspace(mesh, out, &ws);
+        case Method::fast: return detail::fast_frames(mesh, out, options.weighting, ws, options.unused_vertices);
+        case Method::quality: return detail::quality_frames(mesh, out, options.weighting, ws, options.unused_vertices);
+        case Method::mikktspace: return detail::mikktspace_vertices(mesh, out, ws, options.unused_vertices);
     }
     return detail::fail(Status::invalid_argument);
 }

@@ -137,6 +137,8 @@ struct Report {
     std::size_t fallback_frames = 0;         // frames built from N alone (nothing usable reached the vertex)
     std::size_t invalid_normals = 0;         // zero or non-finite normals (the frame is still finite)
     std::size_t seam_merged_vertices = 0;    // quality: vertices sharing a frame across a wrap-around seam
+    std::size_t unused_vertices = 0;         // with UnusedVertices::untouched: input vertices no corner uses, left
+                                             // unwritten (0 otherwise: they get a frame from N)
     unsigned threads_used = 1;               // mikktspace: shares its grouping ran in, one per thread unless the
                                              // system refused a thread (its share then ran on the calling one)
 
@@ -181,9 +183,17 @@ inline bool parse_weighting(std::string_view name, Weighting& out) {
     return false;
 }
 
+// Input vertices no corner uses, e.g. the other submeshes' when the mesh handed over is one draw range of a
+// vertex buffer they share (its indices, the whole buffer's streams). frame_from_normal: each gets a valid
+// frame from its normal, so every output slot holds a unit frame. untouched: they are not given a frame, and
+// their tangent, bitangent and remap entries keep what they held; the vertex pass covers only the range of
+// indices the corners use, so a submesh costs what its own vertices cost (Report::unused_vertices counts them).
+enum class UnusedVertices : std::uint8_t { frame_from_normal, untouched };
+
 struct Options {
     Method method = Method::quality;
     Weighting weighting = Weighting::automatic;   // fast: area, quality: angle
+    UnusedVertices unused_vertices = UnusedVertices::frame_from_normal;  // flat has no per-vertex output
 };
 
 }  // namespace tspace

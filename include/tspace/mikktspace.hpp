@@ -1951,7 +1951,7 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
 // frame is compared with its vertex's first corner's (bit for bit): on a mesh whose vertices the reference gave
 // one frame each, that is one 16-byte compare per corner, and only corners of split vertices keep a record.
 inline Report weld_corner_frames(const MeshInput& mesh, const glm::vec4* corner_tangents, const TangentOutput& out,
-                                 Report r, Workspace& ws) {
+                                 Report r, Workspace& ws, UnusedVertices unused = UnusedVertices::frame_from_normal) {
     const std::size_t nv = mesh.vertex_count, nc = mesh.corner_count();
     if (!empty_mesh(mesh) && (!out.tangents || !output_strides_valid(out))) return fail(Status::invalid_argument);
     if (mesh.indexed() && !out.indices) return fail(Status::needs_index_output);
@@ -2004,6 +2004,10 @@ inline Report weld_corner_frames(const MeshInput& mesh, const glm::vec4* corner_
     std::size_t next_slot = nv;
     for (std::size_t i = 0; i < nv; ++i) {
         const std::uint32_t v = std::uint32_t(i);
+        if (first[i] == kNone && unused == UnusedVertices::untouched) {
+            ++r.unused_vertices;
+            continue;
+        }
         if (first[i] == kNone) {  // unreferenced vertex: no reference frame exists; a valid one from N
             write_frame(out, i, glm::dvec3(0.0), mesh.normals[i], 1.0);  // (and its bitangent, if asked)
             if (out.remap) out.remap[i] = v;
@@ -2060,17 +2064,23 @@ TSPACE_ENTRY_POINT Report weld_corner_frames(const MeshInput& mesh, const glm::v
     return detail::weld_corner_frames(mesh, corner_tangents, out, r, local);
 }
 
-TSPACE_ENTRY_POINT Report generate_mikktspace(const MeshInput& mesh, const TangentOutput& out, Workspace* workspace) {
-    if (detail::empty_mesh(mesh)) return Report{};
-    if (!out.tangents) return detail::fail(Status::invalid_argument);
-    Workspace local;
-    Workspace& ws = workspace ? *workspace : local;
+namespace detail {
+// generate_mikktspace, and generate_tangents's mikktspace with its UnusedVertices choice.
+inline Report mikktspace_vertices(const MeshInput& mesh, const TangentOutput& out, Workspace& ws, UnusedVertices unused) {
+    if (empty_mesh(mesh)) return Report{};
+    if (!out.tangents) return fail(Status::invalid_argument);
     // The corners' frames live in the workspace: a fresh 16 bytes per corner on every call cost more in page
     // faults and clearing than the frames themselves (1M-triangle torus: 199 ms against 38 for the corners).
     ws.mikk_corner_frames.resize(mesh.corner_count());  // every entry is written by the corner pass
     const Report r = generate_mikktspace_corners(mesh, ws.mikk_corner_frames.data(), {}, &ws);
     if (!r.ok()) return r;
-    return detail::weld_corner_frames(mesh, ws.mikk_corner_frames.data(), out, r, ws);
+    return weld_corner_frames(mesh, ws.mikk_corner_frames.data(), out, r, ws, unused);
+}
+}  // namespace detail
+
+TSPACE_ENTRY_POINT Report generate_mikktspace(const MeshInput& mesh, const TangentOutput& out, Workspace* workspace) {
+    Workspace local;
+    return detail::mikktspace_vertices(mesh, out, workspace ? *workspace : local, UnusedVertices::frame_from_normal);
 }
 #endif
 
