@@ -5,7 +5,8 @@
 // everywhere, unit frames for flat/fast/quality, orthogonal to N wherever N is a valid normal. flat and fast
 // are also run with their scalar passes alone (the vector blocks must give their bits, report and all), and
 // mikktspace's per-corner frames with its lanes and one-group shortcut against the scalar code walking every
-// vertex's groups (also with quads, where the bytes ask).
+// vertex's groups (also with quads, where the bytes ask). UnusedVertices::untouched must give the default's
+// bytes wherever a corner uses the vertex, and leave every other input vertex's outputs alone.
 #define DOCTEST_CONFIG_DISABLE  // (support.hpp's helpers without a test runner, as in bench/)
 #include "../tests/support.hpp"
 
@@ -230,6 +231,30 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
             if (out.bitangents) check(std::memcmp(&b2[4 * v], &b[v], 12) == 0);
         }
         check(remap2 == remap && idx2 == idx);
+
+        // UnusedVertices::untouched: the default's bytes at every vertex some corner uses (and the same indices),
+        // markers at every other input vertex, each of which is counted; flat has no per-vertex output.
+        tspace::Options untouched{method, weighting, tspace::UnusedVertices::untouched};
+        MarkedOutputs skipping(cap, mesh.corner_count(), (header & 8) != 0);
+        const tspace::Report ru = tspace::generate_tangents(mesh, skipping.out, untouched);
+        check(ru.ok() && ru.vertex_count == r.vertex_count && ru.split_vertices == r.split_vertices && skipping.indices == idx);
+        std::vector<bool> used(mesh.vertex_count, !mesh.indexed() || method == tspace::Method::flat);
+        for (std::size_t c = 0; c < mesh.corner_count(); ++c) used[mesh.corner_vertex(c)] = true;
+        std::size_t unused = 0;
+        for (std::size_t v = 0; v <= cap; ++v) {
+            const bool untouched_slot = v < mesh.vertex_count && !used[v];
+            unused += untouched_slot;
+            if (untouched_slot) {
+                check(skipping.tangents[v] == glm::vec4(-7.0f) && skipping.bitangents[v] == glm::vec3(-7.0f) &&
+                      skipping.remap[v] == 0xdeadbeef);
+            } else {
+                check(std::memcmp(&skipping.tangents[v], &t[v], 16) == 0 && std::memcmp(&skipping.bitangents[v], &b[v], 12) == 0 &&
+                      skipping.remap[v] == remap[v]);
+            }
+        }
+        check(ru.unused_vertices == unused);
+        // fast and quality count the default's frames for those vertices as fallbacks; mikktspace counts zeros only.
+        check(ru.fallback_frames + (method == tspace::Method::mikktspace ? 0 : unused) == r.fallback_frames);
     }
 
     // mikktspace per corner, triangles or (layout bit 2) faces of 4 and 3 corners as layout's higher bits say.
