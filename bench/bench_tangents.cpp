@@ -175,16 +175,27 @@ double scratch_per_triangle(Call&& call) {
     return double(g_peak.load() - before) / double(mesh().indices.size() / 3);
 }
 
+// A method's outputs at output_capacity: tangents, the rewritten indices and (`with_remap`) the remap.
+struct VertexOutputs {
+    std::vector<glm::vec4> tangents;
+    std::vector<std::uint32_t> remap, indices;
+    tspace::TangentOutput out;
+    VertexOutputs(tspace::Method method, const tspace::MeshInput& in, bool with_remap)
+        : tangents(tspace::output_capacity(method, in)), remap(with_remap ? tangents.size() : 0), indices(in.corner_count()) {
+        out.tangents = &tangents[0].x;
+        out.capacity = tangents.size();
+        out.remap = with_remap ? remap.data() : nullptr;
+        out.indices = indices.data();
+    }
+    VertexOutputs(const VertexOutputs&) = delete;  // (out points into the vectors)
+};
+
 void BM_method(benchmark::State& state, tspace::Method method, tspace::Weighting weighting,
                const test::Mesh& (*which)() = mesh) {
     const test::Mesh& m = which();
     const tspace::MeshInput in = m.view();
-    std::vector<glm::vec4> tangents(tspace::output_capacity(method, in));
-    std::vector<std::uint32_t> indices(in.corner_count());
-    tspace::TangentOutput out;
-    out.tangents = &tangents[0].x;
-    out.capacity = tangents.size();
-    out.indices = indices.data();
+    VertexOutputs outputs(method, in, false);
+    const tspace::TangentOutput& out = outputs.out;
     const double scratch = scratch_per_triangle([&] {
         tspace::Workspace fresh;
         tspace::generate_tangents(in, out, {method, weighting}, &fresh);
@@ -301,39 +312,6 @@ void BM_mikktspace(benchmark::State& state, unsigned threads) {
     state.counters["scratch_B_per_tri_welding"] = scratch_welding;  // the indexed path's maximum
 }
 
-// MikkTSpace through the vertex API (generate_tangents with Method::mikktspace): the corners' frames and their
-// weld into vertices, remap and indices, against the per-vertex methods' bytes (a tangent per vertex out).
-void BM_mikktspace_vertices(benchmark::State& state) {
-    const test::Mesh& m = mesh();
-    const tspace::MeshInput in = m.view();
-    std::vector<glm::vec4> tangents(tspace::output_capacity(tspace::Method::mikktspace, in));
-    std::vector<std::uint32_t> remap(tangents.size()), indices(in.corner_count());
-    tspace::TangentOutput out;
-    out.tangents = &tangents[0].x;
-    out.capacity = tangents.size();
-    out.remap = remap.data();
-    out.indices = indices.data();
-    const tspace::Options options{tspace::Method::mikktspace, tspace::Weighting::automatic};
-    const double scratch = scratch_per_triangle([&] {
-        tspace::Workspace fresh;
-        tspace::generate_tangents(in, out, options, &fresh);
-    });
-    tspace::Workspace ws;
-    tspace::generate_tangents(in, out, options, &ws);  // warm: the workspace has its size
-    const auto start = std::chrono::steady_clock::now();
-    for (auto _ : state) {
-        const tspace::Report r = tspace::generate_tangents(in, out, options, &ws);
-        benchmark::DoNotOptimize(r);
-        benchmark::ClobberMemory();
-    }
-    set_time_counters(state, start);
-    set_paired_ratio(state, [&] {
-        const tspace::Report r = tspace::generate_tangents(in, out, options, &ws);
-        benchmark::DoNotOptimize(r);
-    });
-    state.counters["scratch_B_per_tri"] = scratch;
-}
-
 // One submesh of a shared vertex buffer: the torus's first tenth of triangles (its first 51,051 vertices) handed
 // over with the whole buffer's streams, as an engine hands over one draw range; `compacted`: the same triangles
 // on their own vertices. ms per call. With UnusedVertices::frame_from_normal the other 450,450 vertices each get
@@ -353,14 +331,9 @@ void BM_submesh(benchmark::State& state, tspace::Method method, tspace::UnusedVe
     const tspace::MeshInput in = compacted ? tenth.view()
                                            : tspace::make_mesh(m.positions.data(), m.normals.data(), m.uvs.data(),
                                                                m.positions.size(), tenth.indices.data(), tenth.indices.size());
-    std::vector<glm::vec4> tangents(tspace::output_capacity(method, in));
-    std::vector<std::uint32_t> remap(tangents.size()), indices(in.corner_count());
-    tspace::TangentOutput out;
-    out.tangents = &tangents[0].x;
-    out.capacity = tangents.size();
-    out.remap = remap.data();
-    out.indices = indices.data();
-    tspace::Options options{method, tspace::Weighting::automatic, unused};
+    VertexOutputs outputs(method, in, true);
+    const tspace::TangentOutput& out = outputs.out;
+    const tspace::Options options{method, tspace::Weighting::automatic, unused};
     tspace::Workspace ws;
     tspace::Report r = tspace::generate_tangents(in, out, options, &ws);  // warm
     for (auto _ : state) {
@@ -385,7 +358,8 @@ BENCHMARK_CAPTURE(BM_method, fast_angle, tspace::Method::fast, tspace::Weighting
 BENCHMARK_CAPTURE(BM_method, quality, tspace::Method::quality, tspace::Weighting::automatic)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_mikktspace, one_thread, 1u)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
 BENCHMARK_CAPTURE(BM_mikktspace, two_threads, 2u)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
-BENCHMARK(BM_mikktspace_vertices)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
+// The vertex API: the corners' frames welded into vertices, against the per-vertex methods' bytes.
+BENCHMARK_CAPTURE(BM_method, mikktspace_vertices, tspace::Method::mikktspace, tspace::Weighting::automatic)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_submesh, fast_frame_from_normal, tspace::Method::fast, tspace::UnusedVertices::frame_from_normal, false)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_submesh, fast_untouched, tspace::Method::fast, tspace::UnusedVertices::untouched, false)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_submesh, fast_compacted, tspace::Method::fast, tspace::UnusedVertices::frame_from_normal, true)->Unit(benchmark::kMillisecond);

@@ -741,7 +741,8 @@ Report fast_frames(const MeshInput& m, const TangentOutput& out, Workspace& ws,
     const FloatFrameWriter write{out};
     const auto own_groups = [&sums](std::size_t v) { return sums.groups(v); };
     const auto same_slot = [](std::uint32_t v) { return std::size_t(v); };
-    // The vertex pass reads (and clears) every + sum, or fails before reading any (output too small).
+    // The vertex pass reads (and clears) every + sum it visits, or fails before reading any (output too small);
+    // with UnusedVertices::untouched it visits the used index range, and no corner added to a sum outside it.
     const UsedVertices in_use = used_vertices(m, unused, ws.corner_used);
     const auto emit = [&](const auto& block) {
         const Report done = emit_vertices(m, out, r, sums, own_groups, corner_tag, ws.split_slot, same_slot, write, block, in_use);
