@@ -260,28 +260,19 @@ inline UsedVertices used_vertices(const MeshInput& m, UnusedVertices mode, std::
     u.end = m.vertex_count;
     if (mode == UnusedVertices::frame_from_normal || !m.indexed()) return u;
     const auto mark = [&](const auto* index) {
-        // Two loops over the typed indices: the used range [first, end), kept as four partial ranges so that no
-        // compare waits for the one before it, then the mask. An index past the vertices marks nothing (the
-        // method refuses it): it counts as nv for a low end and 0 for a high one.
+        // Two loops over the typed indices: the used range [first, end), then the mask. An index past the
+        // vertices marks nothing (the method refuses it): it counts as nv for the low end and 0 for the high one.
         const std::size_t nv = m.vertex_count, nc = m.corner_count();
-        std::size_t lo0 = nv, lo1 = nv, lo2 = nv, lo3 = nv, hi0 = 0, hi1 = 0, hi2 = 0, hi3 = 0;
-        const auto low = [nv](std::size_t v) { return v < nv ? v : nv; };
-        const auto high = [nv](std::size_t v) { return v < nv ? v + 1 : 0; };
-        std::size_t c = 0;
-        for (; c + 4 <= nc; c += 4) {
-            const std::size_t v0 = index[c], v1 = index[c + 1], v2 = index[c + 2], v3 = index[c + 3];
-            lo0 = std::min(lo0, low(v0)), hi0 = std::max(hi0, high(v0));
-            lo1 = std::min(lo1, low(v1)), hi1 = std::max(hi1, high(v1));
-            lo2 = std::min(lo2, low(v2)), hi2 = std::max(hi2, high(v2));
-            lo3 = std::min(lo3, low(v3)), hi3 = std::max(hi3, high(v3));
+        std::size_t first = nv, end = 0;
+        for (std::size_t c = 0; c < nc; ++c) {
+            const std::size_t v = index[c];
+            first = std::min(first, v < nv ? v : nv);
+            end = std::max(end, v < nv ? v + 1 : 0);
         }
-        for (; c < nc; ++c) lo0 = std::min(lo0, low(index[c])), hi0 = std::max(hi0, high(index[c]));
-        std::size_t first = std::min(std::min(lo0, lo1), std::min(lo2, lo3));
-        std::size_t end = std::max(std::max(hi0, hi1), std::max(hi2, hi3));
         if (first >= end) first = end = 0;
         mask.assign(end - first, 0);
         std::uint8_t* const used = mask.data();
-        for (c = 0; c < nc; ++c)
+        for (std::size_t c = 0; c < nc; ++c)
             if (std::size_t(index[c]) < nv) used[index[c] - first] = 1;
         u.all = false;
         u.first = first;
