@@ -346,6 +346,41 @@ std::size_t zero_corners(const std::vector<glm::vec4>& corners) {
 #if TSPACE_HAVE_AVX2_DISPATCH
 // The AVX2 triangle pass's corner angles (acos4d polynomial, rounding guard, library fallback) are the scalar
 // path's float(std::acos(double(c))), checked on every float cosine there is.
+TEST_CASE("mikktspace weld_corner_frames on its own: an index past the vertices or a missing stream is refused, nothing written") {
+    // The public weld is handed a mesh the corner pass never checked: it used to index its per-vertex tables
+    // with the bad index (an out-of-bounds write under ASan).
+    test::Mesh m = test::lab_quad();
+    const std::vector<glm::vec4> corners = mikk_corners(m.view());
+    REQUIRE(m.indices.size() == 6);
+    m.indices[4] = 1000000;  // triangle 1
+    std::vector<float> t(4 * 8, -7.0f);
+    std::vector<std::uint32_t> idx(6, 55), remap(8, 77);
+    tspace::TangentOutput out;
+    out.tangents = t.data();
+    out.capacity = 8;
+    out.indices = idx.data();
+    out.remap = remap.data();
+    const tspace::Report bad = tspace::weld_corner_frames(m.view(), corners.data(), out, {});
+    CHECK(bad.status == tspace::Status::index_out_of_range);
+    CHECK(bad.bad_triangle == 1);
+    m.indices[4] = 2;
+    tspace::MeshInput no_normals = m.view();
+    no_normals.normals = {};
+    CHECK(tspace::weld_corner_frames(no_normals, corners.data(), out, {}).status == tspace::Status::invalid_argument);
+    CHECK(std::count(t.begin(), t.end(), -7.0f) == 4 * 8);
+    CHECK(std::count(idx.begin(), idx.end(), 55u) == 6);
+    CHECK(std::count(remap.begin(), remap.end(), 77u) == 8);
+    // The mended mesh welds: the lab's T = (1, 0, 0), w = +1 at its four vertices.
+    const tspace::Report ok = tspace::weld_corner_frames(m.view(), corners.data(), out, {});
+    REQUIRE(ok.ok());
+    CHECK(ok.vertex_count == 4);
+    for (int v = 0; v < 4; ++v) {
+        CHECK(glm::length(glm::vec3(t[4 * v], t[4 * v + 1], t[4 * v + 2]) - glm::vec3(1, 0, 0)) <= 1e-6f);
+        CHECK(t[4 * v + 3] == 1.0f);
+        CHECK(remap[std::size_t(v)] == std::uint32_t(v));
+    }
+}
+
 TEST_CASE("mikktspace acos lanes: every float in [-1, 1] gets the C library's float(acos)") {
     using tspace::detail::mikk::store_corner_angle8;
     using tspace::detail::mikk::store_corner_angle16;

@@ -2060,6 +2060,10 @@ TSPACE_ENTRY_POINT Report generate_mikktspace_corners(const MeshInput& mesh, glm
 
 TSPACE_ENTRY_POINT Report weld_corner_frames(const MeshInput& mesh, const glm::vec4* corner_tangents,
                                              const TangentOutput& out, Report r) {
+    // The indices are checked here (generate_tangents's path has the corner pass's check behind it).
+    if (!detail::empty_mesh(mesh) && !detail::streams_present(mesh)) return detail::fail(Status::invalid_argument);
+    if (const std::size_t bad = detail::first_bad_corner(mesh); bad != SIZE_MAX)
+        return detail::fail(Status::index_out_of_range, bad / 3);
     Workspace local;
     return detail::weld_corner_frames(mesh, corner_tangents, out, r, local);
 }
