@@ -164,6 +164,83 @@ TEST_CASE("unused vertices: a submesh of a shared buffer writes its own vertices
     }
 }
 
+TEST_CASE("unused vertices: bit-equal copies of a submesh's vertices outside its range change none of its bits") {
+    // The buffer is [copy of B][B][copy of B] and the submesh is the middle B: every used vertex has a bit-equal
+    // twin before and after its range. Seam classes (quality) and the weld (mikktspace) join equal vertices,
+    // so a method that looked at the whole buffer could join a used vertex with an unused twin; untouched sees
+    // the used range alone, and must give exactly what B alone gives, seam merges and splits included.
+    const test::Mesh b = mirrored_torus();
+    const std::size_t nb = b.positions.size();
+    test::Mesh all;
+    for (int copy = 0; copy < 3; ++copy) {
+        all.positions.insert(all.positions.end(), b.positions.begin(), b.positions.end());
+        all.normals.insert(all.normals.end(), b.normals.begin(), b.normals.end());
+        all.uvs.insert(all.uvs.end(), b.uvs.begin(), b.uvs.end());
+    }
+    std::vector<std::uint32_t> middle;
+    for (const std::uint32_t v : b.indices) middle.push_back(v + std::uint32_t(nb));
+    const std::size_t nv = all.positions.size();
+    for (const tspace::Options& base : kVertexMethods) {
+        CAPTURE(label(base));
+        const Output sub = call(submesh(all, middle), untouched(base));
+        const Output alone = call(b.view(), base);
+        REQUIRE(sub.report.ok());
+        REQUIRE(alone.report.ok());
+        CHECK(sub.report.unused_vertices == 2 * nb);
+        CHECK(sub.report.split_vertices == alone.report.split_vertices);
+        CHECK(sub.report.seam_merged_vertices == alone.report.seam_merged_vertices);
+        if (base.method == Method::quality) CHECK(alone.report.seam_merged_vertices > 0);  // the torus's wrap seams
+        for (std::size_t k = 0; k < nb; ++k) {
+            CHECK(std::memcmp(&sub.tangents[nb + k], &alone.tangents[k], sizeof(glm::vec4)) == 0);
+            CHECK(sub.tangents[k] == kPoisonT);
+            CHECK(sub.tangents[2 * nb + k] == kPoisonT);
+        }
+        for (std::size_t j = 0; j < alone.report.split_vertices; ++j) {
+            CHECK(std::memcmp(&sub.tangents[nv + j], &alone.tangents[nb + j], sizeof(glm::vec4)) == 0);
+            CHECK(sub.remap[nv + j] == alone.remap[nb + j] + nb);
+        }
+        for (std::size_t c = 0; c < middle.size(); ++c) {
+            const std::uint32_t a = alone.indices[c];
+            CHECK(sub.indices[c] == (a < nb ? a + nb : a - nb + nv));
+        }
+    }
+}
+
+TEST_CASE("unused vertices: a far vertex elsewhere in the buffer changes none of the submesh's bits") {
+    // fast solves in float on positions prescaled by the largest coordinate it sees. Taken from the whole
+    // buffer, a vertex at 1e10 shrank the torus's edges into float underflow, and every triangle into the
+    // double path: other bits on all 153 vertices. untouched takes it from the used range.
+    const test::Mesh b = mirrored_torus();
+    const std::size_t nb = b.positions.size();
+    for (const float far : {1e10f, -3e30f}) {
+        CAPTURE(far);
+        test::Mesh all;
+        all.positions = {{far, 0.0f, 0.0f}};
+        all.normals = {{0.0f, 0.0f, 1.0f}};
+        all.uvs = {{0.0f, 0.0f}};
+        all.positions.insert(all.positions.end(), b.positions.begin(), b.positions.end());
+        all.normals.insert(all.normals.end(), b.normals.begin(), b.normals.end());
+        all.uvs.insert(all.uvs.end(), b.uvs.begin(), b.uvs.end());
+        all.positions.push_back({0.0f, far, far});
+        all.normals.push_back({0.0f, 1.0f, 0.0f});
+        all.uvs.push_back({1.0f, 1.0f});
+        std::vector<std::uint32_t> indices;
+        for (const std::uint32_t v : b.indices) indices.push_back(v + 1);
+        for (const tspace::Options& base : kVertexMethods) {
+            CAPTURE(label(base));
+            const Output sub = call(submesh(all, indices), untouched(base));
+            const Output alone = call(b.view(), base);
+            REQUIRE(sub.report.ok());
+            REQUIRE(alone.report.ok());
+            CHECK(sub.report.unused_vertices == 2);
+            REQUIRE(sub.report.split_vertices == alone.report.split_vertices);
+            for (std::size_t k = 0; k < nb; ++k) CHECK(std::memcmp(&sub.tangents[1 + k], &alone.tangents[k], sizeof(glm::vec4)) == 0);
+            for (std::size_t j = 0; j < alone.report.split_vertices; ++j)
+                CHECK(std::memcmp(&sub.tangents[nb + 2 + j], &alone.tangents[nb + j], sizeof(glm::vec4)) == 0);
+        }
+    }
+}
+
 TEST_CASE("unused vertices: by default each gets a frame from its normal, and untouched changes nothing else") {
     const SharedBuffer s = shared_buffer();
     const std::size_t nv = s.all.positions.size();

@@ -58,6 +58,7 @@ struct Workspace {
     std::vector<double> sums_double;
     std::vector<std::uint8_t> used, own_used, corner_tag;
     std::vector<std::uint8_t> corner_used;                  // UnusedVertices::untouched: a byte per vertex in range
+    std::vector<std::uint32_t> range_indices;                // ... and mikktspace's indices less the range's first
     std::vector<std::uint32_t> split_slot, class_of;
     std::vector<std::uint32_t> mikk_weld, mikk_table;        // mikktspace: weld classes, weld hash / fill
     std::vector<std::uint32_t> mikk_corner_id;               // mikktspace: welded vertex per corner
@@ -69,7 +70,7 @@ struct Workspace {
     std::size_t bytes() const {
         return (sums_float.capacity() + sums_float_minus.capacity()) * sizeof(float) + sums_double.capacity() * sizeof(double) + used.capacity() +
                own_used.capacity() + corner_tag.capacity() + corner_used.capacity() +
-               (split_slot.capacity() + class_of.capacity() + mikk_weld.capacity() + mikk_table.capacity() + mikk_corner_id.capacity()) * 4 +
+               (range_indices.capacity() + split_slot.capacity() + class_of.capacity() + mikk_weld.capacity() + mikk_table.capacity() + mikk_corner_id.capacity()) * 4 +
                mikk_derivatives.capacity() * sizeof(detail_mikk_v3) + mikk_corner_frames.capacity() * sizeof(glm::vec4) +
                (mikk_weld_first.capacity() + mikk_weld_extra_corner.capacity() + mikk_weld_extra_next.capacity() +
                 mikk_weld_extra_head.capacity() + mikk_weld_extra_slot.capacity() + mikk_weld_moved.capacity()) * 4;
@@ -255,28 +256,55 @@ struct UsedVertices {
     bool used(std::size_t v) const { return all || mask[v - first]; }
     std::size_t unused_outside(std::size_t vertex_count) const { return first + (vertex_count - end); }
 };
+// The index range [first, end) an indexed mesh's corners use (first = end = 0 where they use none). An index
+// past the vertices marks nothing (the methods refuse it): it counts as nv for the low end and 0 for the high one.
+struct IndexRange {
+    std::size_t first = 0, end = 0;
+};
+template <class Index>
+IndexRange used_index_range(const Index* index, std::size_t corners, std::size_t nv) {
+    std::size_t first = nv, end = 0;
+    for (std::size_t c = 0; c < corners; ++c) {
+        const std::size_t v = index[c];
+        first = std::min(first, v < nv ? v : nv);
+        end = std::max(end, v < nv ? v + 1 : 0);
+    }
+    if (first >= end) return {};
+    return {first, end};
+}
+inline IndexRange used_index_range(const MeshInput& m) {
+    if (m.indices.type == IndexType::u16)
+        return used_index_range(static_cast<const std::uint16_t*>(m.indices.data), m.corner_count(), m.vertex_count);
+    return used_index_range(static_cast<const std::uint32_t*>(m.indices.data), m.corner_count(), m.vertex_count);
+}
+
+// Vertices [first, end) of m as a mesh of their own: the streams from vertex first on (the indices as in m,
+// which the caller replaces where it needs them).
+inline MeshInput vertex_range(const MeshInput& m, IndexRange range) {
+    MeshInput view = m;
+    view.vertex_count = range.end - range.first;
+    const auto advance = [&](auto& stream) { stream.data = static_cast<const char*>(stream.data) + range.first * stream.step(); };
+    advance(view.positions);
+    advance(view.normals);
+    advance(view.uvs);
+    return view;
+}
+
 inline UsedVertices used_vertices(const MeshInput& m, UnusedVertices mode, std::vector<std::uint8_t>& mask) {
     UsedVertices u;
     u.end = m.vertex_count;
     if (mode == UnusedVertices::frame_from_normal || !m.indexed()) return u;
+    // Two loops over the typed indices: the used range, then the mask.
     const auto mark = [&](const auto* index) {
-        // Two loops over the typed indices: the used range [first, end), then the mask. An index past the
-        // vertices marks nothing (the method refuses it): it counts as nv for the low end and 0 for the high one.
         const std::size_t nv = m.vertex_count, nc = m.corner_count();
-        std::size_t first = nv, end = 0;
-        for (std::size_t c = 0; c < nc; ++c) {
-            const std::size_t v = index[c];
-            first = std::min(first, v < nv ? v : nv);
-            end = std::max(end, v < nv ? v + 1 : 0);
-        }
-        if (first >= end) first = end = 0;
-        mask.assign(end - first, 0);
+        const IndexRange range = used_index_range(index, nc, nv);
+        mask.assign(range.end - range.first, 0);
         std::uint8_t* const used = mask.data();
         for (std::size_t c = 0; c < nc; ++c)
-            if (std::size_t(index[c]) < nv) used[index[c] - first] = 1;
+            if (std::size_t(index[c]) < nv) used[index[c] - range.first] = 1;
         u.all = false;
-        u.first = first;
-        u.end = end;
+        u.first = range.first;
+        u.end = range.end;
         u.mask = used;
     };
     if (m.indices.type == IndexType::u16) mark(static_cast<const std::uint16_t*>(m.indices.data));
@@ -305,7 +333,7 @@ Report emit_vertices(const MeshInput& m, const TangentOutput& out, Report r, con
     const bool cannot_fail = !m.indexed() ? out.capacity >= nv : (out.indices && out.capacity >= 2 * nv);
     if (!cannot_fail) {
         std::size_t splits = 0;
-        for (std::size_t i = 0; i < nv; ++i) splits += used(i) == 3;
+        for (std::size_t i = in_use.first; i < in_use.end; ++i) splits += used(i) == 3;
         if (out.capacity < nv + splits) { Report e = fail(Status::capacity_too_small); e.vertex_count = nv + splits; return e; }
         if (splits && !out.indices) return fail(Status::needs_index_output);
     }
@@ -337,8 +365,8 @@ Report emit_vertices(const MeshInput& m, const TangentOutput& out, Report r, con
             std::size_t target = i;
             if (groups == 3) {
                 if (next_slot == nv) {  // the first split: until a vertex splits, its w = -1 corners stay on it
-                    split_slot.resize(nv);
-                    for (std::size_t k = 0; k < nv; ++k) split_slot[k] = static_cast<std::uint32_t>(k);
+                    split_slot.resize(nv);  // (read only for the corners' vertices, which lie in the range)
+                    for (std::size_t k = in_use.first; k < in_use.end; ++k) split_slot[k] = static_cast<std::uint32_t>(k);
                 }
                 target = next_slot++;
                 split_slot[i] = static_cast<std::uint32_t>(target);
@@ -407,14 +435,19 @@ inline Report quality_frames(const MeshInput& m, const TangentOutput& out, Weigh
     if (weighting == Weighting::automatic) weighting = Weighting::angle;
     const bool by_area = weighting == Weighting::area || weighting == Weighting::angle_area;
     const bool by_angle = weighting == Weighting::angle || weighting == Weighting::angle_area;
-    const std::size_t nv = m.vertex_count, nt = m.triangle_count();
+    const std::size_t nt = m.triangle_count();
 
+    // Classes, sums and own groups cover the vertices that get frames, [first, end) (a submesh's used index
+    // range with UnusedVertices::untouched, else all): entry v - first.
+    const UsedVertices in_use = used_vertices(m, unused, ws.corner_used);
+    const std::size_t first = in_use.first, span = in_use.end - in_use.first;
     std::vector<std::uint32_t>& class_of = ws.class_of;
-    r.seam_merged_vertices = wrap_seam_classes(m, class_of);
-    const double area_scale = by_area ? area_weight_scale(m) : 1.0;
-    VertexSums<double> sums(nv, ws.sums_double, ws.used);  // per seam class
-    std::vector<std::uint8_t>& own_used = ws.own_used;      // groups of a vertex's own corners
-    own_used.assign(nv, 0);
+    r.seam_merged_vertices = wrap_seam_classes(m, class_of, first, in_use.end);
+    // (from the range's positions: any power of two gives the same frames, and the scan is O(range))
+    const double area_scale = by_area ? area_weight_scale(vertex_range(m, {first, in_use.end})) : 1.0;
+    VertexSums<double> sums(span, ws.sums_double, ws.used);  // per seam class
+    std::vector<std::uint8_t>& own_used = ws.own_used;        // groups of a vertex's own corners
+    own_used.assign(span, 0);
     std::vector<std::uint8_t>& corner_tag = ws.corner_tag;
     corner_tag.assign(nt, 0);
 
@@ -448,14 +481,14 @@ inline Report quality_frames(const MeshInput& m, const TangentOutput& out, Weigh
                 const double l = glm::length(d);
                 if (l > kParallelRatio) d /= l; else w = 0.0;
             }
-            sums.add(class_of[v[c]], group, d * w);
-            own_used[v[c]] |= std::uint8_t(1u << group);
+            sums.add(class_of[v[c] - first], group, d * w);
+            own_used[v[c] - first] |= std::uint8_t(1u << group);
         }
         corner_tag[t] = tag;
     }
-    return emit_vertices(m, out, r, sums, [&](std::size_t v) { return own_used[v]; }, corner_tag, ws.split_slot,
-                         [&](std::uint32_t v) { return std::size_t(class_of[v]); }, double_frame_writer(out), NoBlock{},
-                         used_vertices(m, unused, ws.corner_used));
+    return emit_vertices(m, out, r, sums, [&](std::size_t v) { return own_used[v - first]; }, corner_tag, ws.split_slot,
+                         [&](std::uint32_t v) { return std::size_t(class_of[v - first]); }, double_frame_writer(out), NoBlock{},
+                         in_use);
 }
 
 // fast: float sums, one pass over the triangles in float with a power-of-two prescale of the positions (so

@@ -719,7 +719,12 @@ Report fast_frames(const MeshInput& m, const TangentOutput& out, Workspace& ws,
     const std::size_t nv = m.vertex_count, nt = m.triangle_count();
     r.triangle_count = nt;
 
-    const Prescale pre = prescale_of(m);
+    // With UnusedVertices::untouched, the vertex pass covers the used index range, and the prescale comes from
+    // that range's positions: the submesh's frames are then the bits it gets on its own (vertices first ..
+    // end - 1), however large the rest of the buffer (a far vertex would otherwise shrink its float solve into
+    // underflow, and its triangles into the double path).
+    const UsedVertices in_use = used_vertices(m, unused, ws.corner_used);
+    const Prescale pre = prescale_of(in_use.all ? m : vertex_range(m, {in_use.first, in_use.end}));
     // The + sums start at zero: left so by the last successful call (its vertex pass cleared each one it read,
     // and resize() zeroes the entries it adds), or cleared here (vector::assign would fill float by float).
     ws.sums_float.resize(4 * nv);
@@ -743,7 +748,6 @@ Report fast_frames(const MeshInput& m, const TangentOutput& out, Workspace& ws,
     const auto same_slot = [](std::uint32_t v) { return std::size_t(v); };
     // The vertex pass reads (and clears) every + sum it visits, or fails before reading any (output too small);
     // with UnusedVertices::untouched it visits the used index range, and no corner added to a sum outside it.
-    const UsedVertices in_use = used_vertices(m, unused, ws.corner_used);
     const auto emit = [&](const auto& block) {
         const Report done = emit_vertices(m, out, r, sums, own_groups, corner_tag, ws.split_slot, same_slot, write, block, in_use);
         ws.sums_float_zero = done.ok();

@@ -186,8 +186,10 @@ inline bool parse_weighting(std::string_view name, Weighting& out) {
 // Input vertices no corner uses, e.g. the other submeshes' when the mesh handed over is one draw range of a
 // vertex buffer they share (its indices, the whole buffer's streams). frame_from_normal: each gets a valid
 // frame from its normal, so every output slot holds a unit frame. untouched: they are not given a frame, and
-// their tangent, bitangent and remap entries keep what they held; the vertex pass covers only the range of
-// indices the corners use, so a submesh costs what its own vertices cost (Report::unused_vertices counts them).
+// their tangent, bitangent and remap entries keep what they held (Report::unused_vertices counts them). Every
+// method then works on the range of indices the corners use, [first, end), as if it were the whole mesh: the
+// frames are the bits that range gets on its own (vertices first .. end - 1, indices less first; split copies
+// after all input vertices), and a submesh costs what its own vertices cost.
 enum class UnusedVertices : std::uint8_t { frame_from_normal, untouched };
 
 struct Options {

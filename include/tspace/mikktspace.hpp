@@ -1950,19 +1950,25 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
 // distinct frame of v is an extra vertex, numbered after all inputs in vertex order, then first use. A corner's
 // frame is compared with its vertex's first corner's (bit for bit): on a mesh whose vertices the reference gave
 // one frame each, that is one 16-byte compare per corner, and only corners of split vertices keep a record.
+// `range` holds every corner's vertex (the caller has checked the indices): all vertices, or with
+// UnusedVertices::untouched the used index range, so that a submesh's weld visits its own vertices only.
 inline Report weld_corner_frames(const MeshInput& mesh, const glm::vec4* corner_tangents, const TangentOutput& out,
-                                 Report r, Workspace& ws, UnusedVertices unused = UnusedVertices::frame_from_normal) {
+                                 Report r, Workspace& ws, UnusedVertices unused, IndexRange range) {
     const std::size_t nv = mesh.vertex_count, nc = mesh.corner_count();
+    TSPACE_ASSERT(range.first <= range.end && range.end <= nv);
+    TSPACE_ASSERT(unused == UnusedVertices::untouched || (range.first == 0 && range.end == nv));
     if (!empty_mesh(mesh) && (!out.tangents || !output_strides_valid(out))) return fail(Status::invalid_argument);
     if (mesh.indexed() && !out.indices) return fail(Status::needs_index_output);
     constexpr std::uint32_t kNone = UINT32_MAX;
     const auto same = [corner_tangents](std::size_t a, std::size_t b) {
         return std::memcmp(&corner_tangents[a], &corner_tangents[b], sizeof(glm::vec4)) == 0;
     };
-    // first[v]: v's first corner. An extra frame k: its first corner and the next extra of its vertex; extra_head[v]
-    // (made with the first extra) starts v's list, and moved[] says which corners use an extra, in corner order.
+    // first[v - lo]: v's first corner. An extra frame k: its first corner and the next extra of its vertex;
+    // extra_head[v - lo] (made with the first extra) starts v's list, and moved[] says which corners use an
+    // extra, in corner order.
+    const std::size_t lo = range.first, span = range.end - range.first;
     std::vector<std::uint32_t>& first = ws.mikk_weld_first;
-    first.assign(nv, kNone);
+    first.assign(span, kNone);
     std::vector<std::uint32_t>& extra_corner = ws.mikk_weld_extra_corner;
     std::vector<std::uint32_t>& extra_next = ws.mikk_weld_extra_next;
     std::vector<std::uint32_t>& extra_head = ws.mikk_weld_extra_head;
@@ -1972,10 +1978,11 @@ inline Report weld_corner_frames(const MeshInput& mesh, const glm::vec4* corner_
     extra_head.clear();
     moved.clear();
     for (std::size_t c = 0; c < nc; ++c) {
-        const std::uint32_t v = mesh.corner_vertex(c);
+        const std::size_t v = mesh.corner_vertex(c) - lo;
+        TSPACE_ASSERT(v < span);
         if (first[v] == kNone) { first[v] = std::uint32_t(c); continue; }
         if (same(c, first[v])) continue;
-        if (extra_head.empty()) extra_head.assign(nv, kNone);
+        if (extra_head.empty()) extra_head.assign(span, kNone);
         std::uint32_t prev = kNone, k = extra_head[v];
         while (k != kNone && !same(c, extra_corner[k])) { prev = k; k = extra_next[k]; }
         if (k == kNone) {
@@ -2002,18 +2009,19 @@ inline Report weld_corner_frames(const MeshInput& mesh, const glm::vec4* corner_
     std::vector<std::uint32_t>& extra_slot = ws.mikk_weld_extra_slot;
     extra_slot.resize(extra_corner.size());
     std::size_t next_slot = nv;
-    for (std::size_t i = 0; i < nv; ++i) {
-        const std::uint32_t v = std::uint32_t(i);
+    r.unused_vertices = nv - span;  // (0 unless untouched: then the vertices outside the range)
+    for (std::size_t i = 0; i < span; ++i) {
+        const std::uint32_t v = std::uint32_t(lo + i);
         if (first[i] == kNone && unused == UnusedVertices::untouched) {
             ++r.unused_vertices;
             continue;
         }
         if (first[i] == kNone) {  // unreferenced vertex: no reference frame exists; a valid one from N
-            write_frame(out, i, glm::dvec3(0.0), mesh.normals[i], 1.0);  // (and its bitangent, if asked)
-            if (out.remap) out.remap[i] = v;
+            write_frame(out, v, glm::dvec3(0.0), mesh.normals[v], 1.0);  // (and its bitangent, if asked)
+            if (out.remap) out.remap[v] = v;
             continue;
         }
-        write(i, v, first[i]);
+        write(v, v, first[i]);
         if (!extra_head.empty())
             for (std::uint32_t k = extra_head[i]; k != kNone; k = extra_next[k]) {
                 extra_slot[k] = std::uint32_t(next_slot);
@@ -2065,10 +2073,32 @@ TSPACE_ENTRY_POINT Report weld_corner_frames(const MeshInput& mesh, const glm::v
     if (const std::size_t bad = detail::first_bad_corner(mesh); bad != SIZE_MAX)
         return detail::fail(Status::index_out_of_range, bad / 3);
     Workspace local;
-    return detail::weld_corner_frames(mesh, corner_tangents, out, r, local);
+    return detail::weld_corner_frames(mesh, corner_tangents, out, r, local, UnusedVertices::frame_from_normal,
+                                      {0, mesh.vertex_count});
 }
 
 namespace detail {
+// The mesh as its used index range [first, end) alone: the streams from vertex first on, end - first vertices,
+// and the indices less first (copied, as 32-bit, where first > 0). A submesh of a shared buffer then costs the
+// corner pass (its weld, its incidence lists) its own vertices, not the buffer's. Its corners get the same
+// bits: the reference knows no vertex numbers (it welds corners by their values), and two used vertices weld
+// here exactly when they weld in the whole buffer. An index past the vertices stays past them (the pass
+// refuses it, naming the same triangle).
+inline MeshInput used_range_view(const MeshInput& mesh, IndexRange range, std::vector<std::uint32_t>& rebased) {
+    if (!mesh.indexed() || range.first == range.end) return mesh;  // (no corner uses a vertex: the mesh's answer)
+    MeshInput view = vertex_range(mesh, range);
+    if (range.first == 0) return view;
+    const std::size_t nc = mesh.corner_count();
+    rebased.resize(nc);
+    const auto rebase = [&](const auto* index) {
+        for (std::size_t c = 0; c < nc; ++c) rebased[c] = std::uint32_t(index[c] - range.first);
+    };
+    if (mesh.indices.type == IndexType::u16) rebase(static_cast<const std::uint16_t*>(mesh.indices.data));
+    else rebase(static_cast<const std::uint32_t*>(mesh.indices.data));
+    view.indices = {rebased.data(), IndexType::u32, nc};
+    return view;
+}
+
 // generate_mikktspace, and generate_tangents's mikktspace with its UnusedVertices choice.
 inline Report mikktspace_vertices(const MeshInput& mesh, const TangentOutput& out, Workspace& ws, UnusedVertices unused) {
     if (empty_mesh(mesh)) return Report{};
@@ -2076,9 +2106,12 @@ inline Report mikktspace_vertices(const MeshInput& mesh, const TangentOutput& ou
     // The corners' frames live in the workspace: a fresh 16 bytes per corner on every call cost more in page
     // faults and clearing than the frames themselves (1M-triangle torus: 199 ms against 38 for the corners).
     ws.mikk_corner_frames.resize(mesh.corner_count());  // every entry is written by the corner pass
-    const Report r = generate_mikktspace_corners(mesh, ws.mikk_corner_frames.data(), {}, &ws);
+    const bool submesh = unused == UnusedVertices::untouched && mesh.indexed() && mesh.indices.data;
+    const IndexRange range = submesh ? used_index_range(mesh) : IndexRange{0, mesh.vertex_count};
+    const MeshInput corners = submesh ? used_range_view(mesh, range, ws.range_indices) : mesh;
+    const Report r = generate_mikktspace_corners(corners, ws.mikk_corner_frames.data(), {}, &ws);
     if (!r.ok()) return r;
-    return weld_corner_frames(mesh, ws.mikk_corner_frames.data(), out, r, ws, unused);
+    return weld_corner_frames(mesh, ws.mikk_corner_frames.data(), out, r, ws, unused, range);
 }
 }  // namespace detail
 

@@ -109,31 +109,35 @@ struct UnionFind {
     }
 };
 
-// For every vertex, the smallest-numbered vertex with a bit-equal position.
-inline std::vector<std::uint32_t> position_representatives(const MeshInput& m) {
-    const std::size_t n = m.vertex_count;
+// For every vertex v of [first, first + n), rep[v - first]: the smallest-numbered vertex of that range with a
+// bit-equal position, less first.
+inline std::vector<std::uint32_t> position_representatives(const MeshInput& m, std::size_t first, std::size_t n) {
     std::vector<std::uint32_t> rep(n);
     const std::size_t size = table_size_for(n);
     std::vector<std::uint32_t> table(size, UINT32_MAX);
     for (std::size_t v = 0; v < n; ++v) {
-        const glm::vec3 p = m.positions[v];
+        const glm::vec3 p = m.positions[first + v];
         const std::uint32_t k[3] = {float_bits(p.x), float_bits(p.y), float_bits(p.z)};
         std::size_t h = mix64((std::uint64_t(k[0]) << 32 | k[1]) ^ mix64(k[2])) & (size - 1);
         for (;; h = (h + 1) & (size - 1)) {
             const std::uint32_t other = table[h];
             if (other == UINT32_MAX) { table[h] = static_cast<std::uint32_t>(v); rep[v] = static_cast<std::uint32_t>(v); break; }
-            const glm::vec3 q = m.positions[other];
+            const glm::vec3 q = m.positions[first + other];
             if (float_bits(q.x) == k[0] && float_bits(q.y) == k[1] && float_bits(q.z) == k[2]) { rep[v] = other; break; }
         }
     }
     return rep;
 }
 
-// Seam classes: class_of[v] is the representative vertex whose accumulator v shares. Returns the number of
-// vertices that joined another vertex's class. Triangles must already be range-checked.
-inline std::size_t wrap_seam_classes(const MeshInput& m, std::vector<std::uint32_t>& class_of) {
-    const std::size_t nv = m.vertex_count, nt = m.triangle_count();
-    const std::vector<std::uint32_t> rep = position_representatives(m);
+// Seam classes: class_of[v - first] is the representative vertex (less first) whose accumulator v shares, for
+// the vertices [first, end) that hold every corner's vertex: all of them, or a submesh's used index range (a
+// vertex no corner uses joins no class, so leaving it out changes no class: see shared[] below). Returns the
+// number of vertices that joined another vertex's class. Triangles must already be range-checked.
+inline std::size_t wrap_seam_classes(const MeshInput& m, std::vector<std::uint32_t>& class_of, std::size_t first,
+                                     std::size_t end) {
+    const std::size_t n = end - first, nt = m.triangle_count();  // (the range's vertices)
+    const std::vector<std::uint32_t> rep = position_representatives(m, first, n);
+    const auto vertex = [&](std::size_t corner) { return m.corner_vertex(corner) - static_cast<std::uint32_t>(first); };
 
     // Per triangle: orientation sign, or 0 when it cannot vouch for a seam (degenerate or non-finite).
     std::vector<std::int8_t> tri_sign(nt);
@@ -148,16 +152,16 @@ inline std::size_t wrap_seam_classes(const MeshInput& m, std::vector<std::uint32
     // joins anything). Whether an edge qualifies depends on its key alone, so dropping the others drops
     // whole keys and leaves every kept key's first edge as it was; the table shrinks from all 3 nt edges
     // (96 MB for a million triangles, cleared on every call) to the seam's.
-    std::vector<std::uint8_t> shared(nv, 0);
-    for (std::size_t v = 0; v < nv; ++v)
+    std::vector<std::uint8_t> shared(n, 0);
+    for (std::size_t v = 0; v < n; ++v)
         if (rep[v] != v) shared[rep[v]] = 1;
     std::size_t candidates = 0;
     for (std::size_t corner = 0; corner < 3 * nt; ++corner) {
         const std::size_t t = corner / 3, next = 3 * t + (corner % 3 + 1) % 3;
-        candidates += tri_sign[t] != 0 && (shared[rep[m.corner_vertex(corner)]] | shared[rep[m.corner_vertex(next)]]);
+        candidates += tri_sign[t] != 0 && (shared[rep[vertex(corner)]] | shared[rep[vertex(next)]]);
     }
 
-    UnionFind uf(nv);
+    UnionFind uf(n);
     const std::size_t size = table_size_for(candidates);
     std::vector<std::uint64_t> keys(size, UINT64_MAX);
     std::vector<std::uint32_t> first_corner(size);
@@ -172,8 +176,8 @@ inline std::size_t wrap_seam_classes(const MeshInput& m, std::vector<std::uint32
         const std::size_t t = corner / 3;
         if (tri_sign[t] == 0) continue;
         const std::size_t next = 3 * t + (corner % 3 + 1) % 3;
-        const std::uint32_t a = m.corner_vertex(corner), b = m.corner_vertex(next);
-        const std::uint32_t ga = rep[a], gb = rep[b];
+        const std::uint32_t a = m.corner_vertex(corner), b = m.corner_vertex(next);  // (rep, uf: less first)
+        const std::uint32_t ga = rep[a - first], gb = rep[b - first];
         if (ga == gb || !(shared[ga] | shared[gb])) continue;
         const std::uint64_t key = std::uint64_t(std::min(ga, gb)) << 32 | std::max(ga, gb);
         std::size_t h = mix64(key) & (size - 1);
@@ -184,7 +188,7 @@ inline std::size_t wrap_seam_classes(const MeshInput& m, std::vector<std::uint32
         const std::size_t c0 = first_corner[h], t0 = c0 / 3;
         if (t0 == t || tri_sign[t0] != tri_sign[t]) continue;
         const std::uint32_t a0 = m.corner_vertex(c0), b0 = m.corner_vertex(3 * t0 + (c0 % 3 + 1) % 3);
-        if (rep[a0] != gb || rep[b0] != ga) continue;  // same direction: the surface flips orientation here
+        if (rep[a0 - first] != gb || rep[b0 - first] != ga) continue;  // same direction: the surface flips orientation here
         if (a0 == b && b0 == a) continue;              // an ordinary shared edge, nothing to join
         const glm::dvec2 shift_a = glm::dvec2(m.uvs[a]) - glm::dvec2(m.uvs[b0]);
         const glm::dvec2 shift_b = glm::dvec2(m.uvs[b]) - glm::dvec2(m.uvs[a0]);
@@ -196,11 +200,11 @@ inline std::size_t wrap_seam_classes(const MeshInput& m, std::vector<std::uint32
         const glm::dvec2 diff = shift_a - shift_b;
         if (glm::dot(diff, diff) > tol * tol) continue;
         if (!normals_agree(a, b0) || !normals_agree(b, a0)) continue;
-        merged += uf.unite(a, b0);
-        merged += uf.unite(b, a0);
+        merged += uf.unite(std::uint32_t(a - first), std::uint32_t(b0 - first));
+        merged += uf.unite(std::uint32_t(b - first), std::uint32_t(a0 - first));
     }
-    class_of.resize(nv);
-    for (std::size_t v = 0; v < nv; ++v) class_of[v] = uf.find(static_cast<std::uint32_t>(v));
+    class_of.resize(n);
+    for (std::size_t v = 0; v < n; ++v) class_of[v] = uf.find(static_cast<std::uint32_t>(v));
     return merged;
 }
 
