@@ -5,13 +5,15 @@
 // everywhere, unit frames for flat/fast/quality, orthogonal to N wherever N is a valid normal. flat and fast
 // are also run with their scalar passes alone (the vector blocks must give their bits, report and all), and
 // mikktspace's per-corner frames with its lanes and one-group shortcut against the scalar code walking every
-// vertex's groups (also with quads, where the bytes ask). UnusedVertices::untouched must give the default's
-// bytes wherever a corner uses the vertex, and leave every other input vertex's outputs alone.
+// vertex's groups (also with quads, where the bytes ask). UnusedVertices::untouched must give, wherever a
+// corner uses the vertex, the bytes of the default call on the used index range alone, and leave every other
+// input vertex's outputs alone.
 #define DOCTEST_CONFIG_DISABLE  // (support.hpp's helpers without a test runner, as in bench/)
 #include "../tests/support.hpp"
 
 #include <tspace/tspace.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
@@ -232,29 +234,63 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         }
         check(remap2 == remap && idx2 == idx);
 
-        // UnusedVertices::untouched: the default's bytes at every vertex some corner uses (and the same indices),
-        // markers at every other input vertex, each of which is counted; flat has no per-vertex output.
+        // UnusedVertices::untouched: at every vertex some corner uses, the bytes the used index range gets on
+        // its own (vertices first .. end - 1, indices less first, the default call), its split copies after all
+        // input vertices; markers at every other input vertex, each of which is counted. flat has no per-vertex
+        // output: there the option changes nothing. (Unindexed, every vertex is used: the range is the mesh.)
         tspace::Options untouched{method, weighting, tspace::UnusedVertices::untouched};
-        MarkedOutputs skipping(cap, mesh.corner_count(), (header & 8) != 0);
+        if (method == tspace::Method::flat) {
+            MarkedOutputs skipping(cap, mesh.corner_count(), (header & 8) != 0);
+            check(test::same_report(tspace::generate_tangents(mesh, skipping.out, untouched), r) && skipping.same_bytes(primary));
+            continue;
+        }
+        const std::size_t nv_in = mesh.vertex_count, nc_in = mesh.corner_count();
+        std::vector<bool> used(nv_in, !mesh.indexed());
+        for (std::size_t c = 0; c < nc_in; ++c) used[mesh.corner_vertex(c)] = true;
+        std::size_t first = nv_in, end = 0;
+        for (std::size_t v = 0; v < nv_in; ++v)
+            if (used[v]) { first = std::min(first, v); end = v + 1; }
+        if (first > end) first = end = 0;
+        const std::size_t span = end - first;
+        tspace::MeshInput range = mesh;
+        std::vector<std::uint32_t> range_indices;
+        if (span != nv_in) {
+            range = tspace::detail::vertex_range(mesh, {first, end});
+            for (std::size_t c = 0; c < nc_in; ++c) range_indices.push_back(mesh.corner_vertex(c) - std::uint32_t(first));
+            range.indices = {range_indices.empty() ? nullptr : range_indices.data(), tspace::IndexType::u32, nc_in};
+        }
+        MarkedOutputs own(tspace::output_capacity(method, range), nc_in, (header & 8) != 0);
+        const tspace::Report ra = tspace::generate_tangents(range, own.out, {method, weighting});
+        check(ra.ok());
+        if (span == nv_in) check(test::same_report(ra, r) && own.same_bytes(primary));  // (the same call)
+        const std::size_t splits = ra.split_vertices;
+        MarkedOutputs skipping(std::max(cap, nv_in + splits), nc_in, (header & 8) != 0);
         const tspace::Report ru = tspace::generate_tangents(mesh, skipping.out, untouched);
-        check(ru.ok() && ru.vertex_count == r.vertex_count && ru.split_vertices == r.split_vertices && skipping.indices == idx);
-        std::vector<bool> used(mesh.vertex_count, !mesh.indexed() || method == tspace::Method::flat);
-        for (std::size_t c = 0; c < mesh.corner_count(); ++c) used[mesh.corner_vertex(c)] = true;
-        std::size_t unused = 0;
-        for (std::size_t v = 0; v <= cap; ++v) {
-            const bool untouched_slot = v < mesh.vertex_count && !used[v];
-            unused += untouched_slot;
-            if (untouched_slot) {
-                check(skipping.tangents[v] == glm::vec4(-7.0f) && skipping.bitangents[v] == glm::vec3(-7.0f) &&
-                      skipping.remap[v] == 0xdeadbeef);
-            } else {
-                check(std::memcmp(&skipping.tangents[v], &t[v], 16) == 0 && std::memcmp(&skipping.bitangents[v], &b[v], 12) == 0 &&
-                      skipping.remap[v] == remap[v]);
+        check(ru.ok() && ru.split_vertices == splits && ru.vertex_count == nv_in + splits);
+        std::size_t unused = 0, unused_in_range = 0;
+        const auto same_vertex = [&](std::size_t v, std::size_t w) {
+            return std::memcmp(&skipping.tangents[v], &own.tangents[w], 16) == 0 &&
+                   std::memcmp(&skipping.bitangents[v], &own.bitangents[w], 12) == 0 && skipping.remap[v] == own.remap[w] + first;
+        };
+        for (std::size_t v = 0; v < nv_in; ++v) {
+            if (used[v]) {
+                check(same_vertex(v, v - first));
+                continue;
             }
+            ++unused;
+            unused_in_range += v >= first && v < end;
+            check(skipping.tangents[v] == glm::vec4(-7.0f) && skipping.bitangents[v] == glm::vec3(-7.0f) && skipping.remap[v] == 0xdeadbeef);
+        }
+        for (std::size_t j = 0; j < splits; ++j) check(same_vertex(nv_in + j, span + j));
+        check(skipping.tangents[nv_in + splits] == glm::vec4(-7.0f));
+        for (std::size_t c = 0; c < nc_in; ++c) {
+            const std::uint32_t o = own.indices[c];
+            check(skipping.indices[c] == (o < span ? o + first : o - span + nv_in));
         }
         check(ru.unused_vertices == unused);
-        // fast and quality count the default's frames for those vertices as fallbacks; mikktspace counts zeros only.
-        check(ru.fallback_frames + (method == tspace::Method::mikktspace ? 0 : unused) == r.fallback_frames);
+        // fast and quality count the default's frames for the range's unused vertices as fallbacks; mikktspace
+        // counts zeros only.
+        check(ru.fallback_frames + (method == tspace::Method::mikktspace ? 0 : unused_in_range) == ra.fallback_frames);
     }
 
     // mikktspace per corner, triangles or (layout bit 2) faces of 4 and 3 corners as layout's higher bits say.
