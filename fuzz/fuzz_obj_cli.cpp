@@ -14,6 +14,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <string>
 #include <unistd.h>
 #include <vector>
@@ -55,7 +56,11 @@ void check_gltf(const std::string& glb, const tspace::ObjMesh& m, const std::vec
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-    static const std::string path = "/tmp/tspace_fuzz_" + std::to_string(getpid()) + ".obj", glb = path + ".glb";
+    static const std::string path = (std::filesystem::temp_directory_path() / ("tspace_fuzz_" + std::to_string(getpid()) + ".obj")).string(),
+                             glb = path + ".glb";
+    // Registered after path is made, so it runs before path's destructor: a run leaves no file behind.
+    static const bool removed_at_exit = std::atexit([] { std::remove(path.c_str()); std::remove(glb.c_str()); }) == 0;
+    (void)removed_at_exit;
     {
         std::FILE* f = std::fopen(path.c_str(), "wb");
         if (!f) return 0;
