@@ -294,6 +294,33 @@ TEST_CASE("mikktspace through the vertex API: welded output reproduces every cor
     CHECK(r.report.split_vertices >= 3);
 }
 
+TEST_CASE("mikktspace through the vertex API: the bitangent stream is w cross(N / |N|, T), finite for any normal") {
+    // The lab's quad (T = (1, 0, 0), w = +1) with a normal of length 2, a NaN normal, a zero normal and a unit
+    // one. The weld wrote w cross(N, T) with N as given: |B| = 2 at vertex 0, NaN at vertex 1.
+    test::Mesh m = test::lab_quad();
+    REQUIRE(m.normals.size() == 4);
+    m.normals = {{0.0f, 0.0f, 2.0f}, {std::nanf(""), 0.0f, 1.0f}, {0.0f, 0.0f, 0.0f}, {0.0f, 0.0f, 1.0f}};
+    const test::Result r = test::run(m, {tspace::Method::mikktspace}, true);
+    REQUIRE(r.report.ok());
+    REQUIRE(r.report.vertex_count == 4);
+    for (const std::size_t v : {std::size_t(0), std::size_t(3)}) {
+        CHECK(glm::length(glm::vec3(r.tangents[v]) - glm::vec3(1, 0, 0)) <= 1e-6f);
+        CHECK(glm::length(r.bitangents[v] - glm::vec3(0, 1, 0)) <= 1e-6f);  // cross((0, 0, 1), (1, 0, 0))
+    }
+    for (const std::size_t v : {std::size_t(1), std::size_t(2)}) {  // no valid normal
+        const glm::vec3 b = r.bitangents[v], t = glm::vec3(r.tangents[v]);
+        CHECK(std::isfinite(b.x));
+        CHECK(std::isfinite(b.y));
+        CHECK(std::isfinite(b.z));
+        if (t == glm::vec3(0.0f)) {  // the reference's zero tangent: a zero bitangent
+            CHECK(b == glm::vec3(0.0f));
+        } else {  // unit, perpendicular to T
+            CHECK(std::abs(glm::length(b) - 1.0f) <= 1e-6f);
+            CHECK(std::abs(glm::dot(b, t)) <= 1e-6f);
+        }
+    }
+}
+
 TEST_CASE("mikktspace through the vertex API: output_capacity has room for unreferenced vertices") {
     // The lab quad (4 vertices, 6 corners) and 20 vertices no triangle uses: every input vertex keeps its index
     // (an unreferenced one gets a frame from its normal), so 24 output vertices, more than the 6 corners that

@@ -213,22 +213,26 @@ struct VertexSums {
     void emitted(std::size_t) const {}  // (the sums are cleared by the next call's assign)
 };
 
+// B = w cross(N / |N|, T) into slot's bitangent; where N is no valid normal (zero or not finite), any unit
+// vector perpendicular to T keeps the stream finite.
+inline void write_bitangent_of(const TangentOutput& out, std::size_t slot, const glm::vec4& tangent, const glm::vec3& normal) {
+    const glm::dvec3 T = glm::dvec3(glm::vec3(tangent));
+    glm::dvec3 n(normal);
+    if (!is_valid_normal(n)) {
+        glm::dvec3 b2;
+        orthonormal_basis(T, n, b2);
+    } else {
+        n = glm::normalize(n);
+    }
+    out.write_bitangent(slot, glm::vec3(double(tangent.w) * glm::cross(n, T)));
+}
+
 // Writes one frame (and the bitangent when asked); returns it for the report.
 inline OrthonormalFrame write_frame(const TangentOutput& out, std::size_t slot, const glm::dvec3& t,
                                     const glm::vec3& normal, double sign) {
     const OrthonormalFrame f = orthonormalize(t, glm::dvec3(normal), sign);
     out.write_tangent(slot, f.tangent);
-    if (out.bitangents) {
-        const glm::dvec3 T = glm::dvec3(glm::vec3(f.tangent));
-        glm::dvec3 n(normal);
-        if (f.invalid_normal) {  // no normal: any unit vector perpendicular to T keeps the stream finite
-            glm::dvec3 b2;
-            orthonormal_basis(T, n, b2);
-        } else {
-            n = glm::normalize(n);
-        }
-        out.write_bitangent(slot, glm::vec3(double(f.tangent.w) * glm::cross(n, T)));
-    }
+    if (out.bitangents) write_bitangent_of(out, slot, f.tangent, normal);
     return f;
 }
 

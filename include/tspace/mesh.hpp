@@ -81,7 +81,7 @@ inline MeshInput make_mesh(const glm::vec3* positions, const glm::vec3* normals,
 struct TangentOutput {
     float* tangents = nullptr;             // xyz + handedness w per output vertex (required)
     std::size_t tangent_stride = 0;        // bytes, 0 = 4 packed floats, else at least 16
-    float* bitangents = nullptr;           // optional: w * cross(N, T); only computed when non-null
+    float* bitangents = nullptr;           // optional: w * cross(N / |N|, T); only computed when non-null
     std::size_t bitangent_stride = 0;      // bytes, 0 = 3 packed floats, else at least 12
     std::size_t capacity = 0;              // output vertices the streams can hold; see output_capacity()
     std::uint32_t* remap = nullptr;        // optional: capacity entries, output vertex -> input vertex

@@ -2003,7 +2003,9 @@ inline Report weld_corner_frames(const MeshInput& mesh, const glm::vec4* corner_
     const auto write = [&](std::size_t slot, std::uint32_t v, std::uint32_t corner) {
         const glm::vec4 t = corner_tangents[corner];
         out.write_tangent(slot, t);
-        if (out.bitangents) out.write_bitangent(slot, t.w * glm::cross(mesh.normals[v], glm::vec3(t)));
+        // (w cross(N, T) with N normalised, as fast and quality write it: unit, and finite for any normal. The
+        // caller's N as given made |B| = |N|, and NaN from a NaN normal.)
+        if (out.bitangents) write_bitangent_of(out, slot, t, mesh.normals[v]);
         if (out.remap) out.remap[slot] = v;
     };
     std::vector<std::uint32_t>& extra_slot = ws.mikk_weld_extra_slot;
