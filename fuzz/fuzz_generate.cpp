@@ -202,16 +202,16 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
             const glm::vec4 x = t[v];
             check(std::isfinite(x.x) && std::isfinite(x.y) && std::isfinite(x.z) && (x.w == 1.0f || x.w == -1.0f));
             check(remap[v] < mesh.vertex_count);
+            if (out.bitangents) {  // every method (mikktspace's weld wrote NaN for a NaN normal until session 32)
+                const glm::vec3 bb = b[v];
+                check(std::isfinite(bb.x) && std::isfinite(bb.y) && std::isfinite(bb.z));
+            }
             if (method == tspace::Method::mikktspace) continue;  // the reference's frames (zeros included)
             const glm::dvec3 T = glm::dvec3(glm::vec3(x));
             check(std::abs(glm::length(T) - 1.0) <= 1e-6);
             const glm::dvec3 n(nrm[remap[v]]);
             const double l = glm::length(n);
             if (std::isfinite(l) && l > 0.0) check(std::abs(glm::dot(T, n / l)) <= 1e-6);
-            if (out.bitangents) {
-                const glm::vec3 bb = b[v];
-                check(std::isfinite(bb.x) && std::isfinite(bb.y) && std::isfinite(bb.z));
-            }
         }
         for (std::size_t c = 0; c < mesh.corner_count(); ++c) check(idx[c] < r.vertex_count);
 
