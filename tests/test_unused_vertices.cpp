@@ -49,6 +49,39 @@ test::Mesh mirrored_torus() {
     return m;
 }
 
+// Appends from's vertex streams to to's (not its indices).
+void append_vertices(test::Mesh& to, const test::Mesh& from) {
+    to.positions.insert(to.positions.end(), from.positions.begin(), from.positions.end());
+    to.normals.insert(to.normals.end(), from.normals.begin(), from.normals.end());
+    to.uvs.insert(to.uvs.end(), from.uvs.begin(), from.uvs.end());
+}
+
+// A submesh's untouched output holds what it got alone (nb vertices), shifted: its vertices from `offset`, its
+// split copies after all nv input vertices, remap and indices renumbered so.
+void check_shifted_alone(const Output& sub, const Output& alone, std::size_t offset, std::size_t nb, std::size_t nv) {
+    REQUIRE(sub.report.ok());
+    REQUIRE(alone.report.ok());
+    const std::size_t splits = alone.report.split_vertices;
+    CHECK(sub.report.split_vertices == splits);
+    CHECK(sub.report.vertex_count == nv + splits);
+    for (std::size_t k = 0; k < nb; ++k) {
+        CHECK(std::memcmp(&sub.tangents[offset + k], &alone.tangents[k], sizeof(glm::vec4)) == 0);
+        CHECK(std::memcmp(&sub.bitangents[offset + k], &alone.bitangents[k], sizeof(glm::vec3)) == 0);
+        CHECK(sub.remap[offset + k] == alone.remap[k] + offset);
+    }
+    for (std::size_t j = 0; j < splits; ++j) {
+        CHECK(std::memcmp(&sub.tangents[nv + j], &alone.tangents[nb + j], sizeof(glm::vec4)) == 0);
+        CHECK(std::memcmp(&sub.bitangents[nv + j], &alone.bitangents[nb + j], sizeof(glm::vec3)) == 0);
+        CHECK(sub.remap[nv + j] == alone.remap[nb + j] + offset);
+    }
+    REQUIRE(sub.indices.size() == alone.indices.size());
+    for (std::size_t c = 0; c + 1 < alone.indices.size(); ++c) {  // (the last entry is past the corners)
+        const std::uint32_t a = alone.indices[c];
+        CHECK(sub.indices[c] == (a < nb ? a + offset : a - nb + nv));
+    }
+    CHECK(sub.indices.back() == kPoisonR);
+}
+
 // One vertex buffer: submesh A (a sphere), an isolated vertex X, submesh B (the mirrored torus) and a vertex D
 // that only B's last triangle (D, D, B's first vertex: coincident positions) uses. `b_alone` is B with D as it
 // would be on its own: the same vertices from index 0.
@@ -76,9 +109,7 @@ SharedBuffer shared_buffer() {
     s.all.normals.push_back(glm::normalize(glm::vec3(0.0f, 1.0f, 1.0f)));
     s.all.uvs.push_back({0.0f, 0.0f});
     s.b_first = s.all.positions.size();
-    s.all.positions.insert(s.all.positions.end(), b.positions.begin(), b.positions.end());
-    s.all.normals.insert(s.all.normals.end(), b.normals.begin(), b.normals.end());
-    s.all.uvs.insert(s.all.uvs.end(), b.uvs.begin(), b.uvs.end());
+    append_vertices(s.all, b);
     s.a_indices = a.indices;
     for (const std::uint32_t v : b.indices) s.b_indices.push_back(v + std::uint32_t(s.b_first));
     s.all.indices = s.a_indices;
@@ -129,8 +160,6 @@ TEST_CASE("unused vertices: a submesh of a shared buffer writes its own vertices
             REQUIRE(alone.report.ok());
             const std::size_t splits = alone.report.split_vertices;
             CHECK(splits > 0);  // the mirror seams
-            CHECK(sub.report.split_vertices == splits);
-            CHECK(sub.report.vertex_count == nv + splits);
             CHECK(sub.report.unused_vertices == s.b_first);  // A's vertices and X
             CHECK(alone.report.unused_vertices == 0);
             CHECK(sub.report.fallback_frames == alone.report.fallback_frames);
@@ -143,21 +172,8 @@ TEST_CASE("unused vertices: a submesh of a shared buffer writes its own vertices
                 CHECK(sub.bitangents[v] == kPoisonB);
                 CHECK(sub.remap[v] == kPoisonR);
             }
-            // B and D (... whose vertex is used, so it gets a frame): alone's bits, shifted by b_first; the split
-            // copies follow all nv input vertices.
-            for (std::size_t k = 0; k < nb; ++k) {
-                CHECK(std::memcmp(&sub.tangents[s.b_first + k], &alone.tangents[k], sizeof(glm::vec4)) == 0);
-                CHECK(std::memcmp(&sub.bitangents[s.b_first + k], &alone.bitangents[k], sizeof(glm::vec3)) == 0);
-                CHECK(sub.remap[s.b_first + k] == alone.remap[k] + s.b_first);
-            }
-            for (std::size_t j = 0; j < splits; ++j) {
-                CHECK(std::memcmp(&sub.tangents[nv + j], &alone.tangents[nb + j], sizeof(glm::vec4)) == 0);
-                CHECK(sub.remap[nv + j] == alone.remap[nb + j] + s.b_first);
-            }
-            for (std::size_t c = 0; c < s.b_indices.size(); ++c) {
-                const std::uint32_t a = alone.indices[c];
-                CHECK(sub.indices[c] == (a < nb ? a + s.b_first : a - nb + nv));
-            }
+            // B and D (... whose vertex is used, so it gets a frame): alone's bits, shifted by b_first.
+            check_shifted_alone(sub, alone, s.b_first, nb, nv);
             // Nothing past the output's vertices.
             for (std::size_t v = nv + splits; v < sub.tangents.size(); ++v) CHECK(sub.tangents[v] == kPoisonT);
         }
@@ -172,11 +188,7 @@ TEST_CASE("unused vertices: bit-equal copies of a submesh's vertices outside its
     const test::Mesh b = mirrored_torus();
     const std::size_t nb = b.positions.size();
     test::Mesh all;
-    for (int copy = 0; copy < 3; ++copy) {
-        all.positions.insert(all.positions.end(), b.positions.begin(), b.positions.end());
-        all.normals.insert(all.normals.end(), b.normals.begin(), b.normals.end());
-        all.uvs.insert(all.uvs.end(), b.uvs.begin(), b.uvs.end());
-    }
+    for (int copy = 0; copy < 3; ++copy) append_vertices(all, b);
     std::vector<std::uint32_t> middle;
     for (const std::uint32_t v : b.indices) middle.push_back(v + std::uint32_t(nb));
     const std::size_t nv = all.positions.size();
@@ -184,24 +196,13 @@ TEST_CASE("unused vertices: bit-equal copies of a submesh's vertices outside its
         CAPTURE(label(base));
         const Output sub = call(submesh(all, middle), untouched(base));
         const Output alone = call(b.view(), base);
-        REQUIRE(sub.report.ok());
-        REQUIRE(alone.report.ok());
+        check_shifted_alone(sub, alone, nb, nb, nv);
         CHECK(sub.report.unused_vertices == 2 * nb);
-        CHECK(sub.report.split_vertices == alone.report.split_vertices);
         CHECK(sub.report.seam_merged_vertices == alone.report.seam_merged_vertices);
         if (base.method == Method::quality) CHECK(alone.report.seam_merged_vertices > 0);  // the torus's wrap seams
         for (std::size_t k = 0; k < nb; ++k) {
-            CHECK(std::memcmp(&sub.tangents[nb + k], &alone.tangents[k], sizeof(glm::vec4)) == 0);
             CHECK(sub.tangents[k] == kPoisonT);
             CHECK(sub.tangents[2 * nb + k] == kPoisonT);
-        }
-        for (std::size_t j = 0; j < alone.report.split_vertices; ++j) {
-            CHECK(std::memcmp(&sub.tangents[nv + j], &alone.tangents[nb + j], sizeof(glm::vec4)) == 0);
-            CHECK(sub.remap[nv + j] == alone.remap[nb + j] + nb);
-        }
-        for (std::size_t c = 0; c < middle.size(); ++c) {
-            const std::uint32_t a = alone.indices[c];
-            CHECK(sub.indices[c] == (a < nb ? a + nb : a - nb + nv));
         }
     }
 }
@@ -218,9 +219,7 @@ TEST_CASE("unused vertices: a far vertex elsewhere in the buffer changes none of
         all.positions = {{far, 0.0f, 0.0f}};
         all.normals = {{0.0f, 0.0f, 1.0f}};
         all.uvs = {{0.0f, 0.0f}};
-        all.positions.insert(all.positions.end(), b.positions.begin(), b.positions.end());
-        all.normals.insert(all.normals.end(), b.normals.begin(), b.normals.end());
-        all.uvs.insert(all.uvs.end(), b.uvs.begin(), b.uvs.end());
+        append_vertices(all, b);
         all.positions.push_back({0.0f, far, far});
         all.normals.push_back({0.0f, 1.0f, 0.0f});
         all.uvs.push_back({1.0f, 1.0f});
@@ -230,13 +229,8 @@ TEST_CASE("unused vertices: a far vertex elsewhere in the buffer changes none of
             CAPTURE(label(base));
             const Output sub = call(submesh(all, indices), untouched(base));
             const Output alone = call(b.view(), base);
-            REQUIRE(sub.report.ok());
-            REQUIRE(alone.report.ok());
+            check_shifted_alone(sub, alone, 1, nb, nb + 2);
             CHECK(sub.report.unused_vertices == 2);
-            REQUIRE(sub.report.split_vertices == alone.report.split_vertices);
-            for (std::size_t k = 0; k < nb; ++k) CHECK(std::memcmp(&sub.tangents[1 + k], &alone.tangents[k], sizeof(glm::vec4)) == 0);
-            for (std::size_t j = 0; j < alone.report.split_vertices; ++j)
-                CHECK(std::memcmp(&sub.tangents[nb + 2 + j], &alone.tangents[nb + j], sizeof(glm::vec4)) == 0);
         }
     }
 }
