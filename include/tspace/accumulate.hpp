@@ -259,12 +259,11 @@ struct UsedVertices {
     const std::uint8_t* mask = nullptr;  // mask[v - first]
     bool used(std::size_t v) const { return all || mask[v - first]; }
     std::size_t unused_outside(std::size_t vertex_count) const { return first + (vertex_count - end); }
+    IndexRange range() const { return {first, end}; }
 };
-// The index range [first, end) an indexed mesh's corners use (first = end = 0 where they use none). An index
-// past the vertices marks nothing (the methods refuse it): it counts as nv for the low end and 0 for the high one.
-struct IndexRange {
-    std::size_t first = 0, end = 0;
-};
+// The index range an indexed mesh's corners use (IndexRange, seams.hpp; first = end = 0 where they use none).
+// An index past the vertices marks nothing (the methods refuse it): it counts as nv for the low end and 0 for
+// the high one.
 template <class Index>
 IndexRange used_index_range(const Index* index, std::size_t corners, std::size_t nv) {
     std::size_t first = nv, end = 0;
@@ -446,9 +445,9 @@ inline Report quality_frames(const MeshInput& m, const TangentOutput& out, Weigh
     const UsedVertices in_use = used_vertices(m, unused, ws.corner_used);
     const std::size_t first = in_use.first, span = in_use.end - in_use.first;
     std::vector<std::uint32_t>& class_of = ws.class_of;
-    r.seam_merged_vertices = wrap_seam_classes(m, class_of, first, in_use.end);
+    r.seam_merged_vertices = wrap_seam_classes(m, class_of, in_use.range());
     // (from the range's positions: any power of two gives the same frames, and the scan is O(range))
-    const double area_scale = by_area ? area_weight_scale(vertex_range(m, {first, in_use.end})) : 1.0;
+    const double area_scale = by_area ? area_weight_scale(vertex_range(m, in_use.range())) : 1.0;
     VertexSums<double> sums(span, ws.sums_double, ws.used);  // per seam class
     std::vector<std::uint8_t>& own_used = ws.own_used;        // groups of a vertex's own corners
     own_used.assign(span, 0);

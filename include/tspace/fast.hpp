@@ -724,7 +724,7 @@ Report fast_frames(const MeshInput& m, const TangentOutput& out, Workspace& ws,
     // end - 1), however large the rest of the buffer (a far vertex would otherwise shrink its float solve into
     // underflow, and its triangles into the double path).
     const UsedVertices in_use = used_vertices(m, unused, ws.corner_used);
-    const Prescale pre = prescale_of(in_use.all ? m : vertex_range(m, {in_use.first, in_use.end}));
+    const Prescale pre = prescale_of(in_use.all ? m : vertex_range(m, in_use.range()));
     // The + sums start at zero: left so by the last successful call (its vertex pass cleared each one it read,
     // and resize() zeroes the entries it adds), or cleared here (vector::assign would fill float by float).
     ws.sums_float.resize(4 * nv);

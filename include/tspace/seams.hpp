@@ -25,6 +25,11 @@ TSPACE_EXACT_FP_BEGIN
 namespace tspace {
 namespace detail {
 
+// Vertices [first, end): the range a submesh's corners use (used_index_range, accumulate.hpp), or all of them.
+struct IndexRange {
+    std::size_t first = 0, end = 0;
+};
+
 inline std::uint32_t float_bits(float f) {
     if (f == 0.0f) f = 0.0f;  // +0 and -0 are the same position
     std::uint32_t u;
@@ -133,9 +138,8 @@ inline std::vector<std::uint32_t> position_representatives(const MeshInput& m, s
 // the vertices [first, end) that hold every corner's vertex: all of them, or a submesh's used index range (a
 // vertex no corner uses joins no class, so leaving it out changes no class: see shared[] below). Returns the
 // number of vertices that joined another vertex's class. Triangles must already be range-checked.
-inline std::size_t wrap_seam_classes(const MeshInput& m, std::vector<std::uint32_t>& class_of, std::size_t first,
-                                     std::size_t end) {
-    const std::size_t n = end - first, nt = m.triangle_count();  // (the range's vertices)
+inline std::size_t wrap_seam_classes(const MeshInput& m, std::vector<std::uint32_t>& class_of, IndexRange range) {
+    const std::size_t first = range.first, n = range.end - range.first, nt = m.triangle_count();  // (the range's vertices)
     const std::vector<std::uint32_t> rep = position_representatives(m, first, n);
     const auto vertex = [&](std::size_t corner) { return m.corner_vertex(corner) - static_cast<std::uint32_t>(first); };
 
