@@ -242,4 +242,27 @@ TEST_CASE("weld: unique (position, normal, uv, tangent) -> remap + indices, spli
     const tspace::WeldedVertices w = tspace::weld_corners(corners.view(), frames.data());
     CHECK(w.remap == std::vector<std::uint32_t>{0, 1, 2, 3, 5});
     CHECK(w.indices == std::vector<std::uint32_t>{0, 1, 2, 3, 2, 4});
+    CHECK(w.ok());
+}
+
+TEST_CASE("weld_corners refuses what it cannot read: an index past the vertices, a missing stream or no tangents") {
+    test::Mesh m = test::lab_quad();
+    const std::vector<glm::vec4> frames(6, glm::vec4(1, 0, 0, 1));
+    m.indices[4] = 1000000;  // triangle 1's second corner
+    const tspace::WeldedVertices far = tspace::weld_corners(m.view(), frames.data());
+    CHECK(far.status == tspace::Status::index_out_of_range);
+    CHECK(far.bad_corner == 4);
+    CHECK(far.remap.empty());
+    CHECK(far.indices.empty());
+    m = test::lab_quad();
+    tspace::MeshInput no_normals = m.view();
+    no_normals.normals.data = nullptr;
+    CHECK(tspace::weld_corners(no_normals, frames.data()).status == tspace::Status::invalid_argument);
+    CHECK(tspace::weld_corners(m.view(), nullptr).status == tspace::Status::invalid_argument);
+    // No corners: nothing to weld, and nothing wrong.
+    tspace::MeshInput none = m.view();
+    none.indices.count = 0;
+    const tspace::WeldedVertices empty = tspace::weld_corners(none, nullptr);
+    CHECK(empty.ok());
+    CHECK(empty.remap.empty());
 }

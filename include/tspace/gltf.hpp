@@ -33,13 +33,29 @@ namespace tspace {
 struct WeldedVertices {
     std::vector<std::uint32_t> remap;    // per output vertex: the corner it was first seen at
     std::vector<std::uint32_t> indices;  // per corner: its output vertex
+    // invalid_argument (a stream or the tangents missing) or index_out_of_range (bad_corner: the first corner
+    // whose index is past the vertices); remap and indices are then empty.
+    Status status = Status::ok;
+    std::size_t bad_corner = SIZE_MAX;
+    bool ok() const { return status == Status::ok; }
 };
 
 // Unique (position, normal, uv, tangent) values over the corners: the indexed vertex buffer an engine
-// wants from per-corner frames (split exactly where frames differ), ranked in first-use order.
+// wants from per-corner frames (split exactly where frames differ), ranked in first-use order. The streams
+// and indices are checked first (a public entry point: an index past the vertices would read outside them).
 inline WeldedVertices weld_corners(const MeshInput& mesh, const glm::vec4* corner_tangents) {
     WeldedVertices w;
     const std::size_t nc = mesh.corner_count();
+    if (nc == 0) return w;
+    if (!detail::streams_present(mesh) || !corner_tangents) {
+        w.status = Status::invalid_argument;
+        return w;
+    }
+    if (const std::size_t bad = detail::first_bad_corner(mesh); bad != SIZE_MAX) {
+        w.status = Status::index_out_of_range;
+        w.bad_corner = bad;
+        return w;
+    }
     w.indices.resize(nc);
     struct Key {
         float f[12];
