@@ -396,3 +396,21 @@ TEST_CASE("whole images: encode and decode over a strided RGBA image equal the p
     decode_rgb16_image(img16, back.data());
     for (std::size_t i = 0; i < normals.size(); ++i) CHECK(angle(back[i], normals[i]) < 0.0016);
 }
+
+TEST_CASE("whole images: the precondition the image functions assert (enough channels, rows apart, data)") {
+    std::vector<std::uint8_t> pixels(64);
+    const Image<std::uint8_t> rgb{pixels.data(), 4, 2, 3, 0}, rgba_padded{pixels.data(), 3, 2, 4, 16};
+    CHECK(rgb.holds(3));
+    CHECK(rgba_padded.holds(3));
+    CHECK(rgb.holds(2));
+    const Image<std::uint8_t> two_channels{pixels.data(), 4, 2, 2, 0};
+    CHECK(two_channels.holds(2));      // flip_green needs only g
+    CHECK_FALSE(two_channels.holds(3));  // an RGB write would reach the next texel's r
+    const Image<std::uint8_t> overlapping_rows{pixels.data(), 4, 2, 3, 11};  // 12 bytes a row, 11 apart
+    CHECK_FALSE(overlapping_rows.holds(3));
+    const Image<std::uint8_t> no_data{nullptr, 4, 2, 3, 0};
+    CHECK_FALSE(no_data.holds(3));
+    const Image<std::uint8_t> empty{nullptr, 0, 2, 3, 0}, negative{pixels.data(), -1, 2, 3, 0};
+    CHECK(empty.holds(3));  // no texels: nothing is read or written
+    CHECK_FALSE(negative.holds(3));
+}
