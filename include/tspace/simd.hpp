@@ -471,8 +471,14 @@ TSPACE_TARGET_AVX512 TSPACE_INLINE Solve16 solve16(const BlockStreams<Steps>& s,
     const __m512 duv2 = d2u * d2u + d2v * d2v;
     const __m512 uvq = eps2 * duv1 * duv2;
     const __m512 pq = eps2 * dot16(e1, e1) * dot16(e2, e2);
-    const __mmask16 ok = lt16(uvq, det2) & lt16(det2, huge) & lt16(pq, r.fn2) & lt16(r.fn2, huge) & lt16(zero, r.dir2) & lt16(r.dir2, huge) &
-                         lt16(r.fn2, huge * r.dir2);
+    // The seven tests as seven independent compares joined by a tree of mask ANDs. Written as one `&` chain,
+    // GCC made each compare a masked one on the previous result: seven compares in series (~4 cycles each) on
+    // the path to the weight's division. The empty asm keeps each mask in a register of its own; the mask is
+    // the same, so are the bits (triangle pass 3.90 -> 3.82 ms on the 1M torus, docs/benchmarks.md session 33).
+    __mmask16 c0 = lt16(uvq, det2), c1 = lt16(det2, huge), c2 = lt16(pq, r.fn2), c3 = lt16(r.fn2, huge), c4 = lt16(zero, r.dir2),
+              c5 = lt16(r.dir2, huge), c6 = lt16(r.fn2, huge * r.dir2);
+    __asm__("" : "+k"(c0), "+k"(c1), "+k"(c2), "+k"(c3), "+k"(c4), "+k"(c5), "+k"(c6));
+    const __mmask16 ok = _kand_mask16(_kand_mask16(_kand_mask16(c0, c1), _kand_mask16(c2, c3)), _kand_mask16(_kand_mask16(c4, c5), c6));
     r.ok_bits = float_ok ? unsigned(ok) : 0u;
     return r;
 }
