@@ -125,9 +125,9 @@ double memcpy_ns_per_tri(std::size_t bytes) {
 }
 
 // ns per triangle of the loop just run (wall clock: the two-thread benchmark's figure), set as ns_per_tri.
-double set_ns_per_tri(benchmark::State& state, std::chrono::steady_clock::time_point start) {
+double set_ns_per_tri(benchmark::State& state, std::chrono::steady_clock::time_point start, std::size_t tris = triangles()) {
     const std::chrono::duration<double, std::nano> elapsed = std::chrono::steady_clock::now() - start;
-    const double ns_per_tri = elapsed.count() / double(state.iterations()) / double(triangles());
+    const double ns_per_tri = elapsed.count() / double(state.iterations()) / double(tris);
     state.counters["ns_per_tri"] = ns_per_tri;
     return ns_per_tri;
 }
@@ -344,6 +344,29 @@ void BM_submesh(benchmark::State& state, tspace::Method method, tspace::UnusedVe
     state.counters["vertices_written"] = double(r.vertex_count - r.unused_vertices);
 }
 
+// fast and mikktspace (corners, one thread) on a 100 x 50 torus: 10,000 triangles and 5,151 vertices, ~0.4 MB in
+// and out, so every byte stays in the 1 MiB L2. ns_per_tri here beside the 1M torus's says how much of a method's
+// time is arithmetic rather than memory traffic (session 33: fast's triangle pass costs 3.5 ns/tri here, 3.9 there).
+void BM_in_cache(benchmark::State& state, tspace::Method method) {
+    static const test::Mesh small = test::torus(100, 50, 0.0);
+    const tspace::MeshInput in = small.view();
+    const std::size_t tris = small.indices.size() / 3;
+    tspace::Workspace ws;
+    std::vector<glm::vec4> corners(in.corner_count());
+    VertexOutputs outputs(method, in, false);
+    const auto call = [&] {
+        const tspace::Report r = method == tspace::Method::mikktspace
+                                     ? tspace::generate_mikktspace_corners(in, corners.data(), {}, &ws, 1)
+                                     : tspace::generate_tangents(in, outputs.out, {method, tspace::Weighting::area}, &ws);
+        benchmark::DoNotOptimize(r);
+        benchmark::ClobberMemory();
+    };
+    call();  // warm: the workspace has its size, the data is in cache
+    const auto start = std::chrono::steady_clock::now();
+    for (auto _ : state) call();
+    set_ns_per_tri(state, start, tris);
+}
+
 }  // namespace
 
 BENCHMARK_CAPTURE(BM_memcpy, vertex_io, vertex_io_bytes)->Unit(benchmark::kMillisecond)->MinTime(1.0);
@@ -360,6 +383,8 @@ BENCHMARK_CAPTURE(BM_mikktspace, one_thread, 1u)->Unit(benchmark::kMillisecond)-
 BENCHMARK_CAPTURE(BM_mikktspace, two_threads, 2u)->Unit(benchmark::kMillisecond)->MinTime(2.0)->UseRealTime();
 // The vertex API: the corners' frames welded into vertices, against the per-vertex methods' bytes.
 BENCHMARK_CAPTURE(BM_method, mikktspace_vertices, tspace::Method::mikktspace, tspace::Weighting::automatic)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_in_cache, fast_area, tspace::Method::fast)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_in_cache, mikktspace, tspace::Method::mikktspace)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_submesh, fast_frame_from_normal, tspace::Method::fast, tspace::UnusedVertices::frame_from_normal, false)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_submesh, fast_untouched, tspace::Method::fast, tspace::UnusedVertices::untouched, false)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_submesh, fast_compacted, tspace::Method::fast, tspace::UnusedVertices::frame_from_normal, true)->Unit(benchmark::kMillisecond);
