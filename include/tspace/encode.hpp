@@ -15,7 +15,6 @@
 #include <glm/vec3.hpp>
 
 #include <algorithm>
-#include <cassert>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -222,7 +221,7 @@ struct Image {
     std::size_t row_stride = 0;
     std::size_t stride() const { return row_stride ? row_stride : std::size_t(width) * std::size_t(channels) * sizeof(T); }
     T* texel(int x, int y) const { return reinterpret_cast<T*>(reinterpret_cast<char*>(data) + std::size_t(y) * stride()) + std::size_t(x) * std::size_t(channels); }
-    // The whole-image functions' precondition (asserted): at least `min_channels` per texel, rows that do not
+    // The whole-image functions' precondition (TSPACE_ASSERT): at least `min_channels` per texel, rows that do not
     // overlap, and data wherever there are texels. With fewer channels, flip_green or an RGB write would
     // reach into the next texel.
     bool holds(int min_channels) const {
@@ -235,7 +234,7 @@ struct Image {
 // DirectX <-> OpenGL: g' = max - g on every texel (an involution: twice is the identity).
 template <class T>
 inline void flip_green(const Image<T>& img, T max_value) {
-    assert(img.holds(2));
+    TSPACE_ASSERT(img.holds(2));
     for (int y = 0; y < img.height; ++y)
         for (int x = 0; x < img.width; ++x) {
             T* t = img.texel(x, y);
@@ -248,7 +247,7 @@ inline void flip_green(const Image<T>& img, T max_value) {
 namespace detail {
 template <class T, class Encode>
 void encode_rgb_image(const glm::vec3* normals, const Image<T>& img, Encode encode) {
-    assert(img.holds(3) && (normals || img.width == 0 || img.height == 0));
+    TSPACE_ASSERT(img.holds(3) && (normals || img.width == 0 || img.height == 0));
     for (int y = 0; y < img.height; ++y)
         for (int x = 0; x < img.width; ++x) {
             const auto c = encode(normals[std::size_t(y) * std::size_t(img.width) + std::size_t(x)]);
@@ -258,7 +257,7 @@ void encode_rgb_image(const glm::vec3* normals, const Image<T>& img, Encode enco
 }
 template <class Code, class T, class Decode>
 void decode_rgb_image(const Image<T>& img, glm::vec3* normals, Decode decode) {
-    assert(img.holds(3) && (normals || img.width == 0 || img.height == 0));
+    TSPACE_ASSERT(img.holds(3) && (normals || img.width == 0 || img.height == 0));
     for (int y = 0; y < img.height; ++y)
         for (int x = 0; x < img.width; ++x) {
             const T* t = img.texel(x, y);

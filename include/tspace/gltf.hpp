@@ -40,22 +40,11 @@ struct WeldedVertices {
     bool ok() const { return status == Status::ok; }
 };
 
-// Unique (position, normal, uv, tangent) values over the corners: the indexed vertex buffer an engine
-// wants from per-corner frames (split exactly where frames differ), ranked in first-use order. The streams
-// and indices are checked first (a public entry point: an index past the vertices would read outside them).
-inline WeldedVertices weld_corners(const MeshInput& mesh, const glm::vec4* corner_tangents) {
+namespace detail {
+// weld_corners on input already checked (write_gltf's gltf_input_error checks more than weld_corners does).
+inline WeldedVertices weld_checked_corners(const MeshInput& mesh, const glm::vec4* corner_tangents) {
     WeldedVertices w;
     const std::size_t nc = mesh.corner_count();
-    if (nc == 0) return w;
-    if (!detail::streams_present(mesh) || !corner_tangents) {
-        w.status = Status::invalid_argument;
-        return w;
-    }
-    if (const std::size_t bad = detail::first_bad_corner(mesh); bad != SIZE_MAX) {
-        w.status = Status::index_out_of_range;
-        w.bad_corner = bad;
-        return w;
-    }
     w.indices.resize(nc);
     struct Key {
         float f[12];
@@ -80,6 +69,25 @@ inline WeldedVertices weld_corners(const MeshInput& mesh, const glm::vec4* corne
         w.indices[c] = rank;
     }
     return w;
+}
+}  // namespace detail
+
+// Unique (position, normal, uv, tangent) values over the corners: the indexed vertex buffer an engine
+// wants from per-corner frames (split exactly where frames differ), ranked in first-use order. The streams
+// and indices are checked first (a public entry point: an index past the vertices would read outside them).
+inline WeldedVertices weld_corners(const MeshInput& mesh, const glm::vec4* corner_tangents) {
+    WeldedVertices w;
+    if (mesh.corner_count() == 0) return w;
+    if (!detail::streams_present(mesh) || !corner_tangents) {
+        w.status = Status::invalid_argument;
+        return w;
+    }
+    if (const std::size_t bad = detail::first_bad_corner(mesh); bad != SIZE_MAX) {
+        w.status = Status::index_out_of_range;
+        w.bad_corner = bad;
+        return w;
+    }
+    return detail::weld_checked_corners(mesh, corner_tangents);
 }
 
 struct GltfWriteResult {
@@ -161,7 +169,7 @@ inline GltfWriteResult write_gltf(const std::string& path, const MeshInput& mesh
         res.error = path + ": " + input_error;
         return res;
     }
-    const WeldedVertices w = weld_corners(mesh, corner_tangents);
+    const WeldedVertices w = detail::weld_checked_corners(mesh, corner_tangents);  // (checked just above)
     const std::size_t nv = w.remap.size();
     res.vertex_count = nv;
     // The triangle list: the corners' vertices, or each face's triangles.
