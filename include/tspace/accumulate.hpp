@@ -48,8 +48,47 @@ struct detail_mikk_v3 {
     float x, y, z;
 };
 
-// Scratch memory of the generators, kept between calls when the caller passes one: repeated calls then
-// allocate nothing (and touch no fresh pages). Sizes are O(vertices + triangles); see Report for what it holds.
+namespace detail {
+namespace mikk {
+struct Scratch;  // mikktspace.hpp
+}
+
+// A Workspace member whose type a later header defines (mikktspace.hpp's scratch): made on first use by get(),
+// instantiated where the type is complete, and deleted through the function that get() chose. It holds
+// capacity, never a result, so a copy of a Workspace starts without one rather than sharing it.
+template <class T>
+class LateScratch {
+public:
+    LateScratch() = default;
+    LateScratch(const LateScratch&) noexcept {}
+    LateScratch& operator=(const LateScratch&) noexcept { return *this; }
+    ~LateScratch() {
+        if (p_) ops_->destroy(p_);
+    }
+    T& get() {
+        if (!p_) {
+            static constexpr Ops ops{[](T* p) { delete p; }, [](const T* p) { return p->bytes(); }};
+            p_ = new T();
+            ops_ = &ops;
+        }
+        return *p_;
+    }
+    std::size_t bytes() const { return p_ ? sizeof(T) + ops_->bytes(p_) : 0; }
+
+private:
+    struct Ops {
+        void (*destroy)(T*);
+        std::size_t (*bytes)(const T*);
+    };
+    T* p_ = nullptr;
+    const Ops* ops_ = nullptr;
+};
+}  // namespace detail
+
+// Scratch memory of the generators, kept between calls when the caller passes one: repeated calls on one
+// thread then allocate nothing (and touch no fresh pages; tests/allocation_count.cpp holds every method to it).
+// mikktspace's parallel path allocates its std::threads' own state. Sizes are O(vertices + triangles); see
+// Report for what it holds.
 struct Workspace {
     std::vector<float> sums_float, sums_float_minus;  // fast: group + sums, group - sums where a mesh has any
     // Whether every entry of sums_float is zero: fast's vertex pass clears each sum it reads, so a call after a
@@ -60,6 +99,8 @@ struct Workspace {
     std::vector<std::uint8_t> corner_used;                  // UnusedVertices::untouched: a byte per vertex in range
     std::vector<std::uint32_t> range_indices;                // ... and mikktspace's indices less the range's first
     std::vector<std::uint32_t> split_slot, class_of;
+    detail::SeamScratch seams;                               // quality: the wrap-around seam tables
+    detail::LateScratch<detail::mikk::Scratch> mikk;         // mikktspace: quads, groups (mikktspace.hpp)
     std::vector<std::uint32_t> mikk_weld, mikk_table;        // mikktspace: weld classes, weld hash / fill
     std::vector<std::uint32_t> mikk_corner_id;               // mikktspace: welded vertex per corner
     std::vector<detail_mikk_v3> mikk_derivatives;            // mikktspace: per triangle os, ot
@@ -73,7 +114,8 @@ struct Workspace {
                (range_indices.capacity() + split_slot.capacity() + class_of.capacity() + mikk_weld.capacity() + mikk_table.capacity() + mikk_corner_id.capacity()) * 4 +
                mikk_derivatives.capacity() * sizeof(detail_mikk_v3) + mikk_corner_frames.capacity() * sizeof(glm::vec4) +
                (mikk_weld_first.capacity() + mikk_weld_extra_corner.capacity() + mikk_weld_extra_next.capacity() +
-                mikk_weld_extra_head.capacity() + mikk_weld_extra_slot.capacity() + mikk_weld_moved.capacity()) * 4;
+                mikk_weld_extra_head.capacity() + mikk_weld_extra_slot.capacity() + mikk_weld_moved.capacity()) * 4 +
+               seams.bytes() + mikk.bytes();
     }
 };
 
@@ -445,7 +487,7 @@ inline Report quality_frames(const MeshInput& m, const TangentOutput& out, Weigh
     const UsedVertices in_use = used_vertices(m, unused, ws.corner_used);
     const std::size_t first = in_use.first, span = in_use.end - in_use.first;
     std::vector<std::uint32_t>& class_of = ws.class_of;
-    r.seam_merged_vertices = wrap_seam_classes(m, class_of, in_use.range());
+    r.seam_merged_vertices = wrap_seam_classes(m, class_of, in_use.range(), ws.seams);
     // (from the range's positions: any power of two gives the same frames, and the scan is O(range))
     const double area_scale = by_area ? area_weight_scale(vertex_range(m, in_use.range())) : 1.0;
     VertexSums<double> sums(span, ws.sums_double, ws.used);  // per seam class

@@ -137,12 +137,12 @@ struct TSpace {
 };
 
 // The mesh seen as the reference sees it: triangles (quads split), corners welded into vertex classes.
-struct Mesh {
+struct Mesh {  // (the vectors are a Workspace's: Scratch below, and Workspace::mikk_weld, ::mikk_derivatives)
     const MeshInput& in;
-    std::vector<std::uint32_t> tri_corner;    // quads only: 3 stream corners per triangle
-    std::vector<std::uint32_t> tri_face;      // quads only: the face of each triangle
-    std::vector<std::uint8_t> tri_vert;       // quads only: 3 corner numbers within the face (0..3)
-    std::vector<std::uint32_t> face_first;    // quads only: first stream corner of each face
+    std::vector<std::uint32_t>& tri_corner;   // quads only: 3 stream corners per triangle
+    std::vector<std::uint32_t>& tri_face;     // quads only: the face of each triangle
+    std::vector<std::uint8_t>& tri_vert;      // quads only: 3 corner numbers within the face (0..3)
+    std::vector<std::uint32_t>& face_first;   // quads only: first stream corner of each face
     std::vector<std::uint32_t>& weld;         // per vertex: welded class (first equal vertex)
     std::vector<V3>& derivative;              // quads only: per triangle os, ot (eq. 18/19, normalised, oriented)
     std::size_t triangles = 0;
@@ -456,7 +456,7 @@ struct FrameTally {
 
 struct Slots {
     glm::vec4* out;
-    std::vector<TSpace> full;  // quads only
+    std::vector<TSpace>& full;  // quads only (empty for a triangle mesh)
     // tally: of triangle meshes' writes (quads are counted when they are converted at the end)
     void put(std::size_t slot, const TSpace& ts, FrameTally& tally) {
         if (full.empty()) {
@@ -556,6 +556,27 @@ struct GroupScratch {
     struct Subgroup { std::size_t first, count; TSpace ts; };
     std::vector<Subgroup> subgroups;
     FrameTally tally;  // of this thread's writes
+    std::size_t bytes() const {
+        return fan.entries.capacity() * sizeof(LocalFan::Entry) + fan.edges.capacity() * sizeof(LocalFan::EdgeRef) +
+               (members.capacity() + stack.capacity() + sub.capacity() + sub_all.capacity() + order.capacity()) * 4 +
+               member_k.capacity() + (proj_os.capacity() + proj_ot.capacity()) * sizeof(V3) + subgroups.capacity() * sizeof(Subgroup);
+    }
+};
+
+// What a call keeps in its Workspace (Workspace::mikk) besides the flat arrays there, so that repeated calls
+// allocate nothing: the quad layout (Mesh), the quads' full frames (Slots) and a GroupScratch per worker
+// (groups[0] the serial path's).
+struct Scratch {
+    std::vector<std::uint32_t> tri_corner, tri_face, face_first;
+    std::vector<std::uint8_t> tri_vert;
+    std::vector<TSpace> full;
+    std::vector<GroupScratch> groups;
+    std::size_t bytes() const {
+        std::size_t b = (tri_corner.capacity() + tri_face.capacity() + face_first.capacity()) * 4 + tri_vert.capacity() +
+                        full.capacity() * sizeof(TSpace) + groups.capacity() * sizeof(GroupScratch);
+        for (const GroupScratch& g : groups) b += g.bytes();
+        return b;
+    }
 };
 
 // Flag bytes are shared by the three corners of a triangle, which the parallel path hands to different
@@ -1570,7 +1591,12 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
     if (const std::size_t bad = first_bad_corner(in); bad != SIZE_MAX) return fail(Status::index_out_of_range, bad / 3);
     threads = std::min(std::max(threads, 1u), kMikkMaxThreads);  // (mesh.hpp says why)
 
-    Mesh m{in, {}, {}, {}, {}, ws.mikk_weld, ws.mikk_derivatives, 0};
+    Scratch& scratch = ws.mikk.get();
+    scratch.tri_corner.clear(); scratch.tri_face.clear(); scratch.tri_vert.clear(); scratch.face_first.clear();
+    // One GroupScratch per worker that may run (never fewer than before: their capacity is what is kept).
+    if (scratch.groups.size() < threads) scratch.groups.resize(threads);
+    scratch.groups[0].tally = FrameTally{};
+    Mesh m{in, scratch.tri_corner, scratch.tri_face, scratch.tri_vert, scratch.face_first, ws.mikk_weld, ws.mikk_derivatives, 0};
     if (faces.sizes) {
         // Quads: split as the reference splits them (quad_split).
         std::size_t c = 0;
@@ -1712,7 +1738,7 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
     const float thres_cos = float(std::cos(double((180.0f * float(3.1415926535897932384626433832795)) / 180.0f)));
     const bool try_shortcut = !m.has_quads() && (!shortcut || shortcut->enabled);
     std::size_t shortcut_vertices = 0;
-    GroupScratch gs;  // the serial path's
+    GroupScratch& gs = scratch.groups[0];  // the serial path's
     // Triangles are independent here, so the parallel path splits them (in whole blocks) whatever the mesh's
     // groups need.
     const unsigned pass_workers = (threads > 1 && !m.has_quads() && nt >= kMikkParallelTriangles) ? threads : 1;
@@ -1812,9 +1838,10 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
         for (; t < nt; ++t) r.mirrored += !(flags[t] & (kDegenerate | kOrientPreserving | kGroupWithAny));
     }
 
-    Slots slots{corner_out, {}};
+    Slots slots{corner_out, scratch.full};
     // Triangle meshes: every corner is written once, by its group or by the pass after the groups.
     if (m.has_quads()) slots.full.assign(nc, TSpace{});
+    else slots.full.clear();
     auto slot_of = [&](std::size_t t, int k) -> std::size_t {
         return m.has_quads() ? m.face_first[m.tri_face[t]] + m.tri_vert[3 * t + k] : 3 * t + k;
     };
@@ -1859,7 +1886,8 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
         std::vector<std::size_t> shortcut_count(workers, 0);
         std::vector<FrameTally> tallies(workers);
         auto run = [&](unsigned w, std::size_t v0, std::size_t v1) {
-            GroupScratch local;
+            GroupScratch& local = scratch.groups[w];  // (sized for `threads` above)
+            local.tally = FrameTally{};
             std::size_t count = 0;  // (a local: neighbouring counters of two threads would share a cache line)
             for (std::size_t v = v0; v < v1; ++v) {
                 if (try_shortcut && one_group_vertex_lanes<true>(wide_vertices, flags.data(), corner_id, incident.data() + start[v],

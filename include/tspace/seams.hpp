@@ -5,7 +5,7 @@
 // each copy, which costs about half a segment's angle (DESIGN.md §4). Two edges that join the same two
 // positions from opposite sides prove the translation when their UV offsets agree at both ends; such vertex
 // copies (same position, same normal, same handedness) are put into one class and share one accumulator.
-// Everything here is O(vertices + corners) with open-addressing tables allocated once.
+// Everything here is O(vertices + corners) with open-addressing tables in a Workspace (SeamScratch).
 #pragma once
 
 #include <tspace/mesh.hpp>
@@ -95,9 +95,11 @@ private:
     std::vector<Key> keys_;
 };
 
+// Union-find over n elements in the caller's storage (a Workspace's, kept from call to call).
 struct UnionFind {
-    std::vector<std::uint32_t> parent;
-    explicit UnionFind(std::size_t n) : parent(n) {
+    std::vector<std::uint32_t>& parent;
+    UnionFind(std::size_t n, std::vector<std::uint32_t>& storage) : parent(storage) {
+        parent.resize(n);
         for (std::size_t i = 0; i < n; ++i) parent[i] = static_cast<std::uint32_t>(i);
     }
     std::uint32_t find(std::uint32_t x) {
@@ -114,12 +116,25 @@ struct UnionFind {
     }
 };
 
+// The tables of wrap_seam_classes, kept in a Workspace so that repeated calls allocate nothing.
+struct SeamScratch {
+    std::vector<std::uint32_t> rep, table, parent, first_corner;
+    std::vector<std::int8_t> tri_sign;
+    std::vector<std::uint8_t> shared;
+    std::vector<std::uint64_t> keys;
+    std::size_t bytes() const {
+        return (rep.capacity() + table.capacity() + parent.capacity() + first_corner.capacity()) * 4 + tri_sign.capacity() +
+               shared.capacity() + keys.capacity() * 8;
+    }
+};
+
 // For every vertex v of [first, first + n), rep[v - first]: the smallest-numbered vertex of that range with a
-// bit-equal position, less first.
-inline std::vector<std::uint32_t> position_representatives(const MeshInput& m, std::size_t first, std::size_t n) {
-    std::vector<std::uint32_t> rep(n);
+// bit-equal position, less first. table: the open-addressing table's storage.
+inline void position_representatives(const MeshInput& m, std::size_t first, std::size_t n, std::vector<std::uint32_t>& rep,
+                                     std::vector<std::uint32_t>& table) {
+    rep.resize(n);
     const std::size_t size = table_size_for(n);
-    std::vector<std::uint32_t> table(size, UINT32_MAX);
+    table.assign(size, UINT32_MAX);
     for (std::size_t v = 0; v < n; ++v) {
         const glm::vec3 p = m.positions[first + v];
         const std::uint32_t k[3] = {float_bits(p.x), float_bits(p.y), float_bits(p.z)};
@@ -131,20 +146,22 @@ inline std::vector<std::uint32_t> position_representatives(const MeshInput& m, s
             if (float_bits(q.x) == k[0] && float_bits(q.y) == k[1] && float_bits(q.z) == k[2]) { rep[v] = other; break; }
         }
     }
-    return rep;
 }
 
 // Seam classes: class_of[v - first] is the representative vertex (less first) whose accumulator v shares, for
 // the vertices [first, end) that hold every corner's vertex: all of them, or a submesh's used index range (a
 // vertex no corner uses joins no class, so leaving it out changes no class: see shared[] below). Returns the
 // number of vertices that joined another vertex's class. Triangles must already be range-checked.
-inline std::size_t wrap_seam_classes(const MeshInput& m, std::vector<std::uint32_t>& class_of, IndexRange range) {
+inline std::size_t wrap_seam_classes(const MeshInput& m, std::vector<std::uint32_t>& class_of, IndexRange range,
+                                     SeamScratch& scratch) {
     const std::size_t first = range.first, n = range.end - range.first, nt = m.triangle_count();  // (the range's vertices)
-    const std::vector<std::uint32_t> rep = position_representatives(m, first, n);
+    position_representatives(m, first, n, scratch.rep, scratch.table);
+    const std::vector<std::uint32_t>& rep = scratch.rep;
     const auto vertex = [&](std::size_t corner) { return m.corner_vertex(corner) - static_cast<std::uint32_t>(first); };
 
     // Per triangle: orientation sign, or 0 when it cannot vouch for a seam (degenerate or non-finite).
-    std::vector<std::int8_t> tri_sign(nt);
+    std::vector<std::int8_t>& tri_sign = scratch.tri_sign;
+    tri_sign.resize(nt);  // (every entry is written below)
     for (std::size_t t = 0; t < nt; ++t) {
         const std::uint32_t a = m.corner_vertex(3 * t), b = m.corner_vertex(3 * t + 1), c = m.corner_vertex(3 * t + 2);
         const TriangleTangent s = solve_triangle(m.positions[a], m.positions[b], m.positions[c], m.uvs[a], m.uvs[b], m.uvs[c]);
@@ -156,7 +173,8 @@ inline std::size_t wrap_seam_classes(const MeshInput& m, std::vector<std::uint32
     // joins anything). Whether an edge qualifies depends on its key alone, so dropping the others drops
     // whole keys and leaves every kept key's first edge as it was; the table shrinks from all 3 nt edges
     // (96 MB for a million triangles, cleared on every call) to the seam's.
-    std::vector<std::uint8_t> shared(n, 0);
+    std::vector<std::uint8_t>& shared = scratch.shared;
+    shared.assign(n, 0);
     for (std::size_t v = 0; v < n; ++v)
         if (rep[v] != v) shared[rep[v]] = 1;
     std::size_t candidates = 0;
@@ -165,10 +183,12 @@ inline std::size_t wrap_seam_classes(const MeshInput& m, std::vector<std::uint32
         candidates += tri_sign[t] != 0 && (shared[rep[vertex(corner)]] | shared[rep[vertex(next)]]);
     }
 
-    UnionFind uf(n);
+    UnionFind uf(n, scratch.parent);
     const std::size_t size = table_size_for(candidates);
-    std::vector<std::uint64_t> keys(size, UINT64_MAX);
-    std::vector<std::uint32_t> first_corner(size);
+    std::vector<std::uint64_t>& keys = scratch.keys;
+    keys.assign(size, UINT64_MAX);
+    std::vector<std::uint32_t>& first_corner = scratch.first_corner;
+    first_corner.resize(size);  // (read only where keys[] was set, which writes it)
     std::size_t merged = 0;
     auto normals_agree = [&](std::uint32_t a, std::uint32_t b) {
         const glm::dvec3 na(m.normals[a]), nb(m.normals[b]);
