@@ -49,6 +49,15 @@ if(NOT TSPACE_SANITIZE)
   doctest_discover_tests(tspace_thread_refusal_tests)
 endif()
 
+# Workspace reuse allocates nothing (tests/allocation_count.cpp replaces global operator new, as the sanitizer
+# runtimes do too: so its own executable, and not in the sanitizer build).
+if(NOT TSPACE_SANITIZE)
+  add_executable(tspace_allocation_tests main.cpp allocation_count.cpp)
+  target_link_libraries(tspace_allocation_tests PRIVATE tspace_test_library doctest::doctest)
+  tspace_warnings(tspace_allocation_tests)
+  doctest_discover_tests(tspace_allocation_tests)
+endif()
+
 # The fixture generator (tools/make_fixtures.sh runs it; it writes files, it tests nothing).
 add_executable(tspace_make_fixtures ${PROJECT_SOURCE_DIR}/tools/make_fixtures.cpp)
 target_link_libraries(tspace_make_fixtures PRIVATE tspace::obj doctest::doctest)

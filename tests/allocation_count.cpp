@@ -1,0 +1,204 @@
+// Workspace's promise (accumulate.hpp): a call that reuses a Workspace allocates nothing on one thread, so an
+// engine importing mesh after mesh touches no fresh heap. Global operator new is replaced in this executable to
+// count the heap allocations made inside each call, so it is its own executable (and not in the sanitizer
+// build, whose runtimes replace operator new themselves).
+#include "hard_cases.hpp"
+#include "support.hpp"
+
+#include <atomic>
+#include <cstdlib>
+#include <cstring>
+#include <new>
+
+namespace {
+std::atomic<bool> counting{false};
+std::atomic<long> allocations{0};
+
+void* counted_allocation(std::size_t n) {
+    if (counting.load(std::memory_order_relaxed)) allocations.fetch_add(1, std::memory_order_relaxed);
+    return std::malloc(n ? n : 1);
+}
+
+// Heap allocations made by f (on any thread).
+template <class F>
+long allocations_in(F&& f) {
+    allocations = 0;
+    counting = true;
+    f();
+    counting = false;
+    return allocations.load();
+}
+}  // namespace
+
+void* operator new(std::size_t n) {
+    if (void* p = counted_allocation(n)) return p;
+    throw std::bad_alloc();
+}
+void* operator new[](std::size_t n) {
+    if (void* p = counted_allocation(n)) return p;
+    throw std::bad_alloc();
+}
+void* operator new(std::size_t n, const std::nothrow_t&) noexcept { return counted_allocation(n); }
+void* operator new[](std::size_t n, const std::nothrow_t&) noexcept { return counted_allocation(n); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+
+using tspace::IndexType;
+using tspace::Method;
+using tspace::UnusedVertices;
+using tspace::Weighting;
+
+namespace {
+
+// The torus with u run back where x < 0: w = -1 corners, split vertices, MikkTSpace groups that are no one-group
+// shortcut (make_group's path).
+test::Mesh mirrored_torus(int su, int sv) {
+    test::Mesh m = test::torus(su, sv, 0.1);
+    for (std::size_t v = 0; v < m.uvs.size(); ++v)
+        if (m.positions[v].x < 0.0f) m.uvs[v].x = -m.uvs[v].x;
+    return m;
+}
+
+// Outputs made before the counted call (capacity for every method), filled by it.
+struct Outputs {
+    std::vector<glm::vec4> tangents;
+    std::vector<glm::vec3> bitangents;
+    std::vector<std::uint32_t> remap, indices;
+    tspace::TangentOutput out;
+    Outputs(const tspace::MeshInput& in, bool with_bitangents)
+        : tangents(tspace::output_capacity(Method::mikktspace, in) + tspace::output_capacity(Method::flat, in)),
+          bitangents(with_bitangents ? tangents.size() : 0), remap(tangents.size()), indices(in.corner_count()) {
+        out.tangents = &tangents[0].x;
+        out.bitangents = with_bitangents ? &bitangents[0].x : nullptr;
+        out.capacity = tangents.size();
+        out.remap = remap.data();
+        out.indices = indices.data();
+    }
+};
+
+struct Case {
+    std::string label;
+    test::Mesh mesh;
+    IndexType type;
+    std::vector<std::uint16_t> indices16;
+    std::vector<glm::vec3> corner_positions, corner_normals;
+    std::vector<glm::vec2> corner_uvs;
+    tspace::MeshInput view() {
+        tspace::MeshInput in = mesh.view();
+        if (type == IndexType::u16) {
+            indices16.assign(mesh.indices.begin(), mesh.indices.end());
+            in.indices = {indices16.data(), IndexType::u16, indices16.size()};
+        } else if (type == IndexType::none) {
+            corner_positions.clear(), corner_normals.clear(), corner_uvs.clear();
+            for (const std::uint32_t v : mesh.indices) {
+                corner_positions.push_back(mesh.positions[v]);
+                corner_normals.push_back(mesh.normals[v]);
+                corner_uvs.push_back(mesh.uvs[v]);
+            }
+            in = tspace::make_mesh(corner_positions.data(), corner_normals.data(), corner_uvs.data(), corner_positions.size());
+        }
+        return in;
+    }
+};
+
+std::vector<Case> cases() {
+    std::vector<Case> list;
+    list.push_back({"torus 40 x 24", test::torus(40, 24, 0.2), IndexType::u32, {}, {}, {}, {}});
+    list.push_back({"mirrored torus", mirrored_torus(40, 24), IndexType::u32, {}, {}, {}, {}});
+    list.push_back({"mirrored torus, 16-bit indices", mirrored_torus(30, 16), IndexType::u16, {}, {}, {}, {}});
+    list.push_back({"mirrored torus, unindexed", mirrored_torus(20, 12), IndexType::none, {}, {}, {}, {}});
+    list.push_back({"sphere", test::sphere(33, 17, 0.1), IndexType::u32, {}, {}, {}, {}});
+    for (auto& [name, m] : test::hard_cases()) list.push_back({name, m, IndexType::u32, {}, {}, {}, {}});
+    return list;
+}
+
+const std::vector<tspace::Options> kMethods = {
+    {Method::flat, Weighting::automatic},  {Method::fast, Weighting::area},         {Method::fast, Weighting::none},
+    {Method::fast, Weighting::angle},      {Method::fast, Weighting::angle_area},   {Method::quality, Weighting::automatic},
+    {Method::quality, Weighting::area},    {Method::mikktspace, Weighting::automatic}};
+
+}  // namespace
+
+TEST_CASE("a reused Workspace: the second identical call allocates nothing, every method, index type and output") {
+    std::vector<Case> list = cases();
+    std::size_t calls = 0, splits = 0;
+    for (Case& item : list) {
+        const tspace::MeshInput in = item.view();
+        for (tspace::Options opt : kMethods)
+            for (const UnusedVertices unused : {UnusedVertices::frame_from_normal, UnusedVertices::untouched})
+                for (const bool bitangents : {false, true}) {
+                    CAPTURE(item.label);
+                    CAPTURE(tspace::method_name(opt.method));
+                    CAPTURE(int(opt.weighting));
+                    CAPTURE(int(unused));
+                    CAPTURE(bitangents);
+                    opt.unused_vertices = unused;
+                    tspace::Workspace ws;
+                    Outputs first(in, bitangents), second(in, bitangents);
+                    const tspace::Report a = tspace::generate_tangents(in, first.out, opt, &ws);
+                    REQUIRE(a.ok());
+                    tspace::Report b;
+                    CHECK(allocations_in([&] { b = tspace::generate_tangents(in, second.out, opt, &ws); }) == 0);
+                    // ... and the same result (test_workspace.cpp holds reuse to fresh workspaces' bits at length).
+                    test::check_same_report(a, b);
+                    CHECK(test::same_bytes(first.tangents, second.tangents));
+                    ++calls;
+                    splits += a.split_vertices;
+                }
+    }
+    CHECK(calls == list.size() * kMethods.size() * 4);
+    CHECK(splits > 0);
+}
+
+TEST_CASE("a reused Workspace: a smaller mesh after a larger one allocates nothing") {
+    for (const tspace::Options& opt : kMethods) {
+        CAPTURE(tspace::method_name(opt.method));
+        CAPTURE(int(opt.weighting));
+        const test::Mesh large = mirrored_torus(60, 30), small = mirrored_torus(40, 20);
+        tspace::Workspace ws;
+        Outputs large_out(large.view(), false), small_out(small.view(), false);
+        REQUIRE(tspace::generate_tangents(large.view(), large_out.out, opt, &ws).ok());
+        tspace::Report r;
+        CHECK(allocations_in([&] { r = tspace::generate_tangents(small.view(), small_out.out, opt, &ws); }) == 0);
+        CHECK(r.ok());
+        CHECK(r.triangle_count == small.indices.size() / 3);
+    }
+}
+
+TEST_CASE("a reused Workspace: MikkTSpace corners of quads and triangles allocate nothing on the second call") {
+    // A 6 x 4 grid of quads with its right half's UVs mirrored (two handedness groups along the middle), one
+    // quad folded to a triangle's worth of area (a degenerate half), and a triangle face among the quads.
+    test::Mesh m = test::plane_grid(6, 4);
+    for (std::size_t v = 0; v < m.uvs.size(); ++v)
+        if (m.positions[v].x > 3.0f) m.uvs[v].x = 1.0f - m.uvs[v].x;
+    std::vector<std::uint32_t> corners;
+    std::vector<std::uint8_t> sizes;
+    for (std::size_t t = 0; t + 1 < m.indices.size() / 3; t += 2) {  // plane_grid's cells: (a b c) (a c d)
+        const std::uint32_t* q = &m.indices[3 * t];
+        corners.insert(corners.end(), {q[0], q[1], q[2], q[5]});
+        sizes.push_back(4);
+    }
+    corners[4 * 5 + 3] = corners[4 * 5 + 2];  // cell 5: its fourth corner on its third, one degenerate half
+    corners.insert(corners.end(), {0, 1, 8});
+    sizes.push_back(3);
+    m.indices = corners;
+    const tspace::MeshInput in = m.view();
+    const tspace::FaceSizes faces{sizes.data(), sizes.size()};
+    tspace::Workspace ws;
+    std::vector<glm::vec4> first(in.corner_count()), second(in.corner_count());
+    const tspace::Report a = tspace::generate_mikktspace_corners(in, first.data(), faces, &ws);
+    REQUIRE(a.ok());
+    tspace::Report b;
+    CHECK(allocations_in([&] { b = tspace::generate_mikktspace_corners(in, second.data(), faces, &ws); }) == 0);
+    test::check_same_report(a, b);
+    CHECK(test::same_bytes(first, second));
+    CHECK(a.position_degenerate == 1);
+    // A triangle mesh after the quads finds none of their layout left in the workspace.
+    const test::Mesh torus = test::torus(20, 10);
+    std::vector<glm::vec4> fresh(torus.indices.size()), plain(torus.indices.size());
+    REQUIRE(tspace::generate_mikktspace_corners(torus.view(), fresh.data(), {}, nullptr).ok());
+    CHECK(tspace::generate_mikktspace_corners(torus.view(), plain.data(), {}, &ws).ok());
+    CHECK(test::same_bytes(plain, fresh));
+}
