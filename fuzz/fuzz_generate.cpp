@@ -82,6 +82,14 @@ tspace::Report scalar_pass(tspace::Method method, tspace::Weighting weighting, c
     return method == tspace::Method::flat ? tspace::detail::flat_frames<1>(m, out) : tspace::detail::fast_frames<1>(m, out, weighting, ws);
 }
 
+// One Workspace kept from input to input, as an engine keeps one: every call through it must give what a fresh
+// workspace gives, whatever the inputs before left in it. (A failure here may need those inputs too: replay the
+// run's inputs in order, not the one input alone.)
+tspace::Workspace& persistent_workspace() {
+    static tspace::Workspace ws;
+    return ws;
+}
+
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
@@ -173,6 +181,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         const tspace::Weighting weighting =
             (header >> 4 & 3) == 0 && (layout & 128) ? tspace::Weighting::angle_area : tspace::Weighting(header >> 4 & 3);
         const tspace::Report r = tspace::generate_tangents(mesh, out, {method, weighting});
+        {
+            MarkedOutputs reused(cap, mesh.corner_count(), (header & 8) != 0);
+            check(test::same_report(tspace::generate_tangents(mesh, reused.out, {method, weighting}, &persistent_workspace()), r) &&
+                  reused.same_bytes(primary));
+        }
         if (method == tspace::Method::flat || method == tspace::Method::fast) {
             // The scalar pass into a second set of outputs: the same report and the same bytes everywhere
             // (markers included, so it writes what the vector blocks write and nothing more).
@@ -301,11 +314,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
             sizes.push_back(std::uint8_t(nc - c >= 4 && (layout >> bit & 1) ? 4 : 3));  // a last face may overrun
     const tspace::FaceSizes faces{sizes.empty() ? nullptr : sizes.data(), sizes.size()};
     std::vector<glm::vec4> lanes(nc + 1, glm::vec4(-7.0f)), walked(nc + 1, glm::vec4(-7.0f));
-    tspace::Workspace ws_lanes, ws_walked;
+    tspace::Workspace ws_walked;
     tspace::detail::MikkShortcut scalar;
     scalar.enabled = false;
     scalar.lanes = false;
-    const tspace::Report rl = tspace::detail::mikktspace_frames(mesh, lanes.data(), faces, ws_lanes);
+    // (The lanes through the persistent workspace, quads and all: the walk's fresh one is the comparison.)
+    const tspace::Report rl = tspace::detail::mikktspace_frames(mesh, lanes.data(), faces, persistent_workspace());
     const tspace::Report rw = tspace::detail::mikktspace_frames(mesh, walked.data(), faces, ws_walked, 1, &scalar);
     check(test::same_report(rl, rw));
     for (std::size_t c = 0; c <= nc; ++c)

@@ -6,6 +6,8 @@
 #include "hard_cases.hpp"
 #include "support.hpp"
 
+#include <tspace/obj.hpp>
+
 #include <cstring>
 #include <random>
 
@@ -197,4 +199,46 @@ TEST_CASE("a reused Workspace gives a fresh one's MikkTSpace corners, one and tw
         }
     }
     CHECK(parallel >= 1);
+}
+
+TEST_CASE("a reused Workspace gives a fresh one's MikkTSpace corners for quads, between triangle meshes") {
+    // The quad layout (split triangles, their faces and corners) and the quads' full frames stay in the
+    // workspace after a call; a triangle mesh after quads, and quads of another size after those, must find
+    // none of it. spot_quadrangulated (2,928 faces, a few triangles among the quads), the same quads again,
+    // and a small grid of quads with a mirrored half, with triangle meshes in between.
+    tspace::ObjLoadOptions o;
+    o.triangulate = false;
+    const tspace::ObjResult spot = tspace::load_obj(std::string(TSPACE_TEST_DATA) + "/spot_quadrangulated.obj", o);
+    REQUIRE(spot.ok);
+    test::Mesh grid = test::plane_grid(5, 3);
+    for (std::size_t v = 0; v < grid.uvs.size(); ++v)
+        if (grid.positions[v].x > 2.5f) grid.uvs[v].x = 1.0f - grid.uvs[v].x;
+    std::vector<std::uint32_t> grid_corners;
+    for (std::size_t t = 0; t + 1 < grid.indices.size() / 3; t += 2)  // plane_grid's cells are (a b c) (a c d)
+        grid_corners.insert(grid_corners.end(), {grid.indices[3 * t], grid.indices[3 * t + 1], grid.indices[3 * t + 2], grid.indices[3 * t + 5]});
+    grid.indices = grid_corners;
+    const std::vector<std::uint8_t> grid_sizes(grid_corners.size() / 4, 4);
+    const test::Mesh torus = test::torus(24, 12, 0.2), mirrored = mirrored_torus(16, 8);
+    struct Item {
+        const char* label;
+        tspace::MeshInput in;
+        tspace::FaceSizes faces;
+    };
+    const Item items[] = {{"torus", torus.view(), {}},
+                          {"spot quads", spot.mesh.view(), {spot.mesh.face_sizes.data(), spot.mesh.face_sizes.size()}},
+                          {"mirrored torus after quads", mirrored.view(), {}},
+                          {"grid quads", grid.view(), {grid_sizes.data(), grid_sizes.size()}},
+                          {"spot quads after smaller quads", spot.mesh.view(), {spot.mesh.face_sizes.data(), spot.mesh.face_sizes.size()}},
+                          {"grid quads after larger quads", grid.view(), {grid_sizes.data(), grid_sizes.size()}},
+                          {"torus after quads", torus.view(), {}}};
+    tspace::Workspace shared;
+    for (const Item& item : items) {
+        CAPTURE(item.label);
+        std::vector<glm::vec4> a(item.in.corner_count() + 1, glm::vec4(-7.0f)), b = a;
+        const tspace::Report fresh = tspace::generate_mikktspace_corners(item.in, a.data(), item.faces, nullptr);
+        const tspace::Report reused = tspace::generate_mikktspace_corners(item.in, b.data(), item.faces, &shared);
+        REQUIRE(fresh.ok());
+        test::check_same_report(reused, fresh);
+        CHECK(std::memcmp(a.data(), b.data(), a.size() * sizeof(glm::vec4)) == 0);
+    }
 }
