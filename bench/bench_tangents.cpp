@@ -62,12 +62,7 @@ const test::Mesh& huge_mesh() {
 // The torus with its UVs run back (u -> -u) where x < 0, as a symmetric character's mirrored half: w = -1 on
 // half the triangles and two seams of split vertices. The difference to fast_area is the cost of mirroring.
 const test::Mesh& mirrored_mesh() {
-    static const test::Mesh m = [] {
-        test::Mesh h = mesh();
-        for (std::size_t v = 0; v < h.uvs.size(); ++v)
-            if (h.positions[v].x < 0.0f) h.uvs[v].x = -h.uvs[v].x;
-        return h;
-    }();
+    static const test::Mesh m = test::mirrored_where_x_negative(mesh());
     return m;
 }
 

@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <new>
+#include <utility>
 
 namespace {
 std::atomic<bool> counting{false};
@@ -52,14 +53,9 @@ using tspace::Weighting;
 
 namespace {
 
-// The torus with u run back where x < 0: w = -1 corners, split vertices, MikkTSpace groups that are no one-group
-// shortcut (make_group's path).
-test::Mesh mirrored_torus(int su, int sv) {
-    test::Mesh m = test::torus(su, sv, 0.1);
-    for (std::size_t v = 0; v < m.uvs.size(); ++v)
-        if (m.positions[v].x < 0.0f) m.uvs[v].x = -m.uvs[v].x;
-    return m;
-}
+// The jittered torus with a mirrored half: w = -1 corners, split vertices, MikkTSpace groups that are no
+// one-group shortcut (make_group's path).
+test::Mesh mirrored_torus(int su, int sv) { return test::mirrored_where_x_negative(test::torus(su, sv, 0.1)); }
 
 // Outputs made before the counted call (capacity for every method), filled by it.
 struct Outputs {
@@ -78,26 +74,18 @@ struct Outputs {
     }
 };
 
+// A mesh with 32-bit indices, or 16-bit ones (copied), or none (test::unindexed made it so).
 struct Case {
     std::string label;
     test::Mesh mesh;
-    IndexType type;
+    bool u16 = false;
     std::vector<std::uint16_t> indices16;
-    std::vector<glm::vec3> corner_positions, corner_normals;
-    std::vector<glm::vec2> corner_uvs;
+    Case(std::string name, test::Mesh m, bool with_u16 = false) : label(std::move(name)), mesh(std::move(m)), u16(with_u16) {}
     tspace::MeshInput view() {
         tspace::MeshInput in = mesh.view();
-        if (type == IndexType::u16) {
+        if (u16) {
             indices16.assign(mesh.indices.begin(), mesh.indices.end());
             in.indices = {indices16.data(), IndexType::u16, indices16.size()};
-        } else if (type == IndexType::none) {
-            corner_positions.clear(), corner_normals.clear(), corner_uvs.clear();
-            for (const std::uint32_t v : mesh.indices) {
-                corner_positions.push_back(mesh.positions[v]);
-                corner_normals.push_back(mesh.normals[v]);
-                corner_uvs.push_back(mesh.uvs[v]);
-            }
-            in = tspace::make_mesh(corner_positions.data(), corner_normals.data(), corner_uvs.data(), corner_positions.size());
         }
         return in;
     }
@@ -105,12 +93,12 @@ struct Case {
 
 std::vector<Case> cases() {
     std::vector<Case> list;
-    list.push_back({"torus 40 x 24", test::torus(40, 24, 0.2), IndexType::u32, {}, {}, {}, {}});
-    list.push_back({"mirrored torus", mirrored_torus(40, 24), IndexType::u32, {}, {}, {}, {}});
-    list.push_back({"mirrored torus, 16-bit indices", mirrored_torus(30, 16), IndexType::u16, {}, {}, {}, {}});
-    list.push_back({"mirrored torus, unindexed", mirrored_torus(20, 12), IndexType::none, {}, {}, {}, {}});
-    list.push_back({"sphere", test::sphere(33, 17, 0.1), IndexType::u32, {}, {}, {}, {}});
-    for (auto& [name, m] : test::hard_cases()) list.push_back({name, m, IndexType::u32, {}, {}, {}, {}});
+    list.push_back({"torus 40 x 24", test::torus(40, 24, 0.2)});
+    list.push_back({"mirrored torus", mirrored_torus(40, 24)});
+    list.push_back({"mirrored torus, 16-bit indices", mirrored_torus(30, 16), true});
+    list.push_back({"mirrored torus, unindexed", test::unindexed(mirrored_torus(20, 12))});
+    list.push_back({"sphere", test::sphere(33, 17, 0.1)});
+    for (auto& [name, m] : test::hard_cases()) list.push_back({name, m});
     return list;
 }
 

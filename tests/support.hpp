@@ -45,6 +45,14 @@ inline Mesh lab_quad() {
     return m;
 }
 
+// m with its UVs run back (u -> -u) where x < 0, as a symmetric character's mirrored half: on a torus, w = -1 on
+// half the triangles and two seams of split vertices.
+inline Mesh mirrored_where_x_negative(Mesh m) {
+    for (std::size_t v = 0; v < m.uvs.size(); ++v)
+        if (m.positions[v].x < 0.0f) m.uvs[v].x = -m.uvs[v].x;
+    return m;
+}
+
 // The same triangles unindexed: every corner its own vertex (analytic tangents are not carried over).
 inline Mesh unindexed(const Mesh& m) {
     Mesh out;

@@ -143,9 +143,7 @@ TEST_CASE("fast's and flat's vector blocks give the scalar passes' bits") {
         }
     }
     SUBCASE("mirrored halves: split vertices, w = -1 groups in the vertex blocks") {
-        test::Mesh m = test::torus(24, 12);
-        for (std::size_t v = 0; v < m.uvs.size(); ++v)
-            if (m.positions[v].x < 0.0f) m.uvs[v].x = -m.uvs[v].x;
+        const test::Mesh m = test::mirrored_where_x_negative(test::torus(24, 12));
         check_both_weightings(m.view(), "mirrored torus");
     }
     SUBCASE("one corner's normal against its face: each corner position's group on its own") {

@@ -257,9 +257,7 @@ TEST_CASE("stability: scales 2^-120 .. 2^120 in one mesh beyond the prescale's s
 // the full scan's prescale) and once at index 5 (outside it: a prescale 2^10 larger): every corner's frame is
 // the same bits, fast with area weights and with none.
 TEST_CASE("stability: fast's frames do not depend on whether the prescale's sample sees the largest coordinate") {
-    test::Mesh torus = test::torus(80, 60, 0.2);
-    for (std::size_t v = 0; v < torus.uvs.size(); ++v)
-        if (torus.positions[v].x < 0.0f) torus.uvs[v].x = -torus.uvs[v].x;
+    const test::Mesh torus = test::mirrored_where_x_negative(test::torus(80, 60, 0.2));
     const auto with_far_vertex = [&](std::uint32_t at) {
         test::Mesh m = torus;
         m.positions.insert(m.positions.begin() + at, glm::vec3(1024.0f * 1.35f, 0.0f, 0.0f));

@@ -42,12 +42,7 @@ Output call(const tspace::MeshInput& in, tspace::Options opt, std::size_t capaci
 }
 
 // The torus with u run back where x < 0 (w = -1 on half its triangles, split vertices at two seams).
-test::Mesh mirrored_torus() {
-    test::Mesh m = test::torus(16, 8, 0.1);
-    for (std::size_t v = 0; v < m.uvs.size(); ++v)
-        if (m.positions[v].x < 0.0f) m.uvs[v].x = -m.uvs[v].x;
-    return m;
-}
+test::Mesh mirrored_torus() { return test::mirrored_where_x_negative(test::torus(16, 8, 0.1)); }
 
 // Appends from's vertex streams to to's (not its indices).
 void append_vertices(test::Mesh& to, const test::Mesh& from) {

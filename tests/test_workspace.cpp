@@ -54,13 +54,8 @@ Input input(std::string label, test::Mesh mesh, IndexType type = IndexType::u32)
     return in;
 }
 
-// The torus with u run back where x < 0: w = -1 on half the triangles, split vertices at two seams.
-test::Mesh mirrored_torus(int su, int sv) {
-    test::Mesh m = test::torus(su, sv, 0.1);
-    for (std::size_t v = 0; v < m.uvs.size(); ++v)
-        if (m.positions[v].x < 0.0f) m.uvs[v].x = -m.uvs[v].x;
-    return m;
-}
+// The jittered torus with a mirrored half: w = -1 on half the triangles, split vertices at two seams.
+test::Mesh mirrored_torus(int su, int sv) { return test::mirrored_where_x_negative(test::torus(su, sv, 0.1)); }
 
 // Random soup: shared positions and UVs, random normals (both groups at most vertices), a zero normal or two.
 test::Mesh soup(std::uint32_t seed) {
