@@ -9,7 +9,6 @@
 #include <cstdlib>
 #include <cstring>
 #include <new>
-#include <utility>
 
 namespace {
 std::atomic<bool> counting{false};
@@ -74,38 +73,20 @@ struct Outputs {
     }
 };
 
-// A mesh with 32-bit indices, or 16-bit ones (copied), or none (test::unindexed made it so).
-struct Case {
-    std::string label;
-    test::Mesh mesh;
-    bool u16 = false;
-    std::vector<std::uint16_t> indices16;
-    Case(std::string name, test::Mesh m, bool with_u16 = false) : label(std::move(name)), mesh(std::move(m)), u16(with_u16) {}
-    tspace::MeshInput view() {
-        tspace::MeshInput in = mesh.view();
-        if (u16) {
-            indices16.assign(mesh.indices.begin(), mesh.indices.end());
-            in.indices = {indices16.data(), IndexType::u16, indices16.size()};
-        }
-        return in;
-    }
-};
+using Case = test::MeshAs;
 
 std::vector<Case> cases() {
     std::vector<Case> list;
-    list.push_back({"torus 40 x 24", test::torus(40, 24, 0.2)});
-    list.push_back({"mirrored torus", mirrored_torus(40, 24)});
-    list.push_back({"mirrored torus, 16-bit indices", mirrored_torus(30, 16), true});
-    list.push_back({"mirrored torus, unindexed", test::unindexed(mirrored_torus(20, 12))});
-    list.push_back({"sphere", test::sphere(33, 17, 0.1)});
-    for (auto& [name, m] : test::hard_cases()) list.push_back({name, m});
+    list.emplace_back("torus 40 x 24", test::torus(40, 24, 0.2));
+    list.emplace_back("mirrored torus", mirrored_torus(40, 24));
+    list.emplace_back("mirrored torus, 16-bit indices", mirrored_torus(30, 16), IndexType::u16);
+    list.emplace_back("mirrored torus, unindexed", mirrored_torus(20, 12), IndexType::none);
+    list.emplace_back("sphere", test::sphere(33, 17, 0.1));
+    for (auto& [name, m] : test::hard_cases()) list.emplace_back(name, m);
     return list;
 }
 
-const std::vector<tspace::Options> kMethods = {
-    {Method::flat, Weighting::automatic},  {Method::fast, Weighting::area},         {Method::fast, Weighting::none},
-    {Method::fast, Weighting::angle},      {Method::fast, Weighting::angle_area},   {Method::quality, Weighting::automatic},
-    {Method::quality, Weighting::area},    {Method::mikktspace, Weighting::automatic}};
+const std::vector<tspace::Options>& kMethods = test::every_method_and_weighting();
 
 }  // namespace
 

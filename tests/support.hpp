@@ -64,6 +64,36 @@ inline Mesh unindexed(const Mesh& m) {
     return out;
 }
 
+// A mesh as a caller hands it over: its 32-bit indices, a 16-bit copy of them, or none (every corner its own
+// vertex, as unindexed() makes it). view() points into this object.
+struct MeshAs {
+    std::string label;
+    Mesh mesh;
+    tspace::IndexType type = tspace::IndexType::u32;
+    std::vector<std::uint16_t> indices16;
+    MeshAs(std::string name, Mesh m, tspace::IndexType as = tspace::IndexType::u32)
+        : label(std::move(name)), mesh(as == tspace::IndexType::none ? unindexed(m) : std::move(m)), type(as) {
+        if (type == tspace::IndexType::u16) indices16.assign(mesh.indices.begin(), mesh.indices.end());
+    }
+    tspace::MeshInput view() const {
+        tspace::MeshInput in = mesh.view();
+        if (type == tspace::IndexType::u16) in.indices = {indices16.data(), tspace::IndexType::u16, indices16.size()};
+        return in;
+    }
+};
+
+// Every method with each weighting it offers (flat and mikktspace have none to choose), for tests that run
+// them all.
+inline const std::vector<tspace::Options>& every_method_and_weighting() {
+    using tspace::Method;
+    using tspace::Weighting;
+    static const std::vector<tspace::Options> list = {
+        {Method::flat, Weighting::automatic}, {Method::fast, Weighting::area},        {Method::fast, Weighting::none},
+        {Method::fast, Weighting::angle},     {Method::fast, Weighting::angle_area},  {Method::quality, Weighting::automatic},
+        {Method::quality, Weighting::area},   {Method::mikktspace, Weighting::automatic}};
+    return list;
+}
+
 // A (su+1) x (sv+1) grid over (u, v) in [0,1]^2 with the seam column and row duplicated, split along the
 // (i,j)-(i+1,j+1) diagonal, wound so the face normal points along dP/du x dP/dv. The surface is evaluated at
 // i mod su (and j mod sv when wrap_v), so seam copies are bit-equal in position and normal, as in real files.

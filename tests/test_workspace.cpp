@@ -17,42 +17,7 @@ using tspace::Weighting;
 
 namespace {
 
-// A mesh and the index type it is handed over with (the 16-bit copy and the unindexed corners are built here).
-struct Input {
-    std::string label;
-    test::Mesh mesh;
-    IndexType type = IndexType::u32;
-    std::vector<std::uint16_t> indices16;
-    std::vector<glm::vec3> corner_positions, corner_normals;
-    std::vector<glm::vec2> corner_uvs;
-
-    tspace::MeshInput view() {
-        if (type == IndexType::u32) return mesh.view();
-        if (type == IndexType::u16) {
-            indices16.assign(mesh.indices.begin(), mesh.indices.end());
-            tspace::MeshInput in = mesh.view();
-            in.indices = {indices16.data(), IndexType::u16, indices16.size()};
-            return in;
-        }
-        corner_positions.clear();
-        corner_normals.clear();
-        corner_uvs.clear();
-        for (const std::uint32_t v : mesh.indices) {
-            corner_positions.push_back(mesh.positions[v]);
-            corner_normals.push_back(mesh.normals[v]);
-            corner_uvs.push_back(mesh.uvs[v]);
-        }
-        return tspace::make_mesh(corner_positions.data(), corner_normals.data(), corner_uvs.data(), corner_positions.size());
-    }
-};
-
-Input input(std::string label, test::Mesh mesh, IndexType type = IndexType::u32) {
-    Input in;
-    in.label = std::move(label);
-    in.mesh = std::move(mesh);
-    in.type = type;
-    return in;
-}
+using Input = test::MeshAs;
 
 // The jittered torus with a mirrored half: w = -1 on half the triangles, split vertices at two seams.
 test::Mesh mirrored_torus(int su, int sv) { return test::mirrored_where_x_negative(test::torus(su, sv, 0.1)); }
@@ -109,30 +74,27 @@ void check_same(const Outcome& a, const Outcome& b) {
 
 std::vector<Input> inputs() {
     std::vector<Input> list;
-    list.push_back(input("torus 48 x 32", test::torus(48, 32, 0.2)));
-    list.push_back(input("lab quad", test::lab_quad()));
-    list.push_back(input("mirrored torus", mirrored_torus(40, 24)));
+    list.emplace_back("torus 48 x 32", test::torus(48, 32, 0.2));
+    list.emplace_back("lab quad", test::lab_quad());
+    list.emplace_back("mirrored torus", mirrored_torus(40, 24));
     test::Mesh bad = test::torus(30, 20);
     bad.indices[3 * 777 + 1] = std::uint32_t(bad.positions.size() + 5);
-    list.push_back(input("torus with an index out of range at triangle 777", bad));
-    list.push_back(input("torus 48 x 32 again", test::torus(48, 32, 0.2)));
-    list.push_back(input("empty", test::Mesh{}));
-    list.push_back(input("sphere, 16-bit indices", test::sphere(33, 17, 0.1), IndexType::u16));
-    list.push_back(input("mirrored torus, unindexed", mirrored_torus(20, 12), IndexType::none));
-    list.push_back(input("lab quad again", test::lab_quad()));
-    for (auto& [name, m] : test::hard_cases()) list.push_back(input(name, m));
+    list.emplace_back("torus with an index out of range at triangle 777", bad);
+    list.emplace_back("torus 48 x 32 again", test::torus(48, 32, 0.2));
+    list.emplace_back("empty", test::Mesh{});
+    list.emplace_back("sphere, 16-bit indices", test::sphere(33, 17, 0.1), IndexType::u16);
+    list.emplace_back("mirrored torus, unindexed", mirrored_torus(20, 12), IndexType::none);
+    list.emplace_back("lab quad again", test::lab_quad());
+    for (auto& [name, m] : test::hard_cases()) list.emplace_back(name, m);
     for (std::uint32_t seed = 1; seed <= 12; ++seed)
-        list.push_back(input("soup " + std::to_string(seed), soup(seed), seed % 3 == 0 ? IndexType::u16 : IndexType::u32));
+        list.emplace_back("soup " + std::to_string(seed), soup(seed), seed % 3 == 0 ? IndexType::u16 : IndexType::u32);
     return list;
 }
 
 }  // namespace
 
 TEST_CASE("a reused Workspace gives a fresh one's bits, every method, across meshes and failures") {
-    const std::vector<tspace::Options> methods = {
-        {Method::flat, Weighting::automatic},     {Method::fast, Weighting::area},     {Method::fast, Weighting::none},
-        {Method::fast, Weighting::angle},         {Method::fast, Weighting::angle_area}, {Method::quality, Weighting::automatic},
-        {Method::quality, Weighting::area},       {Method::mikktspace, Weighting::automatic}};
+    const std::vector<tspace::Options>& methods = test::every_method_and_weighting();
     tspace::Workspace shared;
     std::size_t failures = 0, splits = 0, calls = 0, too_small = 0;
     // Each mesh through every method in turn, so a method finds the other methods' (and its own previous
@@ -178,7 +140,7 @@ TEST_CASE("a reused Workspace gives a fresh one's MikkTSpace corners, one and tw
     tspace::Workspace shared;
     std::vector<Input> list = inputs();
     // Large enough for the parallel path (4,096 triangles), between the small ones.
-    list.insert(list.begin() + 2, input("torus 80 x 60", test::torus(80, 60, 0.2)));
+    list.insert(list.begin() + 2, Input("torus 80 x 60", test::torus(80, 60, 0.2)));
     unsigned parallel = 0;
     for (Input& item : list) {
         const tspace::MeshInput in = item.view();
