@@ -5,7 +5,8 @@
 // everywhere, unit frames for flat/fast/quality, orthogonal to N wherever N is a valid normal. flat and fast
 // are also run with their scalar passes alone (the vector blocks must give their bits, report and all), and
 // mikktspace's per-corner frames with its lanes and one-group shortcut against the scalar code walking every
-// vertex's groups (also with quads, where the bytes ask). UnusedVertices::untouched must give, wherever a
+// vertex's groups (also with quads, where the bytes ask), and indexed input against its corners unindexed (the
+// same bits: the reference never trusts the index list). UnusedVertices::untouched must give, wherever a
 // corner uses the vertex, the bytes of the default call on the used index range alone, and leave every other
 // input vertex's outputs alone.
 #define DOCTEST_CONFIG_DISABLE  // (support.hpp's helpers without a test runner, as in bench/)
@@ -325,5 +326,23 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     for (std::size_t c = 0; c <= nc; ++c)
         for (int k = 0; k < 4; ++k)  // the same bits, or NaN in both (a NaN's sign is not the reference's output)
             check(std::memcmp(&lanes[c][k], &walked[c][k], 4) == 0 || (std::isnan(lanes[c][k]) && std::isnan(walked[c][k])));
+    // The reference never trusts the index list: the same corners unindexed (every corner its own vertex, which
+    // the weld must find again) give the same frames and report (NaN corners included: a NaN vertex's corners
+    // are vertices of their own either way).
+    if (rl.ok() && mesh.indexed()) {
+        std::vector<glm::vec3> corner_pos(nc), corner_nrm(nc);
+        std::vector<glm::vec2> corner_uv(nc);
+        for (std::size_t c = 0; c < nc; ++c) {
+            const std::uint32_t v = mesh.corner_vertex(c);
+            corner_pos[c] = pos[v];
+            corner_nrm[c] = nrm[v];
+            corner_uv[c] = uv[v];
+        }
+        const tspace::MeshInput corners = tspace::make_mesh(corner_pos.data(), corner_nrm.data(), corner_uv.data(), nc);
+        std::vector<glm::vec4> unindexed(nc + 1, glm::vec4(-7.0f));
+        const tspace::Report ru = tspace::detail::mikktspace_frames(corners, unindexed.data(), faces, persistent_workspace());
+        check(test::same_report(rl, ru));
+        check(std::memcmp(lanes.data(), unindexed.data(), (nc + 1) * sizeof(glm::vec4)) == 0);
+    }
     return 0;
 }

@@ -172,6 +172,31 @@ TEST_CASE("a reused Workspace: MikkTSpace corners of quads and triangles allocat
     CHECK(test::same_bytes(plain, fresh));
 }
 
+TEST_CASE("a reused Workspace: MikkTSpace on an indexed mesh with NaN vertices allocates nothing on the second call") {
+    // Each corner of a NaN vertex is a vertex of its own to the reference, so such a call reruns on a copy of the
+    // mesh with those corners split (split_nan_corners); the copy is the workspace's. The frames equal the
+    // unindexed mesh's, where every corner is its own vertex already (2 of the 10,800 corners differed before
+    // session 36). 16-bit indices too, after the 32-bit call (the same copy's storage).
+    const test::Mesh m = test::torus_with_nan_vertices();
+    const std::vector<std::uint16_t> idx16(m.indices.begin(), m.indices.end());
+    tspace::MeshInput in16 = m.view();
+    in16.indices = {idx16.data(), IndexType::u16, idx16.size()};
+    const test::Mesh flat = test::unindexed(m);
+    std::vector<glm::vec4> reference(flat.positions.size());
+    REQUIRE(tspace::generate_mikktspace_corners(flat.view(), reference.data()).ok());
+    tspace::Workspace ws;
+    for (const tspace::MeshInput& in : {m.view(), in16}) {
+        std::vector<glm::vec4> first(in.corner_count()), second(in.corner_count());
+        const tspace::Report a = tspace::generate_mikktspace_corners(in, first.data(), {}, &ws);
+        REQUIRE(a.ok());
+        tspace::Report b;
+        CHECK(allocations_in([&] { b = tspace::generate_mikktspace_corners(in, second.data(), {}, &ws); }) == 0);
+        test::check_same_report(a, b);
+        CHECK(test::same_bytes(first, second));
+        CHECK(test::same_bytes(first, reference));
+    }
+}
+
 TEST_CASE("a reused Workspace: MikkTSpace on two threads allocates only its helper threads' state") {
     // Large enough for every parallel step (the weld's hashing above 65,536 vertices, the triangle pass above
     // two shares of kMikkTrianglesPerThread, the vertex pass where no triangle groups with anything), and mirrored, so

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <limits>
 #include <string>
 #include <utility>
 #include <vector>
@@ -148,6 +149,17 @@ inline Mesh torus(int su, int sv, double jitter = 0.0, double R = 1.0, double r 
         t = {-std::sin(ph), std::cos(ph), 0.0};
         return true;
     }, jitter);
+}
+
+// The 60 x 30 jittered torus with a NaN in three vertices (a position, a normal and a UV coordinate), each shared
+// by six corners: to MikkTSpace's reference each of those corners is a vertex of its own (a NaN equals nothing).
+inline Mesh torus_with_nan_vertices() {
+    Mesh m = torus(60, 30, 0.3);
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    m.positions[100].x = nan;
+    m.normals[700].y = nan;
+    m.uvs[1300].x = nan;
+    return m;
 }
 
 // Unit UV sphere, th = pi (1 - v) from the south pole up: P = (sin th cos ph, sin th sin ph, cos th).

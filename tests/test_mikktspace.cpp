@@ -90,6 +90,38 @@ test::Mesh random_mesh(std::uint32_t seed) {
     return m;
 }
 
+// Seeded soup of continuous values: a pool of vertices at a random power-of-two scale (2^-20 .. 2^19), unit
+// normals mostly (some not unit, some zero), UVs continuous with some on a coarse grid, random triangles over
+// the pool, some repeating a vertex. Unlike random_mesh's lattice, no two derivatives are alike.
+test::Mesh continuous_soup(std::uint32_t seed) {
+    std::mt19937 rng(seed);
+    auto pick = [&](int n) { return int(rng() % std::uint32_t(n)); };
+    auto signed_unit = [&] { return float(rng() >> 8) * 0x1p-23f - 1.0f; };  // [-1, 1), 24 bits (portable)
+    const float scale = std::ldexp(1.0f, pick(40) - 20);
+    const int pool = 3 + pick(100);
+    std::vector<glm::vec3> P, N;
+    std::vector<glm::vec2> U;
+    for (int i = 0; i < pool; ++i) {
+        P.push_back(glm::vec3(signed_unit(), signed_unit(), signed_unit()) * scale);
+        glm::vec3 n(signed_unit(), signed_unit(), signed_unit());
+        const int kind = pick(20);
+        N.push_back(kind == 0 ? glm::vec3(0.0f) : kind < 15 && n != glm::vec3(0.0f) ? glm::normalize(n) : n);
+        U.push_back(pick(6) == 0 ? glm::vec2(float(pick(3)) * 0.5f, float(pick(3)) * 0.5f) : glm::vec2(signed_unit(), signed_unit()));
+    }
+    test::Mesh m;
+    const int tris = 1 + pick(150);
+    for (int t = 0; t < tris; ++t) {
+        int a = pick(pool), b = pick(pool), c = pick(pool);
+        if (pick(16) == 0) b = a;  // degenerate by index
+        for (int v : {a, b, c}) {
+            m.positions.push_back(P[std::size_t(v)]);
+            m.normals.push_back(N[std::size_t(v)]);
+            m.uvs.push_back(U[std::size_t(v)]);
+        }
+    }
+    return m;
+}
+
 // True when every corner where ours and ref differ sits on one welded vertex X or on a vertex sharing a
 // triangle edge with X (welded as the reference welds: equal position, normal and UV).
 bool differences_around_one_vertex(const test::Mesh& m, const std::vector<glm::vec4>& ours, const std::vector<glm::vec4>& ref) {
@@ -116,6 +148,43 @@ bool differences_around_one_vertex(const test::Mesh& m, const std::vector<glm::v
     return false;
 }
 
+// The npm oracle's frames for each mesh, its corners as they come (unindexed: three per triangle), from one
+// node run (tools/oracle/mikk_batch.mjs; node and its node_modules come from tools/setup.sh). ok = false
+// where the WebAssembly build trapped (its tangents are then zeros).
+struct OracleFrames {
+    bool ok = false;
+    std::vector<glm::vec4> tangents;
+};
+
+std::vector<OracleFrames> run_oracle(const std::vector<test::Mesh>& meshes) {
+    test::TempDir dir;
+    std::string blob;
+    auto put = [&blob](const void* p, std::size_t n) { blob.append(static_cast<const char*>(p), n); };
+    for (const test::Mesh& m : meshes) {
+        REQUIRE(m.indices.empty());
+        const std::uint32_t n = std::uint32_t(m.positions.size());
+        put(&n, 4);
+        put(m.positions.data(), 12 * n);
+        put(m.normals.data(), 12 * n);
+        put(m.uvs.data(), 8 * n);
+    }
+    const std::string in = dir.file("meshes.bin", blob), out = dir / "tangents.bin";
+    const std::string cmd = "node '" TSPACE_SOURCE_DIR "/tools/oracle/mikk_batch.mjs' '" + in + "' '" + out + "'";
+    REQUIRE(std::system(cmd.c_str()) == 0);
+    std::ifstream f(out, std::ios::binary);
+    std::vector<OracleFrames> frames(meshes.size());
+    for (std::size_t i = 0; i < meshes.size(); ++i) {
+        std::uint32_t status = 0;
+        f.read(reinterpret_cast<char*>(&status), 4);
+        frames[i].ok = status != 0;
+        frames[i].tangents.resize(meshes[i].positions.size());
+        f.read(reinterpret_cast<char*>(frames[i].tangents.data()), std::streamsize(frames[i].tangents.size() * sizeof(glm::vec4)));
+        REQUIRE(f.good());
+    }
+    REQUIRE(f.peek() == std::char_traits<char>::eof());  // one answer per mesh, nothing more
+    return frames;
+}
+
 }  // namespace
 
 TEST_CASE("mikktspace: bit-identical to the shipped reference tangents") {
@@ -135,33 +204,15 @@ TEST_CASE("mikktspace: bit-identical on every generated hard case (oracle fixtur
 }
 
 TEST_CASE("mikktspace: the oracle stays live - 300 seeded random meshes through node, identical") {
-    test::TempDir dir;
     std::vector<test::Mesh> meshes;
-    std::string blob;
-    auto put = [&blob](const void* p, std::size_t n) { blob.append(static_cast<const char*>(p), n); };
-    for (std::uint32_t seed = 1; seed <= 300; ++seed) {
-        meshes.push_back(random_mesh(seed));
-        const test::Mesh& m = meshes.back();
-        const std::uint32_t n = std::uint32_t(m.positions.size());
-        put(&n, 4);
-        put(m.positions.data(), 12 * n);
-        put(m.normals.data(), 12 * n);
-        put(m.uvs.data(), 8 * n);
-    }
-    const std::string in = dir.file("meshes.bin", blob), out = dir / "tangents.bin";
-    const std::string cmd = "node '" TSPACE_SOURCE_DIR "/tools/oracle/mikk_batch.mjs' '" + in + "' '" + out + "'";
-    REQUIRE(std::system(cmd.c_str()) == 0);  // node and tools/oracle/node_modules come from tools/setup.sh
-    std::ifstream f(out, std::ios::binary);
+    for (std::uint32_t seed = 1; seed <= 300; ++seed) meshes.push_back(random_mesh(seed));
+    const std::vector<OracleFrames> refs = run_oracle(meshes);
     std::size_t total = 0, not_identical = 0, sign = 0, oracle_failed = 0, quirk_meshes = 0;
     double worst = 0;
     for (std::size_t i = 0; i < meshes.size(); ++i) {
-        std::uint32_t status = 0;
-        f.read(reinterpret_cast<char*>(&status), 4);
-        std::vector<glm::vec4> ref(meshes[i].positions.size());
-        f.read(reinterpret_cast<char*>(ref.data()), std::streamsize(ref.size() * sizeof(glm::vec4)));
-        REQUIRE(f.good());
+        const std::vector<glm::vec4>& ref = refs[i].tangents;
         const std::vector<glm::vec4> ours = mikk_corners(meshes[i].view());
-        if (!status) {
+        if (!refs[i].ok) {
             // The WebAssembly build traps where every triangle is degenerate; the C reference then leaves
             // every corner at its default frame (1, 0, 0) with sign -1. Check exactly that.
             ++oracle_failed;
@@ -193,6 +244,29 @@ TEST_CASE("mikktspace: the oracle stays live - 300 seeded random meshes through 
     CHECK(quirk_meshes <= 12);   // measured: 7 of these 300
     CHECK(sign == 0);
     CHECK(not_identical == 0);
+}
+
+TEST_CASE("mikktspace: the oracle stays live - 150 seeded soups of continuous values, identical but at the reference's last edge run") {
+    std::vector<test::Mesh> meshes;
+    for (std::uint32_t seed = 1; seed <= 150; ++seed) meshes.push_back(continuous_soup(seed));
+    const std::vector<OracleFrames> refs = run_oracle(meshes);
+    std::size_t identical = 0, quirk_meshes = 0;
+    for (std::size_t i = 0; i < meshes.size(); ++i) {
+        CAPTURE(i);
+        REQUIRE(refs[i].ok);  // every soup has good triangles: the oracle runs on each
+        const std::vector<glm::vec4> ours = mikk_corners(meshes[i].view());
+        const Diff d = compare(ours, refs[i].tangents);
+        if (d.not_bit_identical == 0) {
+            ++identical;
+            continue;
+        }
+        // Soups are far from manifold, so the reference's unsorted last edge run (see the test above) changes
+        // more of them than it does random_mesh's: the differences must still sit around one vertex.
+        ++quirk_meshes;
+        CHECK(differences_around_one_vertex(meshes[i], ours, refs[i].tangents));
+    }
+    CHECK(identical + quirk_meshes == meshes.size());
+    CHECK(quirk_meshes <= 10);  // measured: 10 of these 150
 }
 
 TEST_CASE("mikktspace quads: split on the shorter UV diagonal, both halves take the larger half's handedness") {
@@ -500,7 +574,9 @@ TEST_CASE("mikktspace weld: one class per value as floats compare (+0 == -0, NaN
     add(p, n, {0.0f, 0.5f});                                           // 7: -> 0
     add({0.0f, 1.0f, 2.0f}, n, {0.0f, -0.5f});                         // 8: v negated -> itself
     std::vector<std::uint32_t> weld, table;
-    CHECK(tspace::detail::mikk::weld_vertices(m.view(), weld, table) == 4);  // vertices 1, 5, 6 and 7 joined others
+    const tspace::detail::mikk::WeldCounts counts = tspace::detail::mikk::weld_vertices(m.view(), weld, table);
+    CHECK(counts.merged == 4);        // vertices 1, 5, 6 and 7 joined others
+    CHECK(counts.nan_vertices == 2);  // 2 and 3
     CHECK(weld == std::vector<std::uint32_t>{0, 0, 2, 3, 4, 4, 0, 0, 8});
 
     // 4,000 vertices drawn from 40 values (signs of zero flipped at random, one in 20 with a NaN): each vertex's
@@ -519,9 +595,10 @@ TEST_CASE("mikktspace weld: one class per value as floats compare (+0 == -0, NaN
         r.normals.push_back({v[3], v[4], v[5]});
         r.uvs.push_back({v[6], v[7]});
     }
-    const std::size_t reported = tspace::detail::mikk::weld_vertices(r.view(), weld, table);
-    std::size_t wrong = 0, merged = 0;
+    const tspace::detail::mikk::WeldCounts reported = tspace::detail::mikk::weld_vertices(r.view(), weld, table);
+    std::size_t wrong = 0, merged = 0, with_nan = 0;
     for (std::size_t v = 0; v < r.positions.size(); ++v) {
+        with_nan += tspace::detail::mikk::has_nan(r.view(), v);
         std::size_t lowest = v;
         for (std::size_t u = 0; u < v; ++u)
             if (r.positions[u] == r.positions[v] && r.normals[u] == r.normals[v] && r.uvs[u] == r.uvs[v]) { lowest = u; break; }
@@ -529,7 +606,9 @@ TEST_CASE("mikktspace weld: one class per value as floats compare (+0 == -0, NaN
         merged += lowest != v;
     }
     CHECK(wrong == 0);
-    CHECK(reported == merged);
+    CHECK(reported.merged == merged);
+    CHECK(reported.nan_vertices == with_nan);
+    CHECK(with_nan > 100);  // one in 20 of 4,000
     CHECK(merged > 3000);  // the case exercises merging (4,000 draws of 40 values), not only distinct vertices
 
     // Two threads hash halves of a mesh with at least 65,536 vertices: the same classes as one thread.
@@ -541,8 +620,8 @@ TEST_CASE("mikktspace weld: one class per value as floats compare (+0 == -0, NaN
         big.uvs.push_back(i % 3 ? r.uvs[v] : glm::vec2(float(i), 0.5f));  // a third distinct, the rest from 4,000
     }
     std::vector<std::uint32_t> weld_two;
-    const std::size_t reported_one = tspace::detail::mikk::weld_vertices(big.view(), weld, table, 1);
-    const std::size_t reported_two = tspace::detail::mikk::weld_vertices(big.view(), weld_two, table, 2);
+    const std::size_t reported_one = tspace::detail::mikk::weld_vertices(big.view(), weld, table, 1).merged;
+    const std::size_t reported_two = tspace::detail::mikk::weld_vertices(big.view(), weld_two, table, 2).merged;
     CHECK(weld_two == weld);
     std::size_t big_merged = 0;
     for (std::size_t v = 0; v < weld.size(); ++v) big_merged += weld[v] != v;
@@ -613,14 +692,18 @@ TEST_CASE("mikktspace report: zero frames and non-finite frames counted per corn
     CHECK(r.fallback_frames == 4);
     CHECK(r.non_finite_triangles == 0);
     CHECK(r.position_degenerate == 1);
-    // A NaN normal instead: vertex 0's frame is NaN, written as zero, and so are its two copies.
+    // A NaN normal instead: the frames of vertex 0's corners in the quad are NaN to the reference, written as
+    // zero here. A NaN equals nothing, so the degenerate triangle's two corners at vertex 0 weld with no good
+    // corner and keep the reference's default frame (1, 0, 0) with sign -1: the npm oracle gives exactly these
+    // nine frames (NaN for the zeros). Until session 36 the indexed call took them as vertex 0's and wrote zero.
     m.normals[0] = {NAN, 0, 1};
     std::fill(out.begin(), out.end(), glm::vec4(-7.0f));
     r = tspace::generate_mikktspace_corners(m.view(), out.data());
     REQUIRE(r.ok());
-    CHECK(out == std::vector<glm::vec4>{zero, x, x, zero, x, x, zero, zero, x});
-    CHECK(r.non_finite_triangles == 4);
-    CHECK(r.fallback_frames == 4);
+    const glm::vec4 unset(1, 0, 0, -1);
+    CHECK(out == std::vector<glm::vec4>{zero, x, x, zero, x, x, unset, unset, x});
+    CHECK(r.non_finite_triangles == 2);
+    CHECK(r.fallback_frames == 2);
     // Mirrored triangles: a 7 x 3 grid (42 triangles: five 8-byte flag words and a tail) whose UVs are mirrored
     // in u on every quad column from x = 3 on (each column its own copy of the grid's vertices there), and a
     // degenerate and a zero-UV-area triangle that count as neither: the count is the triangles whose UV area
@@ -821,6 +904,9 @@ test::Mesh spoiled_sheet(std::uint32_t seed, unsigned rate) {
     return m;
 }
 
+// Sheet `seed` of the 48 the tests run: spoiled at rate 0, 2, 8 or 32 as seed % 4.
+test::Mesh seeded_spoiled_sheet(std::uint32_t seed) { return spoiled_sheet(seed, std::array<unsigned, 4>{0, 2, 8, 32}[seed % 4]); }
+
 }  // namespace
 
 TEST_CASE("mikktspace parallel path on 48 seeded spoiled sheets: one thread, two, and the group walk on each, the same bits") {
@@ -832,8 +918,7 @@ TEST_CASE("mikktspace parallel path on 48 seeded spoiled sheets: one thread, two
     std::size_t parallel = 0, serial = 0;
     tspace::Report seen;  // the spoils' counts summed over the sheets
     for (std::uint32_t seed = 0; seed < 48; ++seed) {
-        const unsigned rate = std::array<unsigned, 4>{0, 2, 8, 32}[seed % 4];
-        const test::Mesh m = spoiled_sheet(seed, rate);
+        const test::Mesh m = seeded_spoiled_sheet(seed);
         std::vector<std::uint16_t> i16(m.indices.begin(), m.indices.end());
         const test::Mesh unindexed = test::unindexed(m);
         tspace::MeshInput in = m.view();
@@ -944,6 +1029,38 @@ test::Mesh twice(const test::Mesh& m, float dz = 100) {
 test::Mesh eight_copies(const test::Mesh& m) { return twice(twice(twice(m), 200), 400); }
 
 }  // namespace
+
+TEST_CASE("mikktspace: the oracle stays live - the 48 spoiled sheets, identical but where the reference's frame is NaN (zero here, counted)") {
+    // Each sheet indexed as built, against the oracle on its corners in index order; every hard case of
+    // spoiled_sheet at 8,192+ triangles a sheet. NaN coordinates make some of the reference's frames NaN:
+    // tspace writes a zero tangent with the reference's sign there and counts each in non_finite_triangles.
+    std::vector<test::Mesh> sheets, corners;
+    for (std::uint32_t seed = 0; seed < 48; ++seed) {
+        sheets.push_back(seeded_spoiled_sheet(seed));
+        corners.push_back(test::unindexed(sheets.back()));
+    }
+    const std::vector<OracleFrames> refs = run_oracle(corners);
+    std::size_t zeroed_in_all = 0;
+    for (std::size_t i = 0; i < sheets.size(); ++i) {
+        CAPTURE(i);
+        REQUIRE(refs[i].ok);
+        const std::vector<glm::vec4>& ref = refs[i].tangents;
+        std::vector<glm::vec4> ours(ref.size(), glm::vec4(-7.0f));
+        const tspace::Report r = tspace::generate_mikktspace_corners(sheets[i].view(), ours.data());
+        REQUIRE(r.ok());
+        std::size_t zeroed = 0, other = 0;
+        for (std::size_t c = 0; c < ref.size(); ++c) {
+            if (std::memcmp(&ours[c], &ref[c], sizeof(glm::vec4)) == 0) continue;
+            const bool ref_non_finite = !(std::isfinite(ref[c].x) && std::isfinite(ref[c].y) && std::isfinite(ref[c].z));
+            if (ref_non_finite && ours[c] == glm::vec4(0.0f, 0.0f, 0.0f, ref[c].w)) ++zeroed;
+            else ++other;
+        }
+        CHECK(other == 0);
+        CHECK(zeroed == r.non_finite_triangles);  // (counted per corner)
+        zeroed_in_all += zeroed;
+    }
+    CHECK(zeroed_in_all == 1014);  // measured: the NaN coordinates reach 1,014 corners' frames
+}
 
 TEST_CASE("mikktspace one-group shortcut: the fan walk's bits (its SSE lanes the scalar code's), taken exactly at the vertices of one regular group") {
     // Every torus vertex (seam copies included: their half fans are paths) is one group of one orientation.
@@ -1161,6 +1278,10 @@ TEST_CASE("mikktspace input layouts: 32-bit, 16-bit and no indices give the same
     std::vector<std::pair<std::string, test::Mesh>> meshes = {{"torus", test::torus(60, 30, 0.3)}, {"random 7", random_mesh(7)},
                                                               {"random 8", random_mesh(8)}};
     for (const auto& named : test::hard_cases()) meshes.push_back(named);
+    // Vertices holding a NaN, each shared by six corners: the reference welds corners and a NaN equals nothing,
+    // so to it each of those corners is a vertex of its own (until session 36 tspace's indexed calls took the
+    // index and gave other frames around them: 2 of these 10,800 corners differed).
+    meshes.emplace_back("torus with NaN vertices", test::torus_with_nan_vertices());
     for (const auto& named : meshes) {
         CAPTURE(named.first);
         const test::Mesh& m = named.second;

@@ -247,9 +247,12 @@ TSPACE_AVX512_REGION_END
 // home slot is the hash's low bits, and a probe reads the slot vertex's attributes (up to three more cache
 // misses) only where the whole hash matches, almost only for a true duplicate.
 // With threads > 1 (and many vertices) a second thread hashes half the vertices while the table is cleared.
-// Returns how many vertices joined a lower one's class (0: the weld is the identity).
-inline std::size_t weld_vertices(const MeshInput& m, std::vector<std::uint32_t>& weld, std::vector<std::uint32_t>& table,
-                                 unsigned threads = 1) {
+// Returns how many vertices joined a lower one's class (0: the weld is the identity) and how many hold a NaN.
+struct WeldCounts {
+    std::size_t merged = 0, nan_vertices = 0;
+};
+inline WeldCounts weld_vertices(const MeshInput& m, std::vector<std::uint32_t>& weld, std::vector<std::uint32_t>& table,
+                                unsigned threads = 1) {
     const std::size_t n = m.vertex_count;
     weld.resize(n);
     const std::size_t size = table_size_for(n), mask = size - 1;  // n < 2^30: slots fit below UINT32_MAX
@@ -286,14 +289,17 @@ inline std::size_t weld_vertices(const MeshInput& m, std::vector<std::uint32_t>&
         return m.positions[a] == m.positions[b] && m.normals[a] == m.normals[b] && m.uvs[a] == m.uvs[b];
     };
     constexpr std::size_t kAhead = 48;
-    std::size_t merged = 0;
+    WeldCounts counts;
     for (std::size_t v = 0; v < n; ++v) {
 #if defined(__GNUC__) || defined(__clang__)
         if (v + kAhead < n && weld[v + kAhead] != kWeldHasNan) __builtin_prefetch(&table[2 * (weld[v + kAhead] & mask)], 1);
 #endif
         const std::uint32_t hash = weld[v];
         weld[v] = static_cast<std::uint32_t>(v);
-        if (hash == kWeldHasNan) continue;  // never equal to anything, itself included
+        if (hash == kWeldHasNan) {  // never equal to anything, itself included
+            ++counts.nan_vertices;
+            continue;
+        }
         for (std::size_t i = hash & mask;; i = (i + 1) & mask) {
             const std::uint32_t there = table[2 * i];
             if (there == UINT32_MAX) {
@@ -303,12 +309,20 @@ inline std::size_t weld_vertices(const MeshInput& m, std::vector<std::uint32_t>&
             }
             if (table[2 * i + 1] == hash && values_equal(there, v)) {
                 weld[v] = weld[there];
-                ++merged;
+                ++counts.merged;
                 break;
             }
         }
     }
-    return merged;
+    return counts;
+}
+
+// A vertex with a NaN anywhere in its position, normal or UV (weld_hash's test).
+inline bool has_nan(const MeshInput& m, std::size_t v) {
+    const glm::vec3 p = m.positions[v], n = m.normals[v];
+    const glm::vec2 t = m.uvs[v];
+    return std::isnan(p.x) || std::isnan(p.y) || std::isnan(p.z) || std::isnan(n.x) || std::isnan(n.y) || std::isnan(n.z) ||
+           std::isnan(t.x) || std::isnan(t.y);
 }
 
 // Eq. 18/19 of the paper and the reference's flags, for triangle t (never stored: recomputed when needed).
@@ -575,10 +589,18 @@ struct Scratch {
     std::vector<TSpace> full;
     std::vector<GroupScratch> groups;
     std::vector<HelperThread> helpers;
+    // An indexed mesh with NaN vertices, as the reference sees it (split_nan_corners): its streams packed, a
+    // copy of each NaN vertex for every corner after its first, and the indices to them.
+    std::vector<glm::vec3> nan_split_positions, nan_split_normals;
+    std::vector<glm::vec2> nan_split_uvs;
+    std::vector<std::uint32_t> nan_split_indices;
+    std::vector<std::uint8_t> nan_split_state;
     std::size_t bytes() const {
         std::size_t b = (tri_corner.capacity() + tri_face.capacity() + face_first.capacity()) * 4 + tri_vert.capacity() +
                         full.capacity() * sizeof(TSpace) + groups.capacity() * sizeof(GroupScratch) +
-                        helpers.capacity() * sizeof(HelperThread);
+                        helpers.capacity() * sizeof(HelperThread) +
+                        (nan_split_positions.capacity() + nan_split_normals.capacity()) * sizeof(glm::vec3) +
+                        nan_split_uvs.capacity() * sizeof(glm::vec2) + nan_split_indices.capacity() * 4 + nan_split_state.capacity();
         for (const GroupScratch& g : groups) b += g.bytes();
         return b;
     }
@@ -1593,9 +1615,46 @@ struct MikkShortcut {
     std::size_t vertices = 0;  // out: vertices whose frame one_group_vertex wrote
 };
 
+// The reference welds corners, not vertices, and a NaN equals nothing: two corners of one input vertex that
+// holds a NaN are two vertices to it. For an indexed mesh with such vertices, the same corners with every use of
+// a NaN vertex after its first given a copy of its own (the streams packed into s, the indices 32-bit), so that
+// the vertex weld sees what the reference sees. Corner order and values are unchanged.
+inline MeshInput split_nan_corners(const MeshInput& in, mikk::Scratch& s) {
+    const std::size_t nv = in.vertex_count, nc = in.corner_count();
+    s.nan_split_positions.resize(nv);
+    s.nan_split_normals.resize(nv);
+    s.nan_split_uvs.resize(nv);
+    // Per vertex: 0 no NaN, 1 a NaN vertex no corner has used yet, 2 one that a corner has (tested once a vertex).
+    s.nan_split_state.resize(nv);
+    for (std::size_t v = 0; v < nv; ++v) {
+        s.nan_split_positions[v] = in.positions[v];
+        s.nan_split_normals[v] = in.normals[v];
+        s.nan_split_uvs[v] = in.uvs[v];
+        s.nan_split_state[v] = mikk::has_nan(in, v) ? 1 : 0;
+    }
+    s.nan_split_indices.resize(nc);
+    for (std::size_t c = 0; c < nc; ++c) {
+        const std::uint32_t v = in.corner_vertex(c);
+        std::uint32_t to = v;
+        if (s.nan_split_state[v] == 2) {
+            to = std::uint32_t(s.nan_split_positions.size());
+            s.nan_split_positions.push_back(in.positions[v]);
+            s.nan_split_normals.push_back(in.normals[v]);
+            s.nan_split_uvs.push_back(in.uvs[v]);
+        } else if (s.nan_split_state[v] == 1) {
+            s.nan_split_state[v] = 2;
+        }
+        s.nan_split_indices[c] = to;
+    }
+    MeshInput split = make_mesh(s.nan_split_positions.data(), s.nan_split_normals.data(), s.nan_split_uvs.data(), s.nan_split_positions.size());
+    split.indices = {s.nan_split_indices.data(), IndexType::u32, nc};  // (indexed even where nc = 0)
+    return split;
+}
+
 // Per-corner MikkTSpace frames for any triangle (or triangle + quad) input.
+// split_nan: `in` is split_nan_corners' copy (no vertex of it is shared by two corners and holds a NaN).
 inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, FaceSizes faces, Workspace& ws, unsigned threads = 1,
-                                MikkShortcut* shortcut = nullptr) {
+                                MikkShortcut* shortcut = nullptr, bool split_nan = false) {
     using namespace mikk;
     Report r;
     const std::size_t nc = in.corner_count();
@@ -1645,7 +1704,14 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
     scratch.groups[0].tally = FrameTally{};
 
     // (The weld's hashing splits on its own measure, the vertex count: threads only says whether it may.)
-    const bool weld_identity = weld_vertices(in, m.weld, ws.mikk_table, threads) == 0;
+    const WeldCounts welded = weld_vertices(in, m.weld, ws.mikk_table, threads);
+    if (welded.nan_vertices && in.indices.type != IndexType::none && nc && !split_nan) {
+        // NaN vertices shared by corners: rerun on the corners as the reference welds them (rare input; the copy
+        // lives in the Workspace, so a repeated call still allocates nothing).
+        const MeshInput split = split_nan_corners(in, scratch);
+        return mikktspace_frames(split, corner_out, faces, ws, threads, shortcut, true);
+    }
+    const bool weld_identity = welded.merged == 0;
 
     // Flags: degenerate (two equal positions), orientation, group-with-anything; the triangle pass writes each.
     std::vector<std::uint8_t>& flags = ws.corner_tag;
