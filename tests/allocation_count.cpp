@@ -1,22 +1,43 @@
 // Workspace's promise (accumulate.hpp): a call that reuses a Workspace allocates nothing on one thread, so an
 // engine importing mesh after mesh touches no fresh heap. Global operator new is replaced in this executable to
-// count the heap allocations made inside each call, so it is its own executable (and not in the sanitizer
-// build, whose runtimes replace operator new themselves).
+// count the heap allocations made inside each call (and the peak of the live heap bytes, for the scratch bounds),
+// so it is its own executable (and not in the sanitizer build, whose runtimes replace operator new themselves).
 #include "hard_cases.hpp"
 #include "support.hpp"
 
 #include <atomic>
 #include <cstdlib>
 #include <cstring>
+#include <malloc.h>
 #include <new>
 
 namespace {
 std::atomic<bool> counting{false};
 std::atomic<long> allocations{0};
+std::atomic<std::size_t> live_bytes{0}, peak_bytes{0};  // (glibc's usable sizes: what the blocks hold)
 
 void* counted_allocation(std::size_t n) {
     if (counting.load(std::memory_order_relaxed)) allocations.fetch_add(1, std::memory_order_relaxed);
-    return std::malloc(n ? n : 1);
+    void* p = std::malloc(n ? n : 1);
+    if (p) {
+        const std::size_t live = live_bytes += malloc_usable_size(p);
+        std::size_t peak = peak_bytes.load();
+        while (live > peak && !peak_bytes.compare_exchange_weak(peak, live)) {}
+    }
+    return p;
+}
+void counted_free(void* p) {
+    if (p) live_bytes -= malloc_usable_size(p);
+    std::free(p);
+}
+
+// The most heap bytes f held at once beyond what was live before it.
+template <class F>
+std::size_t peak_bytes_in(F&& f) {
+    const std::size_t before = live_bytes.load();
+    peak_bytes = before;
+    f();
+    return peak_bytes.load() - before;
 }
 
 // Heap allocations made by f (on any thread).
@@ -40,10 +61,10 @@ void* operator new[](std::size_t n) {
 }
 void* operator new(std::size_t n, const std::nothrow_t&) noexcept { return counted_allocation(n); }
 void* operator new[](std::size_t n, const std::nothrow_t&) noexcept { return counted_allocation(n); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+void operator delete(void* p) noexcept { counted_free(p); }
+void operator delete[](void* p) noexcept { counted_free(p); }
+void operator delete(void* p, std::size_t) noexcept { counted_free(p); }
+void operator delete[](void* p, std::size_t) noexcept { counted_free(p); }
 
 using tspace::IndexType;
 using tspace::Method;
@@ -173,10 +194,10 @@ TEST_CASE("a reused Workspace: MikkTSpace corners of quads and triangles allocat
 }
 
 TEST_CASE("a reused Workspace: MikkTSpace on an indexed mesh with NaN vertices allocates nothing on the second call") {
-    // Each corner of a NaN vertex is a vertex of its own to the reference, so such a call reruns on a copy of the
-    // mesh with those corners split (split_nan_corners); the copy is the workspace's. The frames equal the
-    // unindexed mesh's, where every corner is its own vertex already (2 of the 10,800 corners differed before
-    // session 36). 16-bit indices too, after the 32-bit call (the same copy's storage).
+    // Each corner of a NaN vertex is a vertex of its own to the reference, so such a call numbers vertices per
+    // corner (nan_corner_ids), in the workspace. The frames equal the unindexed mesh's, where every corner is its
+    // own vertex already (2 of the 10,800 corners differed before session 36). 16-bit indices too, after the
+    // 32-bit call (the same storage).
     const test::Mesh m = test::torus_with_nan_vertices();
     const std::vector<std::uint16_t> idx16(m.indices.begin(), m.indices.end());
     tspace::MeshInput in16 = m.view();
@@ -238,4 +259,37 @@ TEST_CASE("a reused Workspace: weld_corner_frames allocates nothing on the secon
     CHECK(test::same_bytes(second.tangents, fresh.tangents));
     CHECK(test::same_bytes(second.remap, fresh.remap));
     CHECK(test::same_bytes(second.indices, fresh.indices));
+}
+
+TEST_CASE("MikkTSpace's scratch on an indexed mesh with NaN vertices is no more than where its weld merges vertices") {
+    // Issue 3's bound is 48 bytes a triangle. The 200 x 100 torus (40,000 triangles, jittered) with NaN vertices
+    // needs the per-corner vertex numbers that a mesh with a merged duplicate vertex needs (37.4 bytes a triangle
+    // on the 1M torus, the benchmark's scratch_B_per_tri_welding), and no more: session 36's copy of the streams
+    // and indices took 72 (84 with a merged vertex too).
+    test::Mesh nan_mesh = test::torus(200, 100, 0.3);
+    test::Mesh welding = nan_mesh;  // a bit-equal copy of the first corner's vertex, used by that corner
+    welding.positions.push_back(welding.positions[welding.indices[0]]);
+    welding.normals.push_back(welding.normals[welding.indices[0]]);
+    welding.uvs.push_back(welding.uvs[welding.indices[0]]);
+    welding.indices[0] = std::uint32_t(welding.positions.size() - 1);
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    for (std::size_t v = 50; v < nan_mesh.positions.size(); v += 997) nan_mesh.normals[v].x = nan;
+    nan_mesh.positions[3000].y = nan;
+    nan_mesh.uvs[9000].x = nan;
+    const std::size_t nt = nan_mesh.indices.size() / 3;
+    std::vector<glm::vec4> corners(3 * nt);
+    auto scratch = [&](const test::Mesh& m) {
+        tspace::Report r;
+        const std::size_t bytes = peak_bytes_in([&] {
+            tspace::Workspace fresh;
+            r = tspace::generate_mikktspace_corners(m.view(), corners.data(), {}, &fresh);
+        });
+        REQUIRE(r.ok());
+        return bytes;
+    };
+    const std::size_t merged = scratch(welding), with_nan = scratch(nan_mesh);
+    CAPTURE(merged);
+    CAPTURE(with_nan);
+    CHECK(with_nan <= merged);
+    CHECK(with_nan <= 48 * nt);
 }

@@ -146,6 +146,9 @@ struct Mesh {  // (the vectors are a Workspace's: Scratch below, and Workspace::
     std::vector<std::uint32_t>& weld;         // per vertex: welded class (first equal vertex)
     std::vector<V3>& derivative;              // quads only: per triangle os, ot (eq. 18/19, normalised, oriented)
     std::size_t triangles = 0;
+    // Indexed meshes with NaN vertices only: the welded vertex of each stream corner (nan_corner_ids), read
+    // instead of weld[].
+    const std::uint32_t* corner_ids = nullptr;
 
     bool has_quads() const { return !tri_corner.empty(); }
     std::uint32_t corner(std::size_t t, int k) const {
@@ -157,7 +160,7 @@ struct Mesh {  // (the vectors are a Workspace's: Scratch below, and Workspace::
     const std::uint32_t* u32_vertices() const {
         return !has_quads() && in.indices.type == IndexType::u32 ? static_cast<const std::uint32_t*>(in.indices.data) : nullptr;
     }
-    std::uint32_t id(std::size_t t, int k) const { return weld[vertex(t, k)]; }
+    std::uint32_t id(std::size_t t, int k) const { return corner_ids ? corner_ids[corner(t, k)] : weld[vertex(t, k)]; }
     V3 pos(std::size_t t, int k) const { return v3(in.positions[vertex(t, k)]); }
     V3 nrm(std::size_t t, int k) const { return v3(in.normals[vertex(t, k)]); }
     glm::vec2 uv(std::size_t t, int k) const { return in.uvs[vertex(t, k)]; }
@@ -589,18 +592,10 @@ struct Scratch {
     std::vector<TSpace> full;
     std::vector<GroupScratch> groups;
     std::vector<HelperThread> helpers;
-    // An indexed mesh with NaN vertices, as the reference sees it (split_nan_corners): its streams packed, a
-    // copy of each NaN vertex for every corner after its first, and the indices to them.
-    std::vector<glm::vec3> nan_split_positions, nan_split_normals;
-    std::vector<glm::vec2> nan_split_uvs;
-    std::vector<std::uint32_t> nan_split_indices;
-    std::vector<std::uint8_t> nan_split_state;
     std::size_t bytes() const {
         std::size_t b = (tri_corner.capacity() + tri_face.capacity() + face_first.capacity()) * 4 + tri_vert.capacity() +
                         full.capacity() * sizeof(TSpace) + groups.capacity() * sizeof(GroupScratch) +
-                        helpers.capacity() * sizeof(HelperThread) +
-                        (nan_split_positions.capacity() + nan_split_normals.capacity()) * sizeof(glm::vec3) +
-                        nan_split_uvs.capacity() * sizeof(glm::vec2) + nan_split_indices.capacity() * 4 + nan_split_state.capacity();
+                        helpers.capacity() * sizeof(HelperThread);
         for (const GroupScratch& g : groups) b += g.bytes();
         return b;
     }
@@ -1616,45 +1611,29 @@ struct MikkShortcut {
 };
 
 // The reference welds corners, not vertices, and a NaN equals nothing: two corners of one input vertex that
-// holds a NaN are two vertices to it. For an indexed mesh with such vertices, the same corners with every use of
-// a NaN vertex after its first given a copy of its own (the streams packed into s, the indices 32-bit), so that
-// the vertex weld sees what the reference sees. Corner order and values are unchanged.
-inline MeshInput split_nan_corners(const MeshInput& in, mikk::Scratch& s) {
-    const std::size_t nv = in.vertex_count, nc = in.corner_count();
-    s.nan_split_positions.resize(nv);
-    s.nan_split_normals.resize(nv);
-    s.nan_split_uvs.resize(nv);
-    // Per vertex: 0 no NaN, 1 a NaN vertex no corner has used yet, 2 one that a corner has (tested once a vertex).
-    s.nan_split_state.resize(nv);
-    for (std::size_t v = 0; v < nv; ++v) {
-        s.nan_split_positions[v] = in.positions[v];
-        s.nan_split_normals[v] = in.normals[v];
-        s.nan_split_uvs[v] = in.uvs[v];
-        s.nan_split_state[v] = mikk::has_nan(in, v) ? 1 : 0;
-    }
-    s.nan_split_indices.resize(nc);
-    for (std::size_t c = 0; c < nc; ++c) {
+// holds a NaN are two vertices to it. For an indexed mesh with such vertices, each stream corner's welded vertex
+// into ids (nc entries): weld[v] where v holds no NaN, v for the first corner of a NaN vertex v and a new vertex
+// number from nv on for each corner after it. Returns how many vertex numbers there are. Scribbles on weld (a
+// NaN vertex's entry marks its first use); m.id reads ids from then on.
+inline std::size_t nan_corner_ids(const MeshInput& in, std::vector<std::uint32_t>& weld, std::uint32_t* ids) {
+    constexpr std::uint32_t kUsed = UINT32_MAX;  // (no vertex number: nc < 2^30)
+    std::size_t next = in.vertex_count;
+    for (std::size_t c = 0, nc = in.corner_count(); c < nc; ++c) {
         const std::uint32_t v = in.corner_vertex(c);
-        std::uint32_t to = v;
-        if (s.nan_split_state[v] == 2) {
-            to = std::uint32_t(s.nan_split_positions.size());
-            s.nan_split_positions.push_back(in.positions[v]);
-            s.nan_split_normals.push_back(in.normals[v]);
-            s.nan_split_uvs.push_back(in.uvs[v]);
-        } else if (s.nan_split_state[v] == 1) {
-            s.nan_split_state[v] = 2;
+        std::uint32_t id = weld[v];
+        if (id == kUsed) {
+            id = std::uint32_t(next++);
+        } else if (id == v && mikk::has_nan(in, v)) {
+            weld[v] = kUsed;
         }
-        s.nan_split_indices[c] = to;
+        ids[c] = id;
     }
-    MeshInput split = make_mesh(s.nan_split_positions.data(), s.nan_split_normals.data(), s.nan_split_uvs.data(), s.nan_split_positions.size());
-    split.indices = {s.nan_split_indices.data(), IndexType::u32, nc};  // (indexed even where nc = 0)
-    return split;
+    return next;
 }
 
 // Per-corner MikkTSpace frames for any triangle (or triangle + quad) input.
-// split_nan: `in` is split_nan_corners' copy (no vertex of it is shared by two corners and holds a NaN).
 inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, FaceSizes faces, Workspace& ws, unsigned threads = 1,
-                                MikkShortcut* shortcut = nullptr, bool split_nan = false) {
+                                MikkShortcut* shortcut = nullptr) {
     using namespace mikk;
     Report r;
     const std::size_t nc = in.corner_count();
@@ -1705,13 +1684,11 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
 
     // (The weld's hashing splits on its own measure, the vertex count: threads only says whether it may.)
     const WeldCounts welded = weld_vertices(in, m.weld, ws.mikk_table, threads);
-    if (welded.nan_vertices && in.indices.type != IndexType::none && nc && !split_nan) {
-        // NaN vertices shared by corners: rerun on the corners as the reference welds them (rare input; the copy
-        // lives in the Workspace, so a repeated call still allocates nothing).
-        const MeshInput split = split_nan_corners(in, scratch);
-        return mikktspace_frames(split, corner_out, faces, ws, threads, shortcut, true);
-    }
-    const bool weld_identity = welded.merged == 0;
+    // An indexed mesh with NaN vertices: per-corner vertex numbers (nan_corner_ids), ids past the input vertices
+    // for the corners that the reference takes as vertices of their own (rare input: 4 bytes a corner, the
+    // Workspace's, as for a mesh whose weld merges vertices).
+    const bool nan_ids = welded.nan_vertices && in.indices.type != IndexType::none;
+    const bool weld_identity = welded.merged == 0 && !nan_ids;
 
     // Flags: degenerate (two equal positions), orientation, group-with-anything; the triangle pass writes each.
     std::vector<std::uint8_t>& flags = ws.corner_tag;
@@ -1724,12 +1701,18 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
     const bool ids_are_indices = u32 && weld_identity;
     if (m.has_quads()) {
         m.derivative.resize(2 * nt);
-        corner_id_storage.clear();
+        corner_id_storage.resize(nan_ids ? nc : 0);  // (per stream corner: m.id's)
     } else {
         m.derivative.clear();
         corner_id_storage.resize(ids_are_indices ? 0 : nc);
     }
     std::uint32_t* const welded_ids = corner_id_storage.data();  // written by the counting pass below
+    std::size_t vertex_numbers = in.vertex_count;  // welded vertices are numbered below this
+    if (nan_ids) {  // (a triangle's corners are its stream corners: the ids are welded_ids already)
+        vertex_numbers = nan_corner_ids(in, m.weld, welded_ids);
+        m.corner_ids = welded_ids;
+        if (ws.mikk_table.size() < 2 * vertex_numbers) ws.mikk_table.resize(2 * vertex_numbers);  // end[], last[] below
+    }
     const std::uint32_t* const corner_id = ids_are_indices ? u32 : welded_ids;  // (unused for quads)
     auto id_of = [&](std::size_t t, int k) { return m.has_quads() ? m.id(t, k) : corner_id[3 * t + std::size_t(k)]; };
 
@@ -1738,7 +1721,7 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
     // last[v] is its highest corner: once that corner's triangle is appended, the list is complete.
     std::vector<std::uint32_t>& start = ws.split_slot;
     std::vector<std::uint32_t>& incident = ws.class_of;
-    const std::size_t nv = in.vertex_count;
+    const std::size_t nv = vertex_numbers;
     start.assign(nv + 1, 0);
     std::uint32_t* const end = ws.mikk_table.data();  // the weld table (at least 4 nv entries) is no longer needed
     std::uint32_t* const last = end + nv;
@@ -1748,7 +1731,7 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
             ++start[v + 1];
             last[v] = std::uint32_t(c);
         }
-    } else if (u32) {  // (the common layout: no per-corner index dispatch)
+    } else if (u32 && !nan_ids) {  // (the common layout: no per-corner index dispatch)
         const std::uint32_t* weld = m.weld.data();
         for (std::size_t c = 0; c < 3 * nt; ++c) {
             const std::uint32_t v = weld[u32[c]];
@@ -1760,7 +1743,7 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
         for (std::size_t t = 0; t < nt; ++t)
             for (int k = 0; k < 3; ++k) {
                 const std::uint32_t v = m.id(t, k);
-                if (!m.has_quads()) welded_ids[3 * t + std::size_t(k)] = v;
+                if (!m.has_quads() && !nan_ids) welded_ids[3 * t + std::size_t(k)] = v;
                 ++start[v + 1];
                 last[v] = std::uint32_t(3 * t + std::size_t(k));
             }
