@@ -277,6 +277,17 @@ void BM_fast_data_movement_floor(benchmark::State& state) {
     set_paired_ratio(state, one_pass);
 }
 
+// The torus with a NaN in one normal of every 1,000 vertices: to the reference each corner of such a vertex is a
+// vertex of its own, so mikktspace numbers vertices per corner (its scratch for NaN-laden input).
+const test::Mesh& nan_vertex_mesh() {
+    static const test::Mesh m = [] {
+        test::Mesh h = mesh();
+        for (std::size_t v = 0; v < h.normals.size(); v += 1000) h.normals[v].x = std::numeric_limits<float>::quiet_NaN();
+        return h;
+    }();
+    return m;
+}
+
 // MikkTSpace per corner (the reference's own output form); the vertex API adds a weld on top.
 void BM_mikktspace(benchmark::State& state, unsigned threads) {
     const test::Mesh& m = mesh();
@@ -289,6 +300,10 @@ void BM_mikktspace(benchmark::State& state, unsigned threads) {
     const double scratch_welding = scratch_per_triangle([&] {
         tspace::Workspace fresh;
         tspace::generate_mikktspace_corners(duplicated_vertex_mesh().view(), corners.data(), {}, &fresh, threads);
+    });
+    const double scratch_nan = scratch_per_triangle([&] {
+        tspace::Workspace fresh;
+        tspace::generate_mikktspace_corners(nan_vertex_mesh().view(), corners.data(), {}, &fresh, threads);
     });
     tspace::Workspace ws;
     tspace::generate_mikktspace_corners(in, corners.data(), {}, &ws, threads);  // warm: the workspace has its size
@@ -305,6 +320,7 @@ void BM_mikktspace(benchmark::State& state, unsigned threads) {
     }, corner_io_bytes());
     state.counters["scratch_B_per_tri"] = scratch;
     state.counters["scratch_B_per_tri_welding"] = scratch_welding;  // the indexed path's maximum
+    state.counters["scratch_B_per_tri_nan"] = scratch_nan;  // NaN vertices shared by corners
 }
 
 // One submesh of a shared vertex buffer: the torus's first tenth of triangles (its first 51,051 vertices) handed
