@@ -578,6 +578,12 @@ TEST_CASE("mikktspace weld: one class per value as floats compare (+0 == -0, NaN
     CHECK(counts.merged == 4);        // vertices 1, 5, 6 and 7 joined others
     CHECK(counts.nan_vertices == 2);  // 2 and 3
     CHECK(weld == std::vector<std::uint32_t>{0, 0, 2, 3, 4, 4, 0, 0, 8});
+    // Marked for nan_corner_ids (indexed input): the NaN vertices' entries say so, the others are as above.
+    constexpr std::uint32_t marked = tspace::detail::mikk::kWeldHasNan;
+    const tspace::detail::mikk::WeldCounts marking = tspace::detail::mikk::weld_vertices(m.view(), weld, table, 1, true);
+    CHECK(marking.merged == 4);
+    CHECK(marking.nan_vertices == 2);
+    CHECK(weld == std::vector<std::uint32_t>{0, 0, marked, marked, 4, 4, 0, 0, 8});
 
     // 4,000 vertices drawn from 40 values (signs of zero flipped at random, one in 20 with a NaN): each vertex's
     // class is the lowest vertex comparing equal, found by brute force.
@@ -598,7 +604,9 @@ TEST_CASE("mikktspace weld: one class per value as floats compare (+0 == -0, NaN
     const tspace::detail::mikk::WeldCounts reported = tspace::detail::mikk::weld_vertices(r.view(), weld, table);
     std::size_t wrong = 0, merged = 0, with_nan = 0;
     for (std::size_t v = 0; v < r.positions.size(); ++v) {
-        with_nan += tspace::detail::mikk::has_nan(r.view(), v);
+        const std::array<float, 8> floats{r.positions[v].x, r.positions[v].y, r.positions[v].z, r.normals[v].x,
+                                          r.normals[v].y,   r.normals[v].z,   r.uvs[v].x,       r.uvs[v].y};
+        with_nan += std::any_of(floats.begin(), floats.end(), [](float x) { return std::isnan(x); });
         std::size_t lowest = v;
         for (std::size_t u = 0; u < v; ++u)
             if (r.positions[u] == r.positions[v] && r.normals[u] == r.normals[v] && r.uvs[u] == r.uvs[v]) { lowest = u; break; }

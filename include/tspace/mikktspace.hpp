@@ -251,11 +251,12 @@ TSPACE_AVX512_REGION_END
 // misses) only where the whole hash matches, almost only for a true duplicate.
 // With threads > 1 (and many vertices) a second thread hashes half the vertices while the table is cleared.
 // Returns how many vertices joined a lower one's class (0: the weld is the identity) and how many hold a NaN.
+// mark_nan: a NaN vertex's entry is kWeldHasNan instead of its own number, for nan_corner_ids.
 struct WeldCounts {
     std::size_t merged = 0, nan_vertices = 0;
 };
 inline WeldCounts weld_vertices(const MeshInput& m, std::vector<std::uint32_t>& weld, std::vector<std::uint32_t>& table,
-                                unsigned threads = 1) {
+                                unsigned threads = 1, bool mark_nan = false) {
     const std::size_t n = m.vertex_count;
     weld.resize(n);
     const std::size_t size = table_size_for(n), mask = size - 1;  // n < 2^30: slots fit below UINT32_MAX
@@ -301,6 +302,7 @@ inline WeldCounts weld_vertices(const MeshInput& m, std::vector<std::uint32_t>& 
         weld[v] = static_cast<std::uint32_t>(v);
         if (hash == kWeldHasNan) {  // never equal to anything, itself included
             ++counts.nan_vertices;
+            if (mark_nan) weld[v] = kWeldHasNan;
             continue;
         }
         for (std::size_t i = hash & mask;; i = (i + 1) & mask) {
@@ -318,14 +320,6 @@ inline WeldCounts weld_vertices(const MeshInput& m, std::vector<std::uint32_t>& 
         }
     }
     return counts;
-}
-
-// A vertex with a NaN anywhere in its position, normal or UV (weld_hash's test).
-inline bool has_nan(const MeshInput& m, std::size_t v) {
-    const glm::vec3 p = m.positions[v], n = m.normals[v];
-    const glm::vec2 t = m.uvs[v];
-    return std::isnan(p.x) || std::isnan(p.y) || std::isnan(p.z) || std::isnan(n.x) || std::isnan(n.y) || std::isnan(n.z) ||
-           std::isnan(t.x) || std::isnan(t.y);
 }
 
 // Eq. 18/19 of the paper and the reference's flags, for triangle t (never stored: recomputed when needed).
@@ -1613,18 +1607,20 @@ struct MikkShortcut {
 // The reference welds corners, not vertices, and a NaN equals nothing: two corners of one input vertex that
 // holds a NaN are two vertices to it. For an indexed mesh with such vertices, each stream corner's welded vertex
 // into ids (nc entries): weld[v] where v holds no NaN, v for the first corner of a NaN vertex v and a new vertex
-// number from nv on for each corner after it. Returns how many vertex numbers there are. Scribbles on weld (a
-// NaN vertex's entry marks its first use); m.id reads ids from then on.
+// number from nv on for each corner after it. weld is weld_vertices' with mark_nan (kWeldHasNan at a NaN
+// vertex); a NaN vertex's entry then marks its first use. Returns how many vertex numbers there are; m.id reads
+// ids from then on.
 inline std::size_t nan_corner_ids(const MeshInput& in, std::vector<std::uint32_t>& weld, std::uint32_t* ids) {
-    constexpr std::uint32_t kUsed = UINT32_MAX;  // (no vertex number: nc < 2^30)
+    constexpr std::uint32_t kUsed = mikk::kWeldHasNan - 1;  // (no vertex number: nv < 2^30)
     std::size_t next = in.vertex_count;
     for (std::size_t c = 0, nc = in.corner_count(); c < nc; ++c) {
         const std::uint32_t v = in.corner_vertex(c);
         std::uint32_t id = weld[v];
-        if (id == kUsed) {
-            id = std::uint32_t(next++);
-        } else if (id == v && mikk::has_nan(in, v)) {
+        if (id == mikk::kWeldHasNan) {
+            id = v;
             weld[v] = kUsed;
+        } else if (id == kUsed) {
+            id = std::uint32_t(next++);
         }
         ids[c] = id;
     }
@@ -1683,11 +1679,12 @@ inline Report mikktspace_frames(const MeshInput& in, glm::vec4* corner_out, Face
     scratch.groups[0].tally = FrameTally{};
 
     // (The weld's hashing splits on its own measure, the vertex count: threads only says whether it may.)
-    const WeldCounts welded = weld_vertices(in, m.weld, ws.mikk_table, threads);
     // An indexed mesh with NaN vertices: per-corner vertex numbers (nan_corner_ids), ids past the input vertices
     // for the corners that the reference takes as vertices of their own (rare input: 4 bytes a corner, the
-    // Workspace's, as for a mesh whose weld merges vertices).
-    const bool nan_ids = welded.nan_vertices && in.indices.type != IndexType::none;
+    // Workspace's, as for a mesh whose weld merges vertices). The weld marks the NaN vertices it finds for it.
+    const bool indexed = in.indices.type != IndexType::none;
+    const WeldCounts welded = weld_vertices(in, m.weld, ws.mikk_table, threads, indexed);
+    const bool nan_ids = welded.nan_vertices && indexed;
     const bool weld_identity = welded.merged == 0 && !nan_ids;
 
     // Flags: degenerate (two equal positions), orientation, group-with-anything; the triangle pass writes each.
