@@ -69,14 +69,7 @@ const test::Mesh& mirrored_mesh() {
 // The torus with a bit-equal copy of vertex 0 appended and used by one corner: mikktspace's weld then merges a
 // vertex, so it keeps a welded id per corner instead of reading the indices as those ids (its scratch maximum).
 const test::Mesh& duplicated_vertex_mesh() {
-    static const test::Mesh m = [] {
-        test::Mesh h = mesh();
-        h.positions.push_back(h.positions[h.indices[0]]);
-        h.normals.push_back(h.normals[h.indices[0]]);
-        h.uvs.push_back(h.uvs[h.indices[0]]);
-        h.indices[0] = std::uint32_t(h.positions.size() - 1);
-        return h;
-    }();
+    static const test::Mesh m = test::with_first_corner_duplicated(mesh());
     return m;
 }
 

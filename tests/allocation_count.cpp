@@ -267,11 +267,7 @@ TEST_CASE("MikkTSpace's scratch on an indexed mesh with NaN vertices is no more 
     // on the 1M torus, the benchmark's scratch_B_per_tri_welding), and no more: session 36's copy of the streams
     // and indices took 72 (84 with a merged vertex too).
     test::Mesh nan_mesh = test::torus(200, 100, 0.3);
-    test::Mesh welding = nan_mesh;  // a bit-equal copy of the first corner's vertex, used by that corner
-    welding.positions.push_back(welding.positions[welding.indices[0]]);
-    welding.normals.push_back(welding.normals[welding.indices[0]]);
-    welding.uvs.push_back(welding.uvs[welding.indices[0]]);
-    welding.indices[0] = std::uint32_t(welding.positions.size() - 1);
+    const test::Mesh welding = test::with_first_corner_duplicated(nan_mesh);
     const float nan = std::numeric_limits<float>::quiet_NaN();
     for (std::size_t v = 50; v < nan_mesh.positions.size(); v += 997) nan_mesh.normals[v].x = nan;
     nan_mesh.positions[3000].y = nan;

@@ -65,6 +65,17 @@ inline Mesh unindexed(const Mesh& m) {
     return out;
 }
 
+// m with one bit-equal copy of its first corner's vertex, used by that corner: a weld must merge it (the rest of
+// the mesh as it was; m indexed).
+inline Mesh with_first_corner_duplicated(Mesh m) {
+    const std::uint32_t v = m.indices[0];
+    m.positions.push_back(m.positions[v]);
+    m.normals.push_back(m.normals[v]);
+    m.uvs.push_back(m.uvs[v]);
+    m.indices[0] = std::uint32_t(m.positions.size() - 1);
+    return m;
+}
+
 // A mesh as a caller hands it over: its 32-bit indices, a 16-bit copy of them, or none (every corner its own
 // vertex, as unindexed() makes it). view() points into this object.
 struct MeshAs {
