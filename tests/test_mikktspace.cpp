@@ -1133,6 +1133,21 @@ TEST_CASE("mikktspace one-group shortcut: the fan walk's bits (its SSE lanes the
     test::Mesh tilted = disk(6);
     tilted.normals.assign(tilted.positions.size(), 10.0f * glm::normalize(glm::vec3(0.3f, 0, 1)));
     CHECK(shortcut_vertices_same_bits(tilted.view()) == 0);
+    // - ot tilted out of the plane of a normal longer than 1: corner_fits tests the unprojected ot, so it takes
+    //   the projection's length as |ot|^2 + (N . ot)^2 (|N|^2 - 2). The disk has os = x, ot = y; normals
+    //   2 (0, -sin a, cos a) keep os in N's plane, and the reference's P ot = ot - (N . ot) N is
+    //   (0, 1 - 4 sin^2 a, 4 sin a cos a) against N x os = 2 (0, cos a, sin a): cos^2 of their angle is 0.935 at
+    //   a = 5 degrees (every corner fits) and 0.543 at 17 (none does: below cos^2(40 deg) = 0.5869, although
+    //   ot . (N x os) alone, over |ot| |N x os|, gives cos^2 = cos^2(17 deg) = 0.914). Eight copies: every lane width.
+    for (const std::pair<float, std::size_t>& tilt : {std::pair{5.0f, std::size_t(8 * 7)}, std::pair{17.0f, std::size_t(0)}}) {
+        const float degrees = tilt.first;
+        const std::size_t fitting = tilt.second;
+        CAPTURE(degrees);
+        test::Mesh leaning = disk(6);
+        const float a = degrees * 3.14159265f / 180.0f;
+        leaning.normals.assign(leaning.positions.size(), 2.0f * glm::vec3(0, -std::sin(a), std::cos(a)));
+        CHECK(shortcut_vertices_same_bits(eight_copies(leaning).view()) == fitting);
+    }
     // - normals of length 1e16 (|N|^2 = 1e32, beyond corner_fits' 1e30, past which its products may overflow):
     //   no corner fits, in any lane width (eight copies).
     test::Mesh huge_normals = disk(6);

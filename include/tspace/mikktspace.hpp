@@ -751,24 +751,32 @@ void make_group(const Mesh& m, std::uint8_t* flags, const std::uint32_t* inciden
 
 // What one_group_vertex needs of a corner, computed in the triangle pass and kept in the corner's own output
 // slot until its vertex overwrites it with the frame: the tangent derivative projected with the corner's
-// normal (xyz), and in w the corner angle (the weight FrameSum gives it), its sign bit set when the projected
-// bitangent lies on the negative side of N x os, or NaN when the corner fails corner_fits below.
+// normal (xyz), and in w the corner angle (the weight FrameSum gives it), its sign bit set when the bitangent
+// derivative lies on the negative side of N x os, or NaN when the corner fails corner_fits below.
 //
 // Why that suffices for one_group_vertex's proof that the subgroup test passes for every pair (thres_cos
-// <= -0.99995): a corner fits when its projections are unit (|u|^2 within 1e-4 of 1), |os . N| <= 0.0317 |N|
-// (os within 1.82 degrees of N's plane: true to rounding whenever N is unit) and ot lies within 40 degrees of
-// +-(N x os). If every member of a vertex fits, all have the same side, and every os is within 45 degrees of
+// <= -0.99995): a corner fits when its projected os and its (unprojected, unit) ot are unit (|u|^2 within 1e-4
+// of 1), |os . N| <= 0.0317 |N| (os within 1.82 degrees of N's plane: true to rounding whenever N is unit) and
+// the projected ot lies within 40 degrees of +-(N x os). That last test reads the unprojected ot, with g the
+// reference's own float N . ot: its projection P ot = ot - g N (normalised after) has P ot . r = ot . r, r =
+// N x os (N . r = 0), and |P ot|^2 = |ot|^2 + g^2 (|N|^2 - 2); so where that is above 0.01 (P ot at least 0.1
+// long: its rounding, ~1e-7 of |ot|^2 + g^2 |N|^2, is far below, and its normalised form is unit to rounding),
+// (ot . r)^2 > cos^2(40 deg) |r|^2 |P ot|^2 is the test on the normalised P ot, to rounding. (It saves the
+// projection's square root and division per corner: ~2.5 % of the call on the 1M torus.)
+// If every member of a vertex fits, all have the same side, and every os is within 45 degrees of
 // member 0's (dot > 0.7072), then the os in-plane parts are within 45 + 2 * 1.82 degrees of member 0's, so are
 // their 90-degree turns N x os, and every ot is within 40 + 48.7 = 88.7 degrees of one direction: any two are
 // at most 177.3 degrees apart, their dot at least -0.9990 (units within 1e-4), above the threshold; any two os
 // are within 90 degrees. The float error of these tests (~1e-6) is far inside the margins.
-inline bool corner_fits(V3 so, V3 st, V3 n, bool& positive_side) {
-    const float lso = dot(so, so), lst = dot(st, st), n2 = dot(n, n), h = dot(so, n);
+// so: os projected; ot: the unit (or zero) bitangent derivative as derivatives() leaves it, unprojected.
+inline bool corner_fits(V3 so, V3 ot, V3 n, bool& positive_side) {
+    const float lso = dot(so, so), lot = dot(ot, ot), n2 = dot(n, n), h = dot(so, n), g = dot(ot, n);
     const V3 r{n.y * so.z - n.z * so.y, n.z * so.x - n.x * so.z, n.x * so.y - n.y * so.x};  // N x os
-    const float r2 = dot(r, r), rs = dot(st, r);
+    const float r2 = dot(r, r), rs = dot(ot, r);
+    const float projected = lot + g * g * (n2 - 2.0f);  // |P ot|^2
     positive_side = rs > 0.0f;
-    return lso > 0.9999f && lso < 1.0001f && lst > 0.9999f && lst < 1.0001f && n2 > 1e-30f && n2 < 1e30f &&
-           h * h <= 0.001f * n2 && rs * rs > 0.5869f * (r2 * lst);  // cos^2(40 deg) = 0.58682
+    return lso > 0.9999f && lso < 1.0001f && lot > 0.9999f && lot < 1.0001f && n2 > 1e-30f && n2 < 1e30f &&
+           h * h <= 0.001f * n2 && projected > 0.01f && rs * rs > 0.5869f * (r2 * projected);  // cos^2(40 deg) = 0.58682
 }
 
 // The corner angle weight as FrameSum::member computes it.
@@ -783,9 +791,9 @@ inline float corner_weight(float angle, bool fits, bool positive_side) {
 // lanes, and what the lanes are tested against).
 inline glm::vec4 corner_data(const Mesh& m, std::size_t t, int k, const TriDerivatives& d) {
     const V3 n = m.nrm(t, k);
-    const V3 so = project(d.os, n), st = project(d.ot, n);
+    const V3 so = project(d.os, n);
     bool positive = false;
-    const bool fits = corner_fits(so, st, n, positive);
+    const bool fits = corner_fits(so, d.ot, n, positive);
     return glm::vec4(so.x, so.y, so.z, corner_weight(corner_angle(corner_cosine(m, std::uint32_t(t), k)), fits, positive));
 }
 
@@ -891,9 +899,10 @@ inline void triangles4(const Mesh& m, std::size_t t, std::uint8_t* flags, glm::v
     const std::size_t ns = m.in.normals.step(), nv = m.in.vertex_count;
     const __m128 one = _mm_set1_ps(1.0f), minus_one = _mm_set1_ps(-1.0f);
     auto unit = [](__m128 l2) { return _mm_and_ps(_mm_cmpgt_ps(l2, _mm_set1_ps(0.9999f)), _mm_cmplt_ps(l2, _mm_set1_ps(1.0001f))); };
+    const __m128 lot = dot3(D.ot, D.ot);  // corner_fits' |ot|^2, the same for the three corners
     for (int k = 0; k < 3; ++k) {
         const Sse3 n = gather_float3(nrm, ns, nv, D.v[k], false);
-        const Sse3 so = project4(D.os, n), st = project4(D.ot, n);
+        const Sse3 so = project4(D.os, n);
         // corner_cosine: the edges to the corners before and after, projected; clamped, NaN kept
         const Sse3 e1 = project4(sub3(D.p[k == 0 ? 2 : k - 1], D.p[k]), n), e2 = project4(sub3(D.p[k == 2 ? 0 : k + 1], D.p[k]), n);
         __m128 c = dot3(e1, e2);
@@ -903,14 +912,15 @@ inline void triangles4(const Mesh& m, std::size_t t, std::uint8_t* flags, glm::v
         _mm_store_ps(cosine, c);
         for (int l = 0; l < 4; ++l) angle[l] = corner_angle(cosine[l]);
         // corner_fits
-        const __m128 lso = dot3(so, so), lst = dot3(st, st), n2 = dot3(n, n), h = dot3(so, n);
+        const __m128 lso = dot3(so, so), n2 = dot3(n, n), h = dot3(so, n), g = dot3(D.ot, n);
         const Sse3 rr = {_mm_sub_ps(_mm_mul_ps(n.y, so.z), _mm_mul_ps(n.z, so.y)), _mm_sub_ps(_mm_mul_ps(n.z, so.x), _mm_mul_ps(n.x, so.z)),
                          _mm_sub_ps(_mm_mul_ps(n.x, so.y), _mm_mul_ps(n.y, so.x))};
-        const __m128 r2 = dot3(rr, rr), rs = dot3(st, rr);
+        const __m128 r2 = dot3(rr, rr), rs = dot3(D.ot, rr);
+        const __m128 projected = _mm_add_ps(lot, _mm_mul_ps(_mm_mul_ps(g, g), _mm_sub_ps(n2, _mm_set1_ps(2.0f))));
         const __m128 fits = _mm_and_ps(
-            _mm_and_ps(_mm_and_ps(unit(lso), unit(lst)), _mm_and_ps(_mm_cmpgt_ps(n2, _mm_set1_ps(1e-30f)), _mm_cmplt_ps(n2, _mm_set1_ps(1e30f)))),
-            _mm_and_ps(_mm_cmple_ps(_mm_mul_ps(h, h), _mm_mul_ps(_mm_set1_ps(0.001f), n2)),
-                       _mm_cmpgt_ps(_mm_mul_ps(rs, rs), _mm_mul_ps(_mm_set1_ps(0.5869f), _mm_mul_ps(r2, lst)))));
+            _mm_and_ps(_mm_and_ps(unit(lso), unit(lot)), _mm_and_ps(_mm_cmpgt_ps(n2, _mm_set1_ps(1e-30f)), _mm_cmplt_ps(n2, _mm_set1_ps(1e30f)))),
+            _mm_and_ps(_mm_and_ps(_mm_cmple_ps(_mm_mul_ps(h, h), _mm_mul_ps(_mm_set1_ps(0.001f), n2)), _mm_cmpgt_ps(projected, _mm_set1_ps(0.01f))),
+                       _mm_cmpgt_ps(_mm_mul_ps(rs, rs), _mm_mul_ps(_mm_set1_ps(0.5869f), _mm_mul_ps(r2, projected)))));
         const __m128 negative_side = _mm_andnot_ps(_mm_cmpgt_ps(rs, _mm_setzero_ps()), _mm_set1_ps(-0.0f));
         __m128 x = so.x, y = so.y, z = so.z;
         __m128 w = select4(fits, _mm_xor_ps(_mm_load_ps(angle), negative_side), _mm_set1_ps(std::numeric_limits<float>::quiet_NaN()));
@@ -1051,24 +1061,27 @@ TSPACE_TARGET_AVX2 inline void triangles8(const Mesh& m, std::size_t t, std::uin
     const int orient_bits = _mm256_movemask_ps(orient);
     for (int l = 0; l < 8; ++l) flags[t + std::size_t(l)] = triangle_flags(degenerate >> l & 1, orient_bits >> l & 1, any >> l & 1, r);
     const __m256 one = _mm256_set1_ps(1.0f), minus_one = _mm256_set1_ps(-1.0f);
+    const __m256 lot = dot3(dot_, dot_);  // corner_fits' |ot|^2, the same for the three corners
     for (int k = 0; k < 3; ++k) {
         const Avx3 n = gather8_float3(nrm, ns, nv, v + k, false);
-        const Avx3 so = project8(dos, n), st = project8(dot_, n);
+        const Avx3 so = project8(dos, n);
         const Avx3 e1 = project8(sub3(p[k == 0 ? 2 : k - 1], p[k]), n), e2 = project8(sub3(p[k == 2 ? 0 : k + 1], p[k]), n);
         __m256 c = dot3(e1, e2);
         c = select8(_mm256_cmp_ps(c, one, _CMP_GT_OQ), one, c);
         c = select8(lt(c, minus_one), minus_one, c);
         const __m256 angle = corner_angle8(c);
-        const __m256 lso = dot3(so, so), lst = dot3(st, st), n2 = dot3(n, n), h = dot3(so, n);
+        const __m256 lso = dot3(so, so), n2 = dot3(n, n), h = dot3(so, n), g = dot3(dot_, n);
         const Avx3 rr = {_mm256_sub_ps(_mm256_mul_ps(n.y, so.z), _mm256_mul_ps(n.z, so.y)),
                          _mm256_sub_ps(_mm256_mul_ps(n.z, so.x), _mm256_mul_ps(n.x, so.z)),
                          _mm256_sub_ps(_mm256_mul_ps(n.x, so.y), _mm256_mul_ps(n.y, so.x))};
-        const __m256 r2 = dot3(rr, rr), rs = dot3(st, rr);
+        const __m256 r2 = dot3(rr, rr), rs = dot3(dot_, rr);
+        const __m256 projected = _mm256_add_ps(lot, _mm256_mul_ps(_mm256_mul_ps(g, g), _mm256_sub_ps(n2, _mm256_set1_ps(2.0f))));
         const __m256 fits = _mm256_and_ps(
-            _mm256_and_ps(_mm256_and_ps(unit8(lso), unit8(lst)),
+            _mm256_and_ps(_mm256_and_ps(unit8(lso), unit8(lot)),
                           _mm256_and_ps(_mm256_cmp_ps(n2, _mm256_set1_ps(1e-30f), _CMP_GT_OQ), lt(n2, _mm256_set1_ps(1e30f)))),
-            _mm256_and_ps(le(_mm256_mul_ps(h, h), _mm256_mul_ps(_mm256_set1_ps(0.001f), n2)),
-                          _mm256_cmp_ps(_mm256_mul_ps(rs, rs), _mm256_mul_ps(_mm256_set1_ps(0.5869f), _mm256_mul_ps(r2, lst)), _CMP_GT_OQ)));
+            _mm256_and_ps(_mm256_and_ps(le(_mm256_mul_ps(h, h), _mm256_mul_ps(_mm256_set1_ps(0.001f), n2)),
+                                        _mm256_cmp_ps(projected, _mm256_set1_ps(0.01f), _CMP_GT_OQ)),
+                          _mm256_cmp_ps(_mm256_mul_ps(rs, rs), _mm256_mul_ps(_mm256_set1_ps(0.5869f), _mm256_mul_ps(r2, projected)), _CMP_GT_OQ)));
         const __m256 negative_side = _mm256_andnot_ps(_mm256_cmp_ps(rs, zero, _CMP_GT_OQ), _mm256_set1_ps(-0.0f));
         const __m256 wt = select8(fits, _mm256_xor_ps(angle, negative_side),
                                   _mm256_set1_ps(std::numeric_limits<float>::quiet_NaN()));
@@ -1209,24 +1222,27 @@ TSPACE_TARGET_AVX512 inline void triangles16(const Mesh& m, std::size_t t, std::
     r.position_degenerate += std::size_t(__builtin_popcount(degenerate & 0xFFFF));
     r.uv_degenerate += std::size_t(__builtin_popcount(unsigned(healthy & any)));
     const __m512 one = _mm512_set1_ps(1.0f), minus_one = _mm512_set1_ps(-1.0f);
+    const __m512 lot = dot16(dot_, dot_);  // corner_fits' |ot|^2, the same for the three corners
     for (int k = 0; k < 3; ++k) {
         const Avx16x3 n = join16(gather8_float3(nrm, ns, nv, v + k, overread), gather8_float3(nrm, ns, nv, v + 24 + k, overread));
-        const Avx16x3 so = project16(dos, n), st = project16(dot_, n);
+        const Avx16x3 so = project16(dos, n);
         const Avx16x3 e1 = project16(sub16(p[k == 0 ? 2 : k - 1], p[k]), n), e2 = project16(sub16(p[k == 2 ? 0 : k + 1], p[k]), n);
         __m512 c = dot16(e1, e2);
         c = _mm512_mask_blend_ps(_mm512_cmp_ps_mask(c, one, _CMP_GT_OQ), c, one);
         c = _mm512_mask_blend_ps(_mm512_cmp_ps_mask(c, minus_one, _CMP_LT_OQ), c, minus_one);
         const __m512 angle = corner_angle16(c);
-        const __m512 lso = dot16(so, so), lst = dot16(st, st), n2 = dot16(n, n), h = dot16(so, n);
+        const __m512 lso = dot16(so, so), n2 = dot16(n, n), h = dot16(so, n), g = dot16(dot_, n);
         const Avx16x3 rr = {_mm512_sub_ps(_mm512_mul_ps(n.y, so.z), _mm512_mul_ps(n.z, so.y)),
                             _mm512_sub_ps(_mm512_mul_ps(n.z, so.x), _mm512_mul_ps(n.x, so.z)),
                             _mm512_sub_ps(_mm512_mul_ps(n.x, so.y), _mm512_mul_ps(n.y, so.x))};
-        const __m512 r2 = dot16(rr, rr), rs = dot16(st, rr);
+        const __m512 r2 = dot16(rr, rr), rs = dot16(dot_, rr);
+        const __m512 projected = _mm512_add_ps(lot, _mm512_mul_ps(_mm512_mul_ps(g, g), _mm512_sub_ps(n2, _mm512_set1_ps(2.0f))));
         const __mmask16 fits =
-            unit16(lso) & unit16(lst) & _mm512_cmp_ps_mask(n2, _mm512_set1_ps(1e-30f), _CMP_GT_OQ) &
+            unit16(lso) & unit16(lot) & _mm512_cmp_ps_mask(n2, _mm512_set1_ps(1e-30f), _CMP_GT_OQ) &
             _mm512_cmp_ps_mask(n2, _mm512_set1_ps(1e30f), _CMP_LT_OQ) &
             _mm512_cmp_ps_mask(_mm512_mul_ps(h, h), _mm512_mul_ps(_mm512_set1_ps(0.001f), n2), _CMP_LE_OQ) &
-            _mm512_cmp_ps_mask(_mm512_mul_ps(rs, rs), _mm512_mul_ps(_mm512_set1_ps(0.5869f), _mm512_mul_ps(r2, lst)), _CMP_GT_OQ);
+            _mm512_cmp_ps_mask(projected, _mm512_set1_ps(0.01f), _CMP_GT_OQ) &
+            _mm512_cmp_ps_mask(_mm512_mul_ps(rs, rs), _mm512_mul_ps(_mm512_set1_ps(0.5869f), _mm512_mul_ps(r2, projected)), _CMP_GT_OQ);
         const __mmask16 positive_side = _mm512_cmp_ps_mask(rs, _mm512_setzero_ps(), _CMP_GT_OQ);
         const __m512 signed_angle = _mm512_mask_xor_ps(angle, __mmask16(~positive_side), angle, _mm512_set1_ps(-0.0f));
         const __m512 wt = _mm512_mask_blend_ps(fits, _mm512_set1_ps(std::numeric_limits<float>::quiet_NaN()), signed_angle);
