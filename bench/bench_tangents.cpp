@@ -9,37 +9,16 @@
 // timed loop; on a shared VM memcpy alone drifts (2.1-4.2 ns/tri within an hour on one), and a paired ratio
 // sees both under the same conditions (each after the other has evicted its data: the colder figure).
 #define DOCTEST_CONFIG_DISABLE
+#include "../tests/heap_counting.hpp"  // scratch accounting: the peak heap during one call with a fresh
+                                       // workspace is the scratch a method needs (outputs are allocated before)
 #include "../tests/support.hpp"
 
 #include <benchmark/benchmark.h>
 
-#include <atomic>
 #include <chrono>
-#include <malloc.h>
 #include <map>
 #include <cstdlib>
 #include <cstring>
-#include <new>
-
-// Scratch accounting: every heap allocation in the process is counted, so the peak during one call with a
-// fresh workspace is exactly the scratch memory a method needs (outputs are allocated before).
-namespace {
-std::atomic<std::size_t> g_live{0}, g_peak{0};
-}
-__attribute__((noinline)) void* operator new(std::size_t n) {
-    void* p = std::malloc(n ? n : 1);
-    if (!p) throw std::bad_alloc();
-    const std::size_t live = g_live += malloc_usable_size(p);
-    std::size_t peak = g_peak.load();
-    while (live > peak && !g_peak.compare_exchange_weak(peak, live)) {}
-    return p;
-}
-__attribute__((noinline)) void operator delete(void* p) noexcept {
-    if (!p) return;
-    g_live -= malloc_usable_size(p);
-    std::free(p);
-}
-__attribute__((noinline)) void operator delete(void* p, std::size_t) noexcept { operator delete(p); }
 
 namespace {
 
@@ -157,10 +136,7 @@ void BM_memcpy(benchmark::State& state, std::size_t (*bytes)()) {
 // Peak heap bytes of one call, per triangle.
 template <class Call>
 double scratch_per_triangle(Call&& call) {
-    const std::size_t before = g_live.load();
-    g_peak = before;
-    call();
-    return double(g_peak.load() - before) / double(mesh().indices.size() / 3);
+    return double(test::heap::peak_bytes_in(call)) / double(mesh().indices.size() / 3);
 }
 
 // A method's outputs at output_capacity: tangents, the rewritten indices and (`with_remap`) the remap.

@@ -49,8 +49,8 @@ if(NOT TSPACE_SANITIZE)
   doctest_discover_tests(tspace_thread_refusal_tests)
 endif()
 
-# Workspace reuse allocates nothing (tests/allocation_count.cpp replaces global operator new, as the sanitizer
-# runtimes do too: so its own executable, and not in the sanitizer build).
+# Workspace reuse allocates nothing (tests/allocation_count.cpp replaces global operator new through
+# heap_counting.hpp, as the sanitizer runtimes do too: so its own executable, and not in the sanitizer build).
 if(NOT TSPACE_SANITIZE)
   add_executable(tspace_allocation_tests main.cpp allocation_count.cpp)
   target_link_libraries(tspace_allocation_tests PRIVATE tspace_test_library doctest::doctest)

@@ -1,71 +1,15 @@
 // Workspace's promise (accumulate.hpp): a call that reuses a Workspace allocates nothing on one thread, so an
-// engine importing mesh after mesh touches no fresh heap. Global operator new is replaced in this executable to
-// count the heap allocations made inside each call (and the peak of the live heap bytes, for the scratch bounds),
-// so it is its own executable (and not in the sanitizer build, whose runtimes replace operator new themselves).
+// engine importing mesh after mesh touches no fresh heap. Global operator new is replaced in this executable
+// (heap_counting.hpp) to count the heap allocations made inside each call (and the peak of the live heap bytes,
+// for the scratch bounds), so it is its own executable (and not in the sanitizer build).
 #include "hard_cases.hpp"
+#include "heap_counting.hpp"
 #include "support.hpp"
 
-#include <atomic>
-#include <cstdlib>
 #include <cstring>
-#include <malloc.h>
-#include <new>
 
-namespace {
-std::atomic<bool> counting{false};
-std::atomic<long> allocations{0};
-std::atomic<std::size_t> live_bytes{0}, peak_bytes{0};  // (glibc's usable sizes: what the blocks hold)
-
-void* counted_allocation(std::size_t n) {
-    if (counting.load(std::memory_order_relaxed)) allocations.fetch_add(1, std::memory_order_relaxed);
-    void* p = std::malloc(n ? n : 1);
-    if (p) {
-        const std::size_t live = live_bytes += malloc_usable_size(p);
-        std::size_t peak = peak_bytes.load();
-        while (live > peak && !peak_bytes.compare_exchange_weak(peak, live)) {}
-    }
-    return p;
-}
-void counted_free(void* p) {
-    if (p) live_bytes -= malloc_usable_size(p);
-    std::free(p);
-}
-
-// The most heap bytes f held at once beyond what was live before it.
-template <class F>
-std::size_t peak_bytes_in(F&& f) {
-    const std::size_t before = live_bytes.load();
-    peak_bytes = before;
-    f();
-    return peak_bytes.load() - before;
-}
-
-// Heap allocations made by f (on any thread).
-template <class F>
-long allocations_in(F&& f) {
-    allocations = 0;
-    counting = true;
-    f();
-    counting = false;
-    return allocations.load();
-}
-}  // namespace
-
-void* operator new(std::size_t n) {
-    if (void* p = counted_allocation(n)) return p;
-    throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) {
-    if (void* p = counted_allocation(n)) return p;
-    throw std::bad_alloc();
-}
-void* operator new(std::size_t n, const std::nothrow_t&) noexcept { return counted_allocation(n); }
-void* operator new[](std::size_t n, const std::nothrow_t&) noexcept { return counted_allocation(n); }
-void operator delete(void* p) noexcept { counted_free(p); }
-void operator delete[](void* p) noexcept { counted_free(p); }
-void operator delete(void* p, std::size_t) noexcept { counted_free(p); }
-void operator delete[](void* p, std::size_t) noexcept { counted_free(p); }
-
+using test::heap::allocations_in;
+using test::heap::peak_bytes_in;
 using tspace::IndexType;
 using tspace::Method;
 using tspace::UnusedVertices;
